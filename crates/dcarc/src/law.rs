@@ -1,0 +1,737 @@
+//! The ARC / DCARC control law for the normal form (22) — eqs. (6)–(8),
+//! (11)–(12) and (25)–(33) — in one implementation.
+//!
+//! The first-order laws of §2–3 are the case `n = 1` without compensator
+//! (`ξ = z`); ARC (§2) and DCARC (§3–4) differ only in the regressor the law
+//! uses ([`RegressorSource`]); DRC is the same law with Γ = 0.
+//!
+//! ```text
+//! e     = x − x_d,                x_d = [y_d, ẏ_d, …, y_d^(n−1)]
+//! ξ     = L̄ᵀ ē_(n−1) + e_n + C_c x_c                                   (25)
+//! φ_u   = φ_d(t) = φ(x_d(t))  (DCARC)   or   φ(x)  (ARC)
+//! u     = α = α_f + α_s1 + α_s2                                        (33)
+//! α_f   = y_d^(n) − φ_uᵀ θ̂                                             (6)/(11)/(33)
+//! α_s1  = −k_s1 ξ − C_c(A_c x_c + B_c e_1) − L̄ᵀ[e_2 … e_n]ᵀ − B_ξᵀP_ξ x_ξ
+//!         (− δ_φ(x,t) ξ for the on-line δ_φ options of the first-order DCARC, (12))
+//! α_s2  = −h tanh(0.2785 h ξ/ε)  or  −h² ξ/(4ε),   h = Σ|φ_u,i| θ_M,i + δ  (14)–(16), (36)
+//! τ     = φ_u ξ                                                         (8)/(11)/(33)
+//! dθ̂/dt = Proj_θ̂(Γ τ)                                                  (3)–(4)
+//! dx_c/dt = A_c x_c + B_c e_1                                           (24)
+//! ```
+//!
+//! | code            | symbol          | where       |
+//! |-----------------|-----------------|-------------|
+//! | `theta_hat`     | θ̂               | (3)         |
+//! | `x_c`           | x_c             | (24)        |
+//! | `xi`            | ξ (= z for n=1) | (25)        |
+//! | `alpha_f`       | α_f (= u_f)     | (6), (11), (33) |
+//! | `alpha_s1`      | α_s1 (= u_s1)   | (6), (12), (33) |
+//! | `alpha_s2`      | α_s2 (= u_s2)   | (15), (16), (36) |
+//! | `tau`           | τ               | (8), (11), (33) |
+//! | `phi`           | φ_d or φ(x)     | (10), (11)  |
+//! | `k_s1`          | k_s1            | (12), (34)  |
+//!
+//! Sampled-data use (spec §1, §6): [`Controller::step`] evaluates the law
+//! and then applies the discrete updates
+//! `θ̂_{k+1} = clamp(θ̂_k + T_s Γ τ_k, θ_min, θ_max)` and
+//! `x_c,k+1 = x_c,k + T_s (A_c x_c,k + B_c e_1,k)`.
+//! Continuous-time use: [`Controller::evaluate`] returns `dθ̂/dt` and
+//! `dx_c/dt` for an integrator to integrate with the plant.
+
+use crate::error::DesignError;
+use crate::model::Model;
+use crate::param::{AdaptationRate, ParamBox};
+use crate::robust::{h_value, robust_term, HBound, RobustForm};
+use crate::scalar::{to_f64, Real};
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
+
+/// The allocator bounds every law needs, in one name.
+pub trait LawDims<N: Dim, P: Dim, NC: Dim>:
+    Allocator<N> + Allocator<P> + Allocator<NC> + Allocator<NC, NC>
+{
+}
+
+impl<N: Dim, P: Dim, NC: Dim> LawDims<N, P, NC> for DefaultAllocator where
+    DefaultAllocator: Allocator<N> + Allocator<P> + Allocator<NC> + Allocator<NC, NC>
+{
+}
+
+/// Which regressor the model compensation, `h` and τ use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RegressorSource {
+    /// DCARC: the desired regressor `φ_d(t) = φ(x_d(t))` (eqs. (11), (33)),
+    /// computed on-line from the reference or read from an off-line table.
+    Desired,
+    /// ARC: the regressor of the measured state `φ(x)` (eqs. (6), (8)).
+    Measured,
+}
+
+/// How the first-order DCARC obtains `δ_φ` of eq. (10), `|φ̃ᵀθ| ≤ δ_φ |z|`.
+///
+/// Only meaningful for `n = 1` without compensator; the normal-form design
+/// takes the constant vector bound of eq. (23) instead.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DeltaPhi<T> {
+    /// Option 1, a constant: a Lipschitz bound valid on the operating region.
+    /// Folded into the constant `k_s1 = k + δ_φ` at design time.
+    Constant(T),
+    /// Option 2, computed on-line from the regressor and the box:
+    /// `δ_φ = Σ_i |φ_i(x) − φ_i(x_d)| θ̄_i / |z|` — the smallest valid value,
+    /// but it evaluates φ(x) on-line, which DCARC otherwise avoids.
+    Computed,
+    /// Options 1 (user function) and 3 (closed-form catalogue bound), from
+    /// [`Model::delta_phi`].
+    Model,
+}
+
+/// What `u` the controller outputs when a step reports a fault.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FaultInput<T> {
+    /// Hold the last valid `u` (zero before the first valid step).
+    HoldLast,
+    /// Output a configured safe value.
+    Value(T),
+}
+
+/// A fault detected by a step. The state is left untouched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fault {
+    /// A measured state entry is NaN or infinite.
+    NonFiniteMeasurement,
+    /// A reference value or derivative is NaN or infinite.
+    NonFiniteReference,
+    /// The regressor (on-line or tabulated) returned NaN or infinity.
+    NonFiniteRegressor,
+    /// A slice passed to the step has the wrong length.
+    BadInputLength,
+    /// [`DeltaPhi::Model`] was chosen but the model returned no bound.
+    MissingDeltaPhi,
+    /// The computed control or an update is NaN or infinite (overflow).
+    NonFiniteOutput,
+}
+
+/// Outcome of one step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Normal step.
+    Ok,
+    /// `u` was clipped to the actuator limits (adaptation still runs: the
+    /// projection keeps θ̂ in its box either way).
+    Saturated,
+    /// A fault: `u` is the [`FaultInput`] value and the state was not updated.
+    Fault(Fault),
+}
+
+/// Gains and options of the law (everything but the plant structure).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains<T> {
+    /// Desired exponential convergence rate `k > 0` of Theorems 1–3.
+    pub k: T,
+    /// Robust-performance level `ε > 0` of (7)/(13)/(35).
+    pub epsilon: T,
+    /// Linear feedback gain `k_s1`; `None` ⇒ the smallest value the design
+    /// conditions (12)/(34) allow.
+    pub k_s1: Option<T>,
+    /// Form of `u_s2`.
+    pub robust: RobustForm,
+    /// How `h` is computed.
+    pub h_bound: HBound<T>,
+}
+
+impl<T: Real> Gains<T> {
+    /// `k`, `ε`, tanh robust term, element-wise `h`, minimal `k_s1`.
+    pub fn new(k: T, epsilon: T) -> Self {
+        Self {
+            k,
+            epsilon,
+            k_s1: None,
+            robust: RobustForm::Tanh,
+            h_bound: HBound::Elementwise,
+        }
+    }
+}
+
+/// The dynamic compensator `ẋ_c = A_c x_c + B_c e_1`, `y_c = C_c x_c` of eq. (24).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compensator<T: Real, NC: Dim>
+where
+    DefaultAllocator: Allocator<NC> + Allocator<NC, NC>,
+{
+    /// `A_c` (n_c × n_c).
+    pub a: OMatrix<T, NC, NC>,
+    /// `B_c` (n_c × 1).
+    pub b: OVector<T, NC>,
+    /// `C_cᵀ` (C_c is 1 × n_c).
+    pub c: OVector<T, NC>,
+}
+
+impl<T: Real, NC: Dim> Compensator<T, NC>
+where
+    DefaultAllocator: Allocator<NC> + Allocator<NC, NC>,
+{
+    /// No compensator (`n_c = 0`). `nc` must be zero (`Const<0>` or `Dyn(0)`).
+    pub fn none(nc: NC) -> Self {
+        Self {
+            a: OMatrix::zeros_generic(nc, nc),
+            b: OVector::zeros_generic(nc, U1),
+            c: OVector::zeros_generic(nc, U1),
+        }
+    }
+
+    /// Number of compensator states `n_c`.
+    pub fn len(&self) -> usize {
+        self.b.len()
+    }
+
+    /// `true` when there is no compensator.
+    pub fn is_empty(&self) -> bool {
+        self.b.is_empty()
+    }
+}
+
+/// The immutable, validated parameters of the law. Built by the design
+/// functions of [`crate::design`], which check the paper's conditions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawParams<T: Real, N: Dim, P: Dim, NC: Dim>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+{
+    pub(crate) source: RegressorSource,
+    pub(crate) theta_box: ParamBox<T, P>,
+    pub(crate) gamma: AdaptationRate<T, P>,
+    /// `[l_1, …, l_{n−1}, 1]`: ξ = lᵀe + C_c x_c.
+    pub(crate) l: OVector<T, N>,
+    pub(crate) comp: Compensator<T, NC>,
+    /// `A_cᵀ C_cᵀ`, so that `C_c A_c x_c = ca·x_c`.
+    pub(crate) ca: OVector<T, NC>,
+    /// `C_c B_c`.
+    pub(crate) cb: T,
+    /// The `x_c` part of `P_ξ B_ξ`.
+    pub(crate) pb_c: OVector<T, NC>,
+    /// The `ē` part of `P_ξ B_ξ`, padded with a trailing zero to length n.
+    pub(crate) pb_e: OVector<T, N>,
+    pub(crate) k_s1: T,
+    pub(crate) delta_phi: Option<DeltaPhi<T>>,
+    pub(crate) gains: Gains<T>,
+    pub(crate) projection: bool,
+    pub(crate) u_limits: Option<(T, T)>,
+    pub(crate) fault_input: FaultInput<T>,
+}
+
+/// Everything the law keeps between steps. Clone it, reset it, log it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerState<T: Real, P: Dim, NC: Dim>
+where
+    DefaultAllocator: Allocator<P> + Allocator<NC>,
+{
+    /// Parameter estimate θ̂.
+    pub theta_hat: OVector<T, P>,
+    /// Compensator state `x_c` of eq. (24).
+    pub x_c: OVector<T, NC>,
+    /// The last valid control `u` (what [`FaultInput::HoldLast`] outputs).
+    pub last_u: T,
+    /// Number of faulted steps so far.
+    pub faults: u64,
+}
+
+/// What one step reads: time, measured state, reference and optionally a
+/// tabulated `φ_d(t)`.
+#[derive(Debug, Clone, Copy)]
+pub struct StepInput<'a, T> {
+    /// Time `t`.
+    pub t: T,
+    /// Measured state `x = [x_1 … x_n]`.
+    pub x: &'a [T],
+    /// Reference and derivatives `[y_d, ẏ_d, …, y_d^(n)]` (at least n + 1 entries).
+    pub y_d: &'a [T],
+    /// `φ_d(t)` read from an off-line table (Remark 2 (i)); `None` ⇒ the law
+    /// evaluates `φ(x_d(t))` on-line. Ignored by ARC.
+    pub phi_d: Option<&'a [T]>,
+}
+
+/// The result of one step: `u` with every term, as the `pid` crate does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepOutput<T: Real, N: Dim, P: Dim, NC: Dim>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+{
+    /// Control input actually applied (after saturation or fault handling).
+    pub u: T,
+    /// Unsaturated law output `α = α_f + α_s1 + α_s2`.
+    pub alpha: T,
+    /// Model compensation `α_f` (= `u_f`).
+    pub alpha_f: T,
+    /// Linear robust feedback `α_s1` (= `u_s1`).
+    pub alpha_s1: T,
+    /// Nonlinear robust feedback `α_s2` (= `u_s2`).
+    pub alpha_s2: T,
+    /// ξ of eq. (25) (= z for n = 1 without compensator).
+    pub xi: T,
+    /// Tracking error `e = x − x_d` (e_1 = z).
+    pub e: OVector<T, N>,
+    /// Effective linear gain used this step (k_s1 plus an on-line δ_φ).
+    pub k_s1: T,
+    /// δ_φ used this step (first-order DCARC), else 0.
+    pub delta_phi: T,
+    /// Robust gain `h`.
+    pub h: T,
+    /// Regressor used (φ_d or φ(x)).
+    pub phi: OVector<T, P>,
+    /// Adaptation function τ.
+    pub tau: OVector<T, P>,
+    /// `dθ̂/dt = Proj(Γτ)` (continuous time).
+    pub theta_hat_dot: OVector<T, P>,
+    /// `dx_c/dt = A_c x_c + B_c e_1`.
+    pub x_c_dot: OVector<T, NC>,
+    /// Step outcome.
+    pub status: Status,
+    /// Scratch: φ(x) for the on-line δ_φ option.
+    phi_aux: OVector<T, P>,
+}
+
+impl<T: Real, N: Dim, P: Dim, NC: Dim> StepOutput<T, N, P, NC>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+{
+    /// `true` unless the step faulted.
+    pub fn is_ok(&self) -> bool {
+        !matches!(self.status, Status::Fault(_))
+    }
+}
+
+/// The ARC/DCARC controller: a model (regressor and bounds) plus validated
+/// parameters. Immutable; its state lives in [`ControllerState`].
+#[derive(Debug, Clone)]
+pub struct Controller<T: Real, M, N: Dim, P: Dim, NC: Dim>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+{
+    pub(crate) model: M,
+    pub(crate) params: LawParams<T, N, P, NC>,
+}
+
+impl<T: Real, M: Model<T>, N: Dim, P: Dim, NC: Dim> Controller<T, M, N, P, NC>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+{
+    /// The model the controller was designed for.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Plant order `n`.
+    pub fn order(&self) -> usize {
+        self.params.l.len()
+    }
+
+    /// Number of parameters `p`.
+    pub fn num_params(&self) -> usize {
+        self.params.theta_box.len()
+    }
+
+    /// Number of compensator states `n_c`.
+    pub fn compensator_len(&self) -> usize {
+        self.params.comp.len()
+    }
+
+    /// The parameter box.
+    pub fn theta_box(&self) -> &ParamBox<T, P> {
+        &self.params.theta_box
+    }
+
+    /// The adaptation rate Γ.
+    pub fn gamma(&self) -> &AdaptationRate<T, P> {
+        &self.params.gamma
+    }
+
+    /// The gains the controller was designed with.
+    pub fn gains(&self) -> &Gains<T> {
+        &self.params.gains
+    }
+
+    /// The constant part of the linear gain `k_s1`.
+    pub fn k_s1(&self) -> T {
+        self.params.k_s1
+    }
+
+    /// ARC or DCARC.
+    pub fn source(&self) -> RegressorSource {
+        self.params.source
+    }
+
+    /// `L̄ = [l_1 … l_{n−1}]`.
+    pub fn l_bar(&self) -> &[T] {
+        let n = self.order();
+        &self.params.l.as_slice()[..n - 1]
+    }
+
+    /// The compensator.
+    pub fn compensator(&self) -> &Compensator<T, NC> {
+        &self.params.comp
+    }
+
+    /// A copy of the controller with a different adaptation rate (the robust
+    /// part is unchanged, so the design conditions still hold).
+    pub fn with_gamma(&self, gamma: AdaptationRate<T, P>) -> Self
+    where
+        M: Clone,
+    {
+        let mut c = self.clone();
+        c.params.gamma = gamma;
+        c
+    }
+
+    /// Actuator limits `(u_min, u_max)`; `None` removes them.
+    pub fn with_input_limits(mut self, limits: Option<(T, T)>) -> Result<Self, DesignError> {
+        if let Some((lo, hi)) = limits {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(DesignError::Condition {
+                    name: "input limits: u_min < u_max, both finite",
+                    lhs: to_f64(lo),
+                    rhs: to_f64(hi),
+                });
+            }
+        }
+        self.params.u_limits = limits;
+        Ok(self)
+    }
+
+    /// What `u` to output on a fault.
+    pub fn with_fault_input(mut self, fault_input: FaultInput<T>) -> Self {
+        self.params.fault_input = fault_input;
+        self
+    }
+
+    /// Disables the projection (plain adaptive-control baseline only: θ̂ may
+    /// then leave the box and none of the theorems apply).
+    pub fn without_projection(mut self) -> Self {
+        self.params.projection = false;
+        self
+    }
+
+    /// Initial state with θ̂(0) = `theta_hat0` (clamped into the box) and
+    /// `x_c(0)` from eq. (27): the minimum-norm `x_c(0)` with
+    /// `C_c x_c(0) = −(L̄ᵀē(0) + e_n(0))`, so that ξ(0) = 0. With no
+    /// compensator (or C_c = 0), `x_c(0) = 0`.
+    ///
+    /// `x0` is the initial state, `y_d0 = [y_d(0), …, y_d^(n−1)(0)]`.
+    pub fn initial_state(
+        &self,
+        theta_hat0: &[T],
+        x0: &[T],
+        y_d0: &[T],
+    ) -> Result<ControllerState<T, P, NC>, DesignError> {
+        let p = self.num_params();
+        let n = self.order();
+        if theta_hat0.len() != p {
+            return Err(DesignError::Dimension {
+                name: "theta_hat0 length",
+                expected: p,
+                found: theta_hat0.len(),
+            });
+        }
+        if x0.len() != n || y_d0.len() < n {
+            return Err(DesignError::Dimension {
+                name: "initial state length",
+                expected: n,
+                found: x0.len().min(y_d0.len()),
+            });
+        }
+        for (i, &v) in theta_hat0.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(DesignError::InvalidValue {
+                    name: "theta_hat0",
+                    index: Some(i),
+                    value: to_f64(v),
+                    rule: "must be finite",
+                });
+            }
+        }
+        let pdim = self.params.theta_box.theta_min().shape_generic().0;
+        let ncdim = self.params.comp.b.shape_generic().0;
+        let mut theta_hat =
+            OVector::<T, P>::from_iterator_generic(pdim, U1, theta_hat0.iter().copied());
+        self.params
+            .theta_box
+            .clamp_in_place(theta_hat.as_mut_slice());
+        let mut x_c = OVector::<T, NC>::zeros_generic(ncdim, U1);
+        let cc2 = self.params.comp.c.norm_squared();
+        if !x_c.is_empty() && cc2 > T::zero() {
+            let mut s = T::zero();
+            for i in 0..n {
+                s += self.params.l[i] * (x0[i] - y_d0[i]);
+            }
+            for j in 0..x_c.len() {
+                x_c[j] = -self.params.comp.c[j] * s / cc2;
+            }
+        }
+        Ok(ControllerState {
+            theta_hat,
+            x_c,
+            last_u: T::zero(),
+            faults: 0,
+        })
+    }
+
+    /// A zeroed output buffer of the right dimensions (allocates only for
+    /// dynamic dimensions; create it once, outside the loop).
+    pub fn new_output(&self) -> StepOutput<T, N, P, NC> {
+        let pdim = self.params.theta_box.theta_min().shape_generic().0;
+        let ndim = self.params.l.shape_generic().0;
+        let ncdim = self.params.comp.b.shape_generic().0;
+        let z = T::zero();
+        StepOutput {
+            u: z,
+            alpha: z,
+            alpha_f: z,
+            alpha_s1: z,
+            alpha_s2: z,
+            xi: z,
+            e: OVector::zeros_generic(ndim, U1),
+            k_s1: z,
+            delta_phi: z,
+            h: z,
+            phi: OVector::zeros_generic(pdim, U1),
+            tau: OVector::zeros_generic(pdim, U1),
+            theta_hat_dot: OVector::zeros_generic(pdim, U1),
+            x_c_dot: OVector::zeros_generic(ncdim, U1),
+            status: Status::Ok,
+            phi_aux: OVector::zeros_generic(pdim, U1),
+        }
+    }
+
+    fn fault(
+        &self,
+        state: &ControllerState<T, P, NC>,
+        out: &mut StepOutput<T, N, P, NC>,
+        f: Fault,
+    ) {
+        let z = T::zero();
+        out.u = match self.params.fault_input {
+            FaultInput::HoldLast => state.last_u,
+            FaultInput::Value(v) => v,
+        };
+        out.alpha = z;
+        out.alpha_f = z;
+        out.alpha_s1 = z;
+        out.alpha_s2 = z;
+        out.xi = z;
+        out.k_s1 = z;
+        out.delta_phi = z;
+        out.h = z;
+        out.e.fill(z);
+        out.tau.fill(z);
+        out.theta_hat_dot.fill(z);
+        out.x_c_dot.fill(z);
+        out.status = Status::Fault(f);
+    }
+
+    /// Evaluates the law at the current state without changing it: `u`, every
+    /// term, τ, `dθ̂/dt = Proj(Γτ)` and `dx_c/dt`. Allocation-free.
+    ///
+    /// Non-finite inputs, wrong slice lengths or a non-finite result give
+    /// `out.status = Status::Fault(..)`, `out.u` from the [`FaultInput`]
+    /// policy and zero derivatives.
+    pub fn evaluate(
+        &self,
+        state: &ControllerState<T, P, NC>,
+        input: &StepInput<'_, T>,
+        out: &mut StepOutput<T, N, P, NC>,
+    ) {
+        let prm = &self.params;
+        let n = prm.l.len();
+        let p = prm.theta_box.len();
+        if input.x.len() != n
+            || input.y_d.len() < n + 1
+            || input.phi_d.is_some_and(|t| t.len() != p)
+        {
+            return self.fault(state, out, Fault::BadInputLength);
+        }
+        if !input.x.iter().all(|v| v.is_finite()) {
+            return self.fault(state, out, Fault::NonFiniteMeasurement);
+        }
+        if !input.t.is_finite() || !input.y_d[..=n].iter().all(|v| v.is_finite()) {
+            return self.fault(state, out, Fault::NonFiniteReference);
+        }
+        let x = input.x;
+        let x_d = &input.y_d[..n];
+        let theta_hat = state.theta_hat.as_slice();
+        let x_c = state.x_c.as_slice();
+
+        // Tracking error and ξ of eq. (25).
+        for i in 0..n {
+            out.e[i] = x[i] - x_d[i];
+        }
+        let e = out.e.as_slice();
+        let mut xi = prm.comp.c.dot(&state.x_c);
+        for i in 0..n {
+            xi += prm.l[i] * e[i];
+        }
+
+        // Regressor: φ_d (DCARC, on-line or tabulated) or φ(x) (ARC).
+        match (prm.source, input.phi_d) {
+            (RegressorSource::Desired, Some(table)) => {
+                out.phi.as_mut_slice().copy_from_slice(table)
+            }
+            (RegressorSource::Desired, None) => self.model.regressor(x_d, out.phi.as_mut_slice()),
+            (RegressorSource::Measured, _) => self.model.regressor(x, out.phi.as_mut_slice()),
+        }
+        if !out.phi.iter().all(|v| v.is_finite()) {
+            return self.fault(state, out, Fault::NonFiniteRegressor);
+        }
+        let phi = out.phi.as_slice();
+
+        // Model compensation α_f = y_d^(n) − φᵀθ̂.
+        let mut phi_theta = T::zero();
+        for i in 0..p {
+            phi_theta += phi[i] * theta_hat[i];
+        }
+        let alpha_f = input.y_d[n] - phi_theta;
+
+        // On-line δ_φ of the first-order DCARC (spec §3, options 2 and 1/3).
+        let mut delta_phi = T::zero();
+        let mut extra = T::zero();
+        match prm.delta_phi {
+            Some(DeltaPhi::Computed) => {
+                self.model.regressor(x, out.phi_aux.as_mut_slice());
+                let mut s = T::zero();
+                for i in 0..p {
+                    s += (out.phi_aux[i] - phi[i]).abs() * prm.theta_box.theta_bar(i);
+                }
+                // −δ_φ ξ with δ_φ = s/|ξ| is −s·sign(ξ); it vanishes with ξ.
+                if xi > T::zero() {
+                    extra = -s;
+                } else if xi < T::zero() {
+                    extra = s;
+                }
+                if !xi.is_zero() {
+                    delta_phi = s / xi.abs();
+                }
+            }
+            Some(DeltaPhi::Model) => match self.model.delta_phi(x, x_d) {
+                Some(d) if d.is_finite() && d >= T::zero() => {
+                    delta_phi = d;
+                    extra = -d * xi;
+                }
+                _ => return self.fault(state, out, Fault::MissingDeltaPhi),
+            },
+            Some(DeltaPhi::Constant(_)) | None => {}
+        }
+
+        // Linear robust feedback α_s1 of (33).
+        let comp_rate = prm.ca.dot(&state.x_c) + prm.cb * e[0]; // C_c(A_c x_c + B_c e_1)
+        let mut lbar_de = T::zero(); // L̄ᵀ[e_2 … e_n]
+        for i in 0..n - 1 {
+            lbar_de += prm.l[i] * e[i + 1];
+        }
+        let mut cross = T::zero(); // B_ξᵀ P_ξ x_ξ
+        for (j, &xcj) in x_c.iter().enumerate() {
+            cross += prm.pb_c[j] * xcj;
+        }
+        for i in 0..n {
+            cross += prm.pb_e[i] * e[i];
+        }
+        let alpha_s1 = -prm.k_s1 * xi - comp_rate - lbar_de - cross + extra;
+
+        // Nonlinear robust feedback α_s2, (14)–(16)/(36).
+        let delta = self.model.delta_bound(input.t, x);
+        let h = h_value(prm.gains.h_bound, phi, |i| prm.theta_box.theta_m(i), delta);
+        let alpha_s2 = robust_term(prm.gains.robust, h, xi, prm.gains.epsilon);
+
+        let alpha = alpha_f + alpha_s1 + alpha_s2;
+        if !alpha.is_finite() {
+            return self.fault(state, out, Fault::NonFiniteOutput);
+        }
+        let (u, status) = match prm.u_limits {
+            Some((_, hi)) if alpha > hi => (hi, Status::Saturated),
+            Some((lo, _)) if alpha < lo => (lo, Status::Saturated),
+            _ => (alpha, Status::Ok),
+        };
+
+        // Adaptation function τ = φ ξ and dθ̂/dt = Proj(Γτ).
+        let gamma = prm.gamma.diagonal();
+        for i in 0..p {
+            let t = phi[i] * xi;
+            out.tau[i] = t;
+            let g = gamma[i] * t;
+            out.theta_hat_dot[i] = if prm.projection {
+                prm.theta_box.proj_element(i, theta_hat[i], g)
+            } else {
+                g
+            };
+        }
+        // Compensator dynamics (24).
+        for j in 0..x_c.len() {
+            let mut acc = prm.comp.b[j] * e[0];
+            for (k, &xck) in x_c.iter().enumerate() {
+                acc += prm.comp.a[(j, k)] * xck;
+            }
+            out.x_c_dot[j] = acc;
+        }
+        if !out.theta_hat_dot.iter().all(|v| v.is_finite())
+            || !out.x_c_dot.iter().all(|v| v.is_finite())
+        {
+            return self.fault(state, out, Fault::NonFiniteOutput);
+        }
+
+        out.u = u;
+        out.alpha = alpha;
+        out.alpha_f = alpha_f;
+        out.alpha_s1 = alpha_s1;
+        out.alpha_s2 = alpha_s2;
+        out.xi = xi;
+        out.k_s1 = prm.k_s1 + delta_phi;
+        out.delta_phi = delta_phi;
+        out.h = h;
+        out.status = status;
+    }
+
+    /// Applies the discrete updates of spec §1/§6 after [`Self::evaluate`]:
+    /// `θ̂ ← clamp(θ̂ + T_s Γ τ)` (projection of the Euler step onto the box;
+    /// keeps P1 exactly and is non-expansive) and `x_c ← x_c + T_s ẋ_c`.
+    /// Does nothing but count the fault when `out` reports one.
+    pub fn advance(
+        &self,
+        state: &mut ControllerState<T, P, NC>,
+        out: &StepOutput<T, N, P, NC>,
+        ts: T,
+    ) {
+        if !out.is_ok() {
+            state.faults += 1;
+            return;
+        }
+        let prm = &self.params;
+        let gamma = prm.gamma.diagonal();
+        for i in 0..state.theta_hat.len() {
+            state.theta_hat[i] += ts * gamma[i] * out.tau[i];
+        }
+        if prm.projection {
+            prm.theta_box.clamp_in_place(state.theta_hat.as_mut_slice());
+        }
+        for j in 0..state.x_c.len() {
+            state.x_c[j] += ts * out.x_c_dot[j];
+        }
+        state.last_u = out.u;
+    }
+
+    /// One sampled-data step: [`Self::evaluate`] then [`Self::advance`].
+    /// Returns `out.u`. Allocation-free.
+    #[inline]
+    pub fn step(
+        &self,
+        state: &mut ControllerState<T, P, NC>,
+        input: &StepInput<'_, T>,
+        ts: T,
+        out: &mut StepOutput<T, N, P, NC>,
+    ) -> T {
+        self.evaluate(state, input, out);
+        self.advance(state, out, ts);
+        out.u
+    }
+
+    /// `φ_d(t) = φ(x_d(t))` written into `phi_d`: what an off-line table stores.
+    pub fn desired_regressor(&self, y_d: &[T], phi_d: &mut [T]) {
+        let n = self.order();
+        self.model.regressor(&y_d[..n], phi_d);
+    }
+}

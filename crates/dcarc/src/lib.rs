@@ -1,0 +1,89 @@
+//! # dcarc — adaptive robust control and its desired compensation form
+//!
+//! A `no_std`, allocation-free implementation of B. Yao's adaptive robust
+//! control (ARC) and desired compensation ARC (DCARC), generic over the
+//! scalar (`f32`, `f64`, dual numbers) and over the dimensions (nalgebra's
+//! `Const<N>` for embedded code, `Dyn` when they come from a file).
+//!
+//! Equation numbers `(k)` refer to the paper as restated in the project's
+//! specification (`DCARC.md`).
+//!
+//! ## The embedded user's path
+//!
+//! A first-order plant `ẋ = θ_1 x² + θ_2 sin x + Δ + u`, a regressor written
+//! by the user, a DCARC controller designed from the parameter bounds, and a
+//! sampled-data loop at 1 kHz — no simulator involved:
+//!
+//! ```
+//! use dcarc::nalgebra::{Vector2, U1, U2, Const};
+//! use dcarc::{design, Model, ParamBox, AdaptationRate, Gains, RegressorSource, DeltaPhi, StepInput};
+//!
+//! struct MyPlant; // φ(x) = [x², sin x]
+//! impl Model<f64> for MyPlant {
+//!     fn num_params(&self) -> usize { 2 }
+//!     fn regressor(&self, x: &[f64], phi: &mut [f64]) {
+//!         phi[0] = x[0] * x[0];
+//!         phi[1] = x[0].sin();
+//!     }
+//!     fn delta_bound(&self, _t: f64, _x: &[f64]) -> f64 { 0.1 }
+//! }
+//!
+//! let spec = design::FirstOrderSpec {
+//!     source: RegressorSource::Desired,
+//!     theta_box: ParamBox::new(Vector2::new(-2.0, 0.0), Vector2::new(2.0, 3.0)).unwrap(),
+//!     gamma: AdaptationRate::new(Vector2::new(5.0, 5.0)).unwrap(),
+//!     gains: Gains::new(10.0, 0.01),
+//!     delta_phi: DeltaPhi::Computed,
+//! };
+//! let (ctrl, report) = design::first_order(MyPlant, spec, U1, Const::<0>).unwrap();
+//! assert!((report.predicted_final_e1 - (0.01f64 / 10.0).sqrt()).abs() < 1e-12);
+//!
+//! // True plant (unknown to the controller): θ = [0.5, 1.5], Δ = 0.1 sin t.
+//! let theta = [0.5, 1.5];
+//! let (ts, mut x, mut t) = (1e-3, 0.2_f64, 0.0_f64);
+//! let mut state = ctrl.initial_state(&[0.0, 1.0], &[x], &[0.0]).unwrap();
+//! let mut out = ctrl.new_output();
+//! for _ in 0..5000 {
+//!     let y_d = [t.sin(), t.cos()]; // y_d and its derivative
+//!     let u = ctrl.step(&mut state, &StepInput { t, x: &[x], y_d: &y_d, phi_d: None }, ts, &mut out);
+//!     // plant: 10 Euler sub-steps of the true dynamics under the held u
+//!     for _ in 0..10 {
+//!         x += ts / 10.0 * (theta[0] * x * x + theta[1] * x.sin() + 0.1 * t.sin() + u);
+//!     }
+//!     t += ts;
+//! }
+//! assert!((x - t.sin()).abs() < 2.0 * report.predicted_final_e1);
+//! assert!(ctrl.theta_box().contains(state.theta_hat.as_slice()));
+//! ```
+//!
+//! ## Map of the crate
+//! - [`param`]: the box of A1, Γ, the projection (4) and its properties P1/P2.
+//! - [`robust`]: `u_s2` of (15)/(16) and its gain `h` (14).
+//! - [`model`]: the [`Model`] trait the user implements (φ, δ, δ_φ).
+//! - [`law`]: the one ARC/DCARC law for the normal form, first order included.
+//! - [`design`]: design-time conditions and the guaranteed bounds.
+//! - [`table`]: off-line tables of `φ_d(t)` (Remark 2 (i)).
+#![cfg_attr(not(feature = "std"), no_std)]
+#![deny(missing_docs)]
+
+pub mod design;
+pub mod error;
+pub mod law;
+pub mod model;
+pub mod param;
+pub mod robust;
+pub mod scalar;
+pub mod table;
+
+pub use nalgebra;
+
+pub use design::{first_order, Condition, Conditions, DesignReport, FirstOrderSpec};
+pub use error::DesignError;
+pub use law::{
+    Compensator, Controller, ControllerState, DeltaPhi, Fault, FaultInput, Gains, LawDims,
+    RegressorSource, Status, StepInput, StepOutput,
+};
+pub use model::Model;
+pub use param::{AdaptationRate, ParamBox};
+pub use robust::{HBound, RobustForm};
+pub use scalar::Real;

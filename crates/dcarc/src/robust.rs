@@ -1,0 +1,83 @@
+//! The nonlinear robust feedback `u_s2` and its gain `h`, eqs. (7), (13)–(16), (35)–(36).
+//!
+//! | code      | symbol | where              |
+//! |-----------|--------|--------------------|
+//! | `h`       | h      | (14), (36)         |
+//! | `epsilon` | ε      | (7), (13), (35)    |
+//! | `s`       | z, ξ (or z_u) | the sliding-like variable the term acts on |
+//!
+//! Both forms satisfy the robust-performance condition
+//! `s[−φᵀθ̃ + Δ + u_s2] ≤ ε` (i) and the passivity condition `s·u_s2 ≤ 0` (ii)
+//! whenever `h ≥ |φᵀθ̃| + |Δ|`, because
+//! `|η| − η tanh(η/c) ≤ 0.2785 c` and `a|s| − a²s²/(4ε) ≤ ε`.
+
+use crate::scalar::{c, Real};
+
+/// The constant κ = 0.2785 of `|η| − η tanh(η/κ⁻¹…)`: `|η| − η·tanh(η/c) ≤ κ c`.
+pub const TANH_KAPPA: f64 = 0.2785;
+
+/// Which smooth function of `s` realises `u_s2`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobustForm {
+    /// `u_s2 = −h·tanh(κ h s / ε)`, κ = 0.2785 — eq. (15). Bounded by `h`.
+    Tanh,
+    /// `u_s2 = −h² s / (4ε)` — eqs. (16), (36). Linear in `s`, unbounded in `h`.
+    Quadratic,
+    /// No nonlinear robust feedback (`u_s2 = 0`): only for the plain adaptive
+    /// control baseline, which has no robustness guarantee.
+    Off,
+}
+
+/// How the robust gain `h` is obtained.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum HBound<T> {
+    /// `h = Σ_i |φ_i| θ_M,i + δ` — the tighter valid choice (spec §2); default.
+    Elementwise,
+    /// `h = ‖φ‖ ‖θ_M‖ + δ` — eq. (14) as printed in the paper.
+    Norm,
+    /// A user-given constant `h` (the user vouches that it dominates `|φᵀθ̃| + |Δ|`
+    /// over the operating region).
+    Given(T),
+}
+
+/// `u_s2` of eq. (15) or (16) for gain `h ≥ 0`, variable `s` and `ε > 0`.
+///
+/// ```
+/// use dcarc::robust::{robust_term, RobustForm};
+/// // quadratic: −h² s / (4ε) = −(2²·0.5)/(4·0.1) = −5
+/// assert!((robust_term(RobustForm::Quadratic, 2.0_f64, 0.5, 0.1) + 5.0).abs() < 1e-12);
+/// ```
+#[inline]
+pub fn robust_term<T: Real>(form: RobustForm, h: T, s: T, epsilon: T) -> T {
+    match form {
+        RobustForm::Tanh => -h * (c::<T>(TANH_KAPPA) * h * s / epsilon).tanh(),
+        RobustForm::Quadratic => -h * h * s / (c::<T>(4.0) * epsilon),
+        RobustForm::Off => T::zero(),
+    }
+}
+
+/// `h` of eq. (14)/(36) from the regressor `phi` the law uses (φ_d for DCARC,
+/// φ(x) for ARC), the box widths via `theta_m(i)`, and the bound `delta ≥ |Δ|`.
+#[inline]
+pub fn h_value<T: Real>(bound: HBound<T>, phi: &[T], theta_m: impl Fn(usize) -> T, delta: T) -> T {
+    match bound {
+        HBound::Elementwise => {
+            let mut acc = delta;
+            for (i, &p) in phi.iter().enumerate() {
+                acc += p.abs() * theta_m(i);
+            }
+            acc
+        }
+        HBound::Norm => {
+            let mut phi2 = T::zero();
+            let mut tm2 = T::zero();
+            for (i, &p) in phi.iter().enumerate() {
+                phi2 += p * p;
+                let w = theta_m(i);
+                tm2 += w * w;
+            }
+            phi2.sqrt() * tm2.sqrt() + delta
+        }
+        HBound::Given(h) => h,
+    }
+}
