@@ -1,1 +1,89 @@
+//! The `dcarc` command-line tool.
 
+use clap::{Parser, Subcommand};
+use dcarc_cli::run;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Adaptive robust control (ARC) and desired compensation ARC (DCARC): design, simulate, compare.
+#[derive(Debug, Parser)]
+#[command(name = "dcarc", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate a scenario; write trajectory.csv, summary.json, plot.png and plot.svg.
+    Run {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Output directory (must be empty or absent unless --force).
+        #[arg(long, default_value = "out/run")]
+        out: PathBuf,
+        /// Replace a non-empty output directory.
+        #[arg(long)]
+        force: bool,
+        /// Print nothing on success.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Check a scenario's design conditions and print the guaranteed bounds.
+    Design {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run {
+            scenario,
+            out,
+            force,
+            quiet,
+        } => run::run(&scenario, &out, force, quiet).map(|_| ()),
+        Command::Design { scenario, json } => design(&scenario, json),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn design(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
+    let scenario = dcarc_sim::Scenario::from_file(path)?;
+    let setup = dcarc_sim::Setup::new(&scenario)?;
+    let d = run::design_json(&setup.report);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&d)?);
+    } else {
+        println!(
+            "design of {} ({:?})",
+            scenario.name, scenario.controller.law
+        );
+        for c in &d.conditions {
+            println!(
+                "  [{}] {:<55} lhs = {:<12.6} rhs = {:<12.6}",
+                if c.holds { "ok" } else { "FAIL" },
+                c.name,
+                c.lhs,
+                c.rhs
+            );
+        }
+        println!("  k_s1 = {} (required >= {})", d.k_s1, d.k_s1_required);
+        println!(
+            "  lambda_V = {}, V(inf) <= {:.4e}, |e_1(inf)| <= {:.4e}",
+            d.lambda_v, d.predicted_final_vs, d.predicted_final_e1
+        );
+    }
+    Ok(())
+}

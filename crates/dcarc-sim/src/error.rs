@@ -17,7 +17,11 @@ pub struct FieldError {
 impl FieldError {
     /// Builds an error for field `path` holding `value` that breaks `rule`.
     pub fn new(path: impl Into<String>, value: impl fmt::Display, rule: impl Into<String>) -> Self {
-        Self { path: path.into(), value: value.to_string(), rule: rule.into() }
+        Self {
+            path: path.into(),
+            value: value.to_string(),
+            rule: rule.into(),
+        }
     }
 }
 

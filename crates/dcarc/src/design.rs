@@ -147,6 +147,9 @@ pub fn lyapunov_envelope(lambda: f64, epsilon: f64, v0: f64, t: f64) -> f64 {
     decay * v0 + (epsilon / lambda) * (1.0 - decay)
 }
 
+/// A designed controller with its report.
+pub type Designed<T, M, N, P, NC> = (Controller<T, M, N, P, NC>, DesignReport);
+
 /// Inputs of the first-order design (§2 ARC, §3 DCARC).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FirstOrderSpec<T: Real, P: Dim>
@@ -242,7 +245,7 @@ pub fn first_order<T: Real, M: Model<T>, N: Dim, P: Dim, NC: Dim>(
     spec: FirstOrderSpec<T, P>,
     n: N,
     n_c: NC,
-) -> Result<(Controller<T, M, N, P, NC>, DesignReport), DesignError>
+) -> Result<Designed<T, M, N, P, NC>, DesignError>
 where
     DefaultAllocator: LawDims<N, P, NC>,
 {

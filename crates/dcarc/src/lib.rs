@@ -65,10 +65,14 @@
 //! - [`table`]: off-line tables of `φ_d(t)` (Remark 2 (i)).
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
+// Index loops mirror the subscripts of the equations and walk several
+// parallel arrays at once; iterator chains would hide the math.
+#![allow(clippy::needless_range_loop)]
 
 pub mod design;
 pub mod error;
 pub mod law;
+pub mod lyapunov;
 pub mod model;
 pub mod param;
 pub mod robust;

@@ -22,7 +22,7 @@ impl<'a, T: Real> PhiTable<'a, T> {
     /// Wraps `data` (row-major, `p` entries per sample). Returns `None` if
     /// `p == 0` or the length is not a multiple of `p`.
     pub fn new(data: &'a [T], p: usize) -> Option<Self> {
-        (p > 0 && data.len() % p == 0).then_some(Self { data, p })
+        (p > 0 && data.len().is_multiple_of(p)).then_some(Self { data, p })
     }
 
     /// Number of samples stored.

@@ -1,0 +1,667 @@
+//! Scenario files: one TOML document describing a plant, a reference, a
+//! controller and how to simulate them.
+//!
+//! Parsing is strict (unknown keys and wrong types are errors that name the
+//! key path), then every field is checked against its rule in
+//! [`Scenario::validate`]; all rules live in this file. A scenario that
+//! passes validation builds without panicking.
+//!
+//! ```toml
+//! name = "first_order_dcarc"
+//!
+//! [plant]
+//! order = 1
+//! regressor = [{ kind = "constant" }, { kind = "sin", omega = 2.0 }]
+//! theta = [1.0, -0.5]
+//! theta_min = [0.0, -2.0]
+//! theta_max = [2.0, 1.0]
+//! x0 = [0.5]
+//! disturbance = { kind = "sinusoid", amplitude = 0.2, frequency_hz = 1.0 }
+//!
+//! [reference]
+//! kind = "sinusoids"
+//! terms = [{ amplitude = 1.0, frequency_hz = 0.5 }]
+//!
+//! [controller]
+//! law = "dcarc"
+//! k = 10.0
+//! epsilon = 0.01
+//! gamma = [20.0, 20.0]
+//!
+//! [simulation]
+//! mode = "continuous"
+//! t_end = 10.0
+//! ```
+
+use crate::error::FieldError;
+use crate::integrate::DpOptions;
+use crate::noise::DisturbanceSpec;
+use crate::reference::ReferenceSpec;
+use crate::regressor::TermSpec;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A complete scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name used in reports.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The plant `x⁽ⁿ⁾ = φ(x)ᵀθ + Δ(x,t) + u`.
+    pub plant: PlantSpec,
+    /// The reference `y_d(t)`.
+    pub reference: ReferenceSpec,
+    /// The controller.
+    pub controller: ControllerSpec,
+    /// How to simulate.
+    pub simulation: SimulationSpec,
+    /// Sensor models (sampled mode).
+    #[serde(default)]
+    pub sensor: SensorSpec,
+}
+
+/// The plant of eqs. (1)/(22).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// Order n ≥ 1 (n = 1: eq. (1)).
+    pub order: usize,
+    /// Regressor terms φ_i(x) from the catalogue.
+    pub regressor: Vec<TermSpec>,
+    /// True parameters θ (unknown to the controller).
+    pub theta: Vec<f64>,
+    /// Lower bounds θ_min of A1.
+    pub theta_min: Vec<f64>,
+    /// Upper bounds θ_max of A1.
+    pub theta_max: Vec<f64>,
+    /// Initial state x(0).
+    pub x0: Vec<f64>,
+    /// Uncertain nonlinearity Δ(x,t) (default zero).
+    #[serde(default = "zero_disturbance")]
+    pub disturbance: DisturbanceSpec,
+    /// The bound δ the controller is told; default: the disturbance's own bound.
+    #[serde(default)]
+    pub delta: Option<f64>,
+}
+
+fn zero_disturbance() -> DisturbanceSpec {
+    DisturbanceSpec::Zero
+}
+
+/// Which law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// Desired compensation ARC (§3, §4).
+    Dcarc,
+    /// ARC with the measured-state regressor (§2).
+    Arc,
+    /// Deterministic robust control: the DCARC law with Γ = 0 and θ̂ fixed at `theta_hat0`.
+    Drc,
+}
+
+/// `u_s2` form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RobustFormSpec {
+    /// Eq. (15).
+    #[default]
+    Tanh,
+    /// Eq. (16).
+    Quadratic,
+}
+
+/// How `h` is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HBoundSpec {
+    /// `h = Σ |φ_i| θ_M,i + δ`.
+    #[default]
+    Elementwise,
+    /// `h = ‖φ‖‖θ_M‖ + δ` (eq. (14)).
+    Norm,
+    /// `h = h_given`.
+    Given,
+}
+
+/// How δ_φ of (10) is obtained (first-order DCARC).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DeltaPhiSpec {
+    /// Option 2: computed on-line from φ(x), φ_d and the box (evaluates φ(x)).
+    #[default]
+    Computed,
+    /// Option 3: closed-form local bound from the catalogue.
+    Catalogue,
+    /// Option 1: the constant `delta_phi_value`.
+    Constant,
+}
+
+/// Where φ_d comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PhiDSource {
+    /// Evaluate φ(x_d(t)) at every step.
+    #[default]
+    Online,
+    /// Tabulate φ_d at the sample instants before the run (sampled mode).
+    Table,
+}
+
+/// The controller of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Which law.
+    pub law: LawKind,
+    /// Convergence rate k > 0.
+    pub k: f64,
+    /// ε > 0.
+    pub epsilon: f64,
+    /// Linear gain k_s1 (default: the smallest the conditions allow).
+    #[serde(default)]
+    pub k_s1: Option<f64>,
+    /// Form of u_s2.
+    #[serde(default)]
+    pub robust: RobustFormSpec,
+    /// How h is computed.
+    #[serde(default)]
+    pub h_bound: HBoundSpec,
+    /// h when `h_bound = "given"`.
+    #[serde(default)]
+    pub h_given: Option<f64>,
+    /// Diagonal of Γ, one entry per parameter (ignored by `drc`).
+    pub gamma: Vec<f64>,
+    /// θ̂(0); default: the midpoint of the box.
+    #[serde(default)]
+    pub theta_hat0: Option<Vec<f64>>,
+    /// δ_φ option (first-order DCARC).
+    #[serde(default)]
+    pub delta_phi: DeltaPhiSpec,
+    /// δ_φ when `delta_phi = "constant"`.
+    #[serde(default)]
+    pub delta_phi_value: Option<f64>,
+    /// φ_d on-line or from an off-line table.
+    #[serde(default)]
+    pub phi_d: PhiDSource,
+    /// Actuator limits `[u_min, u_max]`.
+    #[serde(default)]
+    pub u_limits: Option<[f64; 2]>,
+}
+
+/// Continuous (theorem) or sampled-data (implementation) simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Controller inside the ODE right-hand side (spec §6).
+    Continuous,
+    /// Period T_s, zero-order hold, discrete laws (spec §6).
+    Sampled,
+}
+
+/// Continuous-mode integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKind {
+    /// Fixed-step RK4 with step `step`.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) with `rtol`, `atol`.
+    #[default]
+    Dopri5,
+}
+
+/// How to simulate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Mode.
+    pub mode: Mode,
+    /// Final time > 0, s.
+    pub t_end: f64,
+    /// Continuous mode: integrator.
+    #[serde(default)]
+    pub integrator: IntegratorKind,
+    /// Continuous RK4: step, s (default 1e-4).
+    #[serde(default)]
+    pub step: Option<f64>,
+    /// Continuous Dormand–Prince: relative tolerance (default 1e-8).
+    #[serde(default)]
+    pub rtol: Option<f64>,
+    /// Continuous Dormand–Prince: absolute tolerance (default 1e-10).
+    #[serde(default)]
+    pub atol: Option<f64>,
+    /// Sampled mode: sample period T_s, s.
+    #[serde(default)]
+    pub sample_period: Option<f64>,
+    /// Sampled mode: RK4 sub-steps of the plant per sample (default 10).
+    #[serde(default)]
+    pub substeps: Option<usize>,
+    /// Interval between logged rows, s (default 1e-3; sampled: rounded to a
+    /// whole number of samples).
+    #[serde(default)]
+    pub output_interval: Option<f64>,
+    /// Length of the final window for steady-state metrics, s (default 20 % of t_end).
+    #[serde(default)]
+    pub final_window: Option<f64>,
+    /// A state entry beyond this magnitude stops the run as diverged (default 1e6).
+    #[serde(default)]
+    pub divergence_bound: Option<f64>,
+}
+
+/// Sensor models applied to the measured state in sampled mode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Standard deviation of additive Gaussian noise per state entry (default 0).
+    #[serde(default)]
+    pub noise_std: Option<Vec<f64>>,
+    /// Quantisation step per state entry (0 = none).
+    #[serde(default)]
+    pub quantum: Option<Vec<f64>>,
+    /// Seed of the noise generator.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// Why a scenario was refused.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScenarioError {
+    /// The document is not valid TOML or does not match the schema (wrong
+    /// type, unknown or missing key); `path` is the key path.
+    Parse {
+        /// Key path where parsing failed (may be empty for syntax errors).
+        path: String,
+        /// The parser's message (with line and column).
+        message: String,
+    },
+    /// A field breaks a rule.
+    Field(FieldError),
+    /// The file could not be read.
+    Io(String),
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ScenarioError::Parse { path, message } if path.is_empty() || path == "." => {
+                write!(f, "invalid scenario: {message}")
+            }
+            ScenarioError::Parse { path, message } => {
+                write!(f, "invalid scenario at `{path}`: {message}")
+            }
+            ScenarioError::Field(e) => write!(f, "invalid scenario: {e}"),
+            ScenarioError::Io(e) => write!(f, "cannot read scenario: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+impl From<FieldError> for ScenarioError {
+    fn from(e: FieldError) -> Self {
+        ScenarioError::Field(e)
+    }
+}
+
+/// Strict TOML parsing that reports the key path of a schema error.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse {
+        path: String::new(),
+        message: e.to_string().trim().to_string(),
+    })?;
+    serde_path_to_error::deserialize(de).map_err(|e| ScenarioError::Parse {
+        path: e.path().to_string(),
+        message: e.inner().to_string().trim().to_string(),
+    })
+}
+
+/// Rule helpers shared by every validation in the crate.
+pub mod rules {
+    use crate::error::FieldError;
+
+    /// `v` finite.
+    pub fn finite(path: &str, v: f64) -> Result<(), FieldError> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(FieldError::new(path, v, "must be a finite number"))
+        }
+    }
+
+    /// `v` finite and > 0.
+    pub fn positive(path: &str, v: f64) -> Result<(), FieldError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(FieldError::new(path, v, "must be finite and > 0"))
+        }
+    }
+
+    /// `v` finite and ≥ 0.
+    pub fn non_negative(path: &str, v: f64) -> Result<(), FieldError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(FieldError::new(path, v, "must be finite and >= 0"))
+        }
+    }
+
+    /// Every entry satisfies `rule`; errors name `path[i]`.
+    pub fn each(
+        path: &str,
+        v: &[f64],
+        rule: fn(&str, f64) -> Result<(), FieldError>,
+    ) -> Result<(), FieldError> {
+        for (i, &x) in v.iter().enumerate() {
+            rule(&format!("{path}[{i}]"), x)?;
+        }
+        Ok(())
+    }
+
+    /// Length check.
+    pub fn len(path: &str, v: &[f64], expected: usize, what: &str) -> Result<(), FieldError> {
+        if v.len() == expected {
+            Ok(())
+        } else {
+            Err(FieldError::new(
+                path,
+                format!("{:?} (length {})", v, v.len()),
+                format!("must have {expected} entries ({what})"),
+            ))
+        }
+    }
+}
+
+/// Largest plant order supported by scenario files.
+pub const MAX_ORDER: usize = 6;
+
+impl Scenario {
+    /// Parses and validates a scenario document.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario = parse_toml(text)?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Io(format!("{}: {e}", path.display())))?;
+        Self::from_toml_str(&text)
+    }
+
+    /// Checks every rule; the first broken one is returned.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        use rules::*;
+        let pl = &self.plant;
+        let n = pl.order;
+        if n == 0 || n > MAX_ORDER {
+            return Err(FieldError::new(
+                "plant.order",
+                n,
+                format!("must be in 1..={MAX_ORDER}"),
+            ));
+        }
+        if n > 1 {
+            return Err(FieldError::new(
+                "plant.order",
+                n,
+                "only first-order plants (order = 1) are supported by this version",
+            ));
+        }
+        if pl.regressor.is_empty() {
+            return Err(FieldError::new(
+                "plant.regressor",
+                "[]",
+                "needs at least one term (p >= 1)",
+            ));
+        }
+        for (i, t) in pl.regressor.iter().enumerate() {
+            t.validate(&format!("plant.regressor[{i}]"), n)?;
+        }
+        let p = pl.regressor.len();
+        len("plant.theta", &pl.theta, p, "one per regressor term")?;
+        len(
+            "plant.theta_min",
+            &pl.theta_min,
+            p,
+            "one per regressor term",
+        )?;
+        len(
+            "plant.theta_max",
+            &pl.theta_max,
+            p,
+            "one per regressor term",
+        )?;
+        each("plant.theta", &pl.theta, finite)?;
+        each("plant.theta_min", &pl.theta_min, finite)?;
+        each("plant.theta_max", &pl.theta_max, finite)?;
+        for i in 0..p {
+            if pl.theta_min[i] >= pl.theta_max[i] {
+                return Err(FieldError::new(
+                    format!("plant.theta_min[{i}]"),
+                    pl.theta_min[i],
+                    format!("must be < plant.theta_max[{i}] = {} (A1)", pl.theta_max[i]),
+                ));
+            }
+            if !(pl.theta[i] > pl.theta_min[i] && pl.theta[i] < pl.theta_max[i]) {
+                return Err(FieldError::new(
+                    format!("plant.theta[{i}]"),
+                    pl.theta[i],
+                    format!(
+                        "must lie strictly inside (theta_min, theta_max) = ({}, {}) (A1)",
+                        pl.theta_min[i], pl.theta_max[i]
+                    ),
+                ));
+            }
+        }
+        len("plant.x0", &pl.x0, n, "one per state")?;
+        each("plant.x0", &pl.x0, finite)?;
+        pl.disturbance.validate("plant.disturbance")?;
+        if let Some(d) = pl.delta {
+            non_negative("plant.delta", d)?;
+        }
+
+        self.reference.validate("reference")?;
+
+        let c = &self.controller;
+        positive("controller.k", c.k)?;
+        positive("controller.epsilon", c.epsilon)?;
+        if let Some(k) = c.k_s1 {
+            positive("controller.k_s1", k)?;
+        }
+        len("controller.gamma", &c.gamma, p, "one per parameter")?;
+        each("controller.gamma", &c.gamma, non_negative)?;
+        match (c.h_bound, c.h_given) {
+            (HBoundSpec::Given, None) => {
+                return Err(FieldError::new(
+                    "controller.h_given",
+                    "(missing)",
+                    "required when h_bound = \"given\"",
+                ))
+            }
+            (HBoundSpec::Given, Some(h)) => non_negative("controller.h_given", h)?,
+            (_, Some(h)) => {
+                return Err(FieldError::new(
+                    "controller.h_given",
+                    h,
+                    "only allowed with h_bound = \"given\"",
+                ))
+            }
+            _ => {}
+        }
+        match (c.delta_phi, c.delta_phi_value) {
+            (DeltaPhiSpec::Constant, None) => {
+                return Err(FieldError::new(
+                    "controller.delta_phi_value",
+                    "(missing)",
+                    "required when delta_phi = \"constant\"",
+                ))
+            }
+            (DeltaPhiSpec::Constant, Some(d)) => non_negative("controller.delta_phi_value", d)?,
+            (_, Some(d)) => {
+                return Err(FieldError::new(
+                    "controller.delta_phi_value",
+                    d,
+                    "only allowed with delta_phi = \"constant\"",
+                ))
+            }
+            _ => {}
+        }
+        if let Some(th) = &c.theta_hat0 {
+            len("controller.theta_hat0", th, p, "one per parameter")?;
+            each("controller.theta_hat0", th, finite)?;
+            for i in 0..p {
+                if th[i] < pl.theta_min[i] || th[i] > pl.theta_max[i] {
+                    return Err(FieldError::new(
+                        format!("controller.theta_hat0[{i}]"),
+                        th[i],
+                        format!(
+                            "must lie in [theta_min, theta_max] = [{}, {}]",
+                            pl.theta_min[i], pl.theta_max[i]
+                        ),
+                    ));
+                }
+            }
+        }
+        if let Some([lo, hi]) = c.u_limits {
+            finite("controller.u_limits[0]", lo)?;
+            finite("controller.u_limits[1]", hi)?;
+            if lo >= hi {
+                return Err(FieldError::new(
+                    "controller.u_limits",
+                    format!("[{lo}, {hi}]"),
+                    "must satisfy u_min < u_max",
+                ));
+            }
+        }
+
+        let sm = &self.simulation;
+        positive("simulation.t_end", sm.t_end)?;
+        if let Some(s) = sm.step {
+            positive("simulation.step", s)?;
+            if s > sm.t_end {
+                return Err(FieldError::new(
+                    "simulation.step",
+                    s,
+                    format!("must be <= t_end = {}", sm.t_end),
+                ));
+            }
+        }
+        if let Some(v) = sm.rtol {
+            positive("simulation.rtol", v)?;
+        }
+        if let Some(v) = sm.atol {
+            positive("simulation.atol", v)?;
+        }
+        if let Some(v) = sm.output_interval {
+            positive("simulation.output_interval", v)?;
+        }
+        if let Some(v) = sm.final_window {
+            positive("simulation.final_window", v)?;
+            if v > sm.t_end {
+                return Err(FieldError::new(
+                    "simulation.final_window",
+                    v,
+                    format!("must be <= t_end = {}", sm.t_end),
+                ));
+            }
+        }
+        if let Some(v) = sm.divergence_bound {
+            positive("simulation.divergence_bound", v)?;
+        }
+        match sm.mode {
+            Mode::Sampled => {
+                let Some(ts) = sm.sample_period else {
+                    return Err(FieldError::new(
+                        "simulation.sample_period",
+                        "(missing)",
+                        "required in sampled mode",
+                    ));
+                };
+                positive("simulation.sample_period", ts)?;
+                if ts > sm.t_end {
+                    return Err(FieldError::new(
+                        "simulation.sample_period",
+                        ts,
+                        format!("must be <= t_end = {}", sm.t_end),
+                    ));
+                }
+                if let Some(s) = sm.substeps {
+                    if s == 0 || s > 10_000 {
+                        return Err(FieldError::new(
+                            "simulation.substeps",
+                            s,
+                            "must be in 1..=10000",
+                        ));
+                    }
+                }
+                if (sm.t_end / ts) > 1e10 {
+                    return Err(FieldError::new(
+                        "simulation.sample_period",
+                        ts,
+                        "t_end / sample_period must be <= 1e10",
+                    ));
+                }
+            }
+            Mode::Continuous => {
+                if sm.sample_period.is_some() {
+                    return Err(FieldError::new(
+                        "simulation.sample_period",
+                        sm.sample_period.unwrap_or_default(),
+                        "only allowed in sampled mode (mode = \"sampled\")",
+                    ));
+                }
+                if c.phi_d == PhiDSource::Table {
+                    return Err(FieldError::new(
+                        "controller.phi_d",
+                        "\"table\"",
+                        "a phi_d table is indexed by sample: only allowed in sampled mode",
+                    ));
+                }
+                let noisy = self
+                    .sensor
+                    .noise_std
+                    .as_ref()
+                    .is_some_and(|v| v.iter().any(|&x| x != 0.0))
+                    || self
+                        .sensor
+                        .quantum
+                        .as_ref()
+                        .is_some_and(|v| v.iter().any(|&x| x != 0.0));
+                if noisy {
+                    return Err(FieldError::new(
+                        "sensor",
+                        "noise/quantisation",
+                        "sensor models act at samples: only allowed in sampled mode",
+                    ));
+                }
+                let dp = DpOptions {
+                    rtol: sm.rtol.unwrap_or(1e-8),
+                    atol: sm.atol.unwrap_or(1e-10),
+                    ..DpOptions::default()
+                };
+                dp.validate("simulation")?;
+            }
+        }
+        if let Some(v) = &self.sensor.noise_std {
+            len("sensor.noise_std", v, n, "one per state")?;
+            each("sensor.noise_std", v, non_negative)?;
+        }
+        if let Some(v) = &self.sensor.quantum {
+            len("sensor.quantum", v, n, "one per state")?;
+            each("sensor.quantum", v, non_negative)?;
+        }
+        Ok(())
+    }
+
+    /// The bound δ the controller is told.
+    pub fn delta(&self) -> f64 {
+        self.plant
+            .delta
+            .unwrap_or_else(|| self.plant.disturbance.bound())
+    }
+}
