@@ -1,0 +1,197 @@
+//! End-to-end tests of the `dcarc` binary: outputs, exit codes, messages,
+//! and that a failed run leaves nothing that looks complete.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn dcarc() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_dcarc"))
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+}
+
+#[test]
+fn run_writes_every_output_and_the_bound_holds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = dcarc()
+        .args(["run"])
+        .arg(example("first_order_dcarc.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["trajectory.csv", "summary.json", "plot.png", "plot.svg"] {
+        let m = std::fs::metadata(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
+        assert!(m.len() > 100, "{f} is nearly empty");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["envelope_held"], true);
+    assert_eq!(s["final_error_within_bound"], true);
+    let bound = s["predicted_final_bound"].as_f64().unwrap();
+    assert!(
+        (bound - (0.005f64 / 10.0).sqrt()).abs() < 1e-12,
+        "√(ε/k) = {bound}"
+    );
+    assert!(s["run"]["metrics"]["rms_e"].as_f64().unwrap().is_finite());
+    // CSV header and one row per output interval (20 s / 2 ms + 1).
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in [
+        "t",
+        "y_d",
+        "y",
+        "e",
+        "u",
+        "u_f",
+        "u_s1",
+        "u_s2",
+        "theta_hat1",
+        "theta_hat4",
+        "tau1",
+        "v_envelope",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == col),
+            "column {col} missing in {header}"
+        );
+    }
+    assert_eq!(csv.lines().count(), 1 + 10_001);
+    assert!(std::fs::read_to_string(out.join("plot.svg"))
+        .unwrap()
+        .contains("theta_hat1"));
+    // A second run into the same directory is refused without --force, accepted with it.
+    let o = dcarc()
+        .args(["run"])
+        .arg(example("first_order_dcarc.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    let o = dcarc()
+        .args(["run", "--quiet", "--force"])
+        .arg(example("first_order_arc.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let s = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(s.contains("\"controller\": \"arc\""));
+}
+
+fn run_bad(doc: &str) -> (i32, String, bool) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scn = tmp.path().join("bad.toml");
+    std::fs::write(&scn, doc).unwrap();
+    let out = tmp.path().join("out");
+    let o = dcarc()
+        .args(["run"])
+        .arg(&scn)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let leftovers = std::fs::read_dir(tmp.path()).unwrap().count() > 1;
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        leftovers,
+    )
+}
+
+#[test]
+fn invalid_scenarios_exit_non_zero_with_field_value_rule_and_no_output() {
+    let base = std::fs::read_to_string(example("first_order_dcarc.toml")).unwrap();
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "epsilon = 0.005",
+            "epsilon = 0.0",
+            &["controller.epsilon", "0", "> 0"],
+        ),
+        ("k = 10.0", "k = -3.0", &["controller.k", "-3", "> 0"]),
+        (
+            "theta = [0.5, 1.0, -0.8, -0.3]",
+            "theta = [0.5, 3.0, -0.8, -0.3]",
+            &["plant.theta[1]", "3", "inside"],
+        ),
+        (
+            "theta_min = [-1.0, 0.0, -2.0, -1.0]",
+            "theta_min = [-1.0, 2.0, -2.0, -1.0]",
+            &["plant.theta_min[1]", "2", "< plant.theta_max[1]"],
+        ),
+        (
+            "gamma = [200.0, 200.0, 200.0, 200.0]",
+            "gamma = [200.0, -1.0, 200.0, 200.0]",
+            &["controller.gamma[1]", "-1", ">= 0"],
+        ),
+        (
+            "k = 10.0",
+            "k = 10.0\nkp = 3.0",
+            &["controller", "unknown field `kp`"],
+        ),
+        ("k = 10.0", "k = \"ten\"", &["controller.k", "invalid type"]),
+        (
+            "epsilon = 0.005",
+            "epsilon = nan",
+            &["controller.epsilon", "NaN"],
+        ),
+        (
+            "t_end = 20.0",
+            "t_end = 20.0\nsample_period = -1.0",
+            &["simulation.sample_period"],
+        ),
+        (
+            "{ kind = \"constant\" },",
+            "{ kind = \"cubic\" },",
+            &["plant.regressor", "unknown variant `cubic`"],
+        ),
+    ];
+    for (from, to, needles) in cases {
+        assert!(base.contains(from), "test setup: {from}");
+        let (code, err, leftovers) = run_bad(&base.replacen(from, to, 1));
+        assert_eq!(code, 2, "{to}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "{to}: message lacks {n:?}: {err}");
+        }
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!leftovers, "{to}: output left behind");
+    }
+    // An empty regressor is refused by name.
+    let doc = base.replace(
+        "regressor = [\n    { kind = \"constant\" },\n    { kind = \"sin\", omega = 2.0 },\n    { kind = \"tanh\", c = 0.05 },\n    { kind = \"signed_square\" },\n]",
+        "regressor = []",
+    );
+    let (code, err, _) = run_bad(&doc);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("plant.regressor") && err.contains("at least one term"),
+        "{err}"
+    );
+}
+
+#[test]
+fn design_prints_conditions() {
+    let o = dcarc()
+        .args(["design", "--json"])
+        .arg(example("first_order_dcarc.toml"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["lambda_v"], 20.0);
+    assert!(v["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|c| c["holds"] == true));
+}
