@@ -10,11 +10,12 @@ use crate::error::DesignError;
 use crate::law::{
     Compensator, Controller, DeltaPhi, FaultInput, Gains, LawDims, LawParams, RegressorSource,
 };
+use crate::lyapunov::{solve_lyapunov, LyapunovError};
 use crate::model::Model;
 use crate::param::{AdaptationRate, ParamBox};
 use crate::robust::HBound;
 use crate::scalar::{to_f64, Real};
-use nalgebra::{DefaultAllocator, Dim, OVector, U1};
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// Maximum number of conditions a report lists.
 pub const MAX_CONDITIONS: usize = 12;
@@ -127,6 +128,9 @@ pub struct DesignReport {
     pub predicted_final_vs: f64,
     /// Final bound on the output error `|e_1(∞)|` (√(ε/k) for n = 1, Theorem 1/2).
     pub predicted_final_e1: f64,
+    /// `c` with `|e_1| ≤ c √V_s` (spec §4: `√(2/λ_min(P_ξ))` for n ≥ 2, √2 for n = 1
+    /// without compensator, `√2 + ‖C_c‖√(2/λ_min(P_ξ))` for n = 1 with one).
+    pub e1_per_sqrt_vs: f64,
     /// Every inequality checked.
     pub conditions: Conditions,
 }
@@ -136,6 +140,11 @@ impl DesignReport {
     /// `V(t) ≤ e^{−λ_V t} V(0) + (ε/λ_V)(1 − e^{−λ_V t})` (eq. (38)).
     pub fn vs_envelope(&self, v0: f64, t: f64) -> f64 {
         lyapunov_envelope(self.lambda_v, self.epsilon, v0, t)
+    }
+
+    /// The bound on `|e_1(t)|` implied by a bound `v` on `V_s(t)`.
+    pub fn e1_bound(&self, v: f64) -> f64 {
+        self.e1_per_sqrt_vs * libm::sqrt(v.max(0.0))
     }
 }
 
@@ -319,6 +328,7 @@ where
         epsilon: eps,
         predicted_final_vs: eps / lambda_v,
         predicted_final_e1: libm::sqrt(eps / k),
+        e1_per_sqrt_vs: core::f64::consts::SQRT_2,
         conditions: conds,
     };
     let params = LawParams {
@@ -339,4 +349,456 @@ where
         fault_input: FaultInput::HoldLast,
     };
     Ok((Controller { model, params }, report))
+}
+
+/// Inputs of the normal-form design (§4, eqs. (22)–(38)).
+#[derive(Debug, Clone)]
+pub struct NormalFormSpec<'a, T: Real, P: Dim, NC: Dim, NX: Dim>
+where
+    DefaultAllocator: Allocator<P> + Allocator<NC> + Allocator<NC, NC> + Allocator<NX, NX>,
+{
+    /// ARC (`Measured`) or DCARC (`Desired`).
+    pub source: RegressorSource,
+    /// θ_min, θ_max.
+    pub theta_box: ParamBox<T, P>,
+    /// Γ.
+    pub gamma: AdaptationRate<T, P>,
+    /// k, ε, k_s1, robust form, h.
+    pub gains: Gains<T>,
+    /// `L̄ = [l_1, …, l_{n−1}]` of eq. (25) (empty for n = 1).
+    pub l_bar: &'a [T],
+    /// The compensator (24) (`Compensator::none` for n_c = 0).
+    pub compensator: Compensator<T, NC>,
+    /// `Q_ξ` of (30), symmetric positive definite; `None` ⇒ identity.
+    pub q_xi: Option<OMatrix<T, NX, NX>>,
+    /// `k_Q` of (34), `0 < k_Q < λ_min(Q_ξ)`; `None` ⇒ `λ_min(Q_ξ)/2`.
+    pub k_q: Option<T>,
+    /// `δ_φ` of (23), `|φ̃ᵀθ| ≤ δ_φᵀ|e|`, n entries, a bound valid on the
+    /// operating region (DCARC only; ARC has no φ̃ term and ignores it).
+    pub delta_phi: &'a [T],
+}
+
+/// The error system of (28)–(30) and the constants of (32)–(34).
+#[derive(Debug, Clone, PartialEq)]
+pub struct XiSystem<T: Real, NX: Dim>
+where
+    DefaultAllocator: Allocator<NX, NX> + Allocator<NX>,
+{
+    /// `A_ξ` of (29).
+    pub a_xi: OMatrix<T, NX, NX>,
+    /// `B_ξ` of (29).
+    pub b_xi: OVector<T, NX>,
+    /// `Q_ξ`.
+    pub q_xi: OMatrix<T, NX, NX>,
+    /// `P_ξ`, the solution of (30).
+    pub p_xi: OMatrix<T, NX, NX>,
+    /// `‖A_ξᵀP_ξ + P_ξA_ξ + Q_ξ‖_F / ‖Q_ξ‖_F`.
+    pub lyapunov_residual: T,
+    /// λ_min(P_ξ).
+    pub lambda_min_p: T,
+    /// λ_max(P_ξ).
+    pub lambda_max_p: T,
+    /// λ_min(Q_ξ).
+    pub lambda_min_q: T,
+    /// k_Q used.
+    pub k_q: T,
+    /// `δ_ξ` of (32): `δ_φ,n`.
+    pub delta_xi: T,
+    /// `δ_xξ` of (32): `‖[δ_φ,1 … δ_φ,n−1]‖ + δ_φ,n ‖[C_c, L̄ᵀ]‖`.
+    pub delta_x_xi: T,
+}
+
+impl<T: Real, NX: Dim> XiSystem<T, NX>
+where
+    DefaultAllocator: Allocator<NX, NX> + Allocator<NX>,
+{
+    /// `V_s = ½ x_ξᵀ P_ξ x_ξ + ½ ξ²` of (37), with `x_ξ = [x_c; e_1 … e_{n−1}]`
+    /// given as its two parts.
+    pub fn lyapunov_value(&self, x_c: &[T], e: &[T], xi: T) -> T {
+        let nc = x_c.len();
+        let nx = self.p_xi.nrows();
+        let comp = |i: usize| if i < nc { x_c[i] } else { e[i - nc] };
+        let mut v = T::zero();
+        for i in 0..nx {
+            for j in 0..nx {
+                v += comp(i) * self.p_xi[(i, j)] * comp(j);
+            }
+        }
+        crate::scalar::c::<T>(0.5) * (v + xi * xi)
+    }
+}
+
+/// A designed normal-form controller with its report and error system.
+pub type NormalFormDesign<T, M, N, P, NC, NX> =
+    (Controller<T, M, N, P, NC>, DesignReport, XiSystem<T, NX>);
+
+fn check_finite<T: Real>(name: &'static str, v: &[T]) -> Result<(), DesignError> {
+    for (i, &x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(DesignError::InvalidValue {
+                name,
+                index: Some(i),
+                value: to_f64(x),
+                rule: "must be finite",
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Builds `A_ξ` and `B_ξ` of (29) for `x_ξ = [x_c; e_1 … e_{n−1}]`:
+///
+/// ```text
+///        ⎡ A_c    B_c s₁ᵀ ⎤        n ≥ 2:  B_ξ = [0 … 0 1]ᵀ
+/// A_ξ =  ⎢ 0      S       ⎥        n = 1:  A_ξ = A_c − B_c C_c,  B_ξ = B_c
+///        ⎣ −C_c   −L̄ᵀ     ⎦
+/// ```
+/// `n` is the plant order, `l_bar` has n − 1 entries, `nx` = n_c + n − 1.
+pub fn xi_matrices<T: Real, NC: Dim, NX: Dim>(
+    n: usize,
+    l_bar: &[T],
+    comp: &Compensator<T, NC>,
+    nx: NX,
+) -> (OMatrix<T, NX, NX>, OVector<T, NX>)
+where
+    DefaultAllocator: Allocator<NC> + Allocator<NC, NC> + Allocator<NX, NX> + Allocator<NX>,
+{
+    let nc = comp.len();
+    let mut a = OMatrix::<T, NX, NX>::zeros_generic(nx, nx);
+    let mut b = OVector::<T, NX>::zeros_generic(nx, U1);
+    if n == 1 {
+        for i in 0..nc {
+            b[i] = comp.b[i];
+            for j in 0..nc {
+                a[(i, j)] = comp.a[(i, j)] - comp.b[i] * comp.c[j];
+            }
+        }
+        return (a, b);
+    }
+    // Rows of x_c: ẋ_c = A_c x_c + B_c e_1.
+    for i in 0..nc {
+        for j in 0..nc {
+            a[(i, j)] = comp.a[(i, j)];
+        }
+        a[(i, nc)] = comp.b[i];
+    }
+    // Rows of e_1 … e_{n−2}: ė_i = e_{i+1}.
+    for i in 0..n.saturating_sub(2) {
+        a[(nc + i, nc + i + 1)] = T::one();
+    }
+    // Row of e_{n−1}: ė_{n−1} = e_n = ξ − L̄ᵀē − C_c x_c.
+    let last = nc + n - 2;
+    for j in 0..nc {
+        a[(last, j)] = -comp.c[j];
+    }
+    for j in 0..n - 1 {
+        a[(last, nc + j)] = -l_bar[j];
+    }
+    b[last] = T::one();
+    (a, b)
+}
+
+/// Designs the normal-form ARC/DCARC controller of §4 (eqs. (22)–(38)).
+///
+/// Checks, and refuses with the failing condition and both sides' numbers:
+/// the box and Γ; `k > 0`, `ε > 0`; finite `L̄`, compensator and δ_φ;
+/// `A_ξ` Hurwitz (so `G_ξ(s)` of (26) is stable); the Lyapunov equation (30)
+/// solved with a small residual and `P_ξ` s.p.d.; `0 < k_Q < λ_min(Q_ξ)`; and
+/// (34) `k_s1 ≥ k + δ_ξ + δ_xξ²/(2k_Q)`. Reports λ_V of (38), the final bound
+/// `V_s(∞) ≤ ε/λ_V` and the implied bound on `|e_1(∞)|` (spec §4).
+///
+/// `nx` is the dimension value of `x_ξ` and must equal `n_c + n − 1`
+/// (`Const<…>` for embedded code, `Dyn(..)` otherwise).
+pub fn normal_form<T: Real, M: Model<T>, N: Dim, P: Dim, NC: Dim, NX: Dim>(
+    model: M,
+    spec: NormalFormSpec<'_, T, P, NC, NX>,
+    n_dim: N,
+    nx_dim: NX,
+) -> Result<NormalFormDesign<T, M, N, P, NC, NX>, DesignError>
+where
+    DefaultAllocator: LawDims<N, P, NC> + Allocator<NX, NX> + Allocator<NX>,
+{
+    let n = n_dim.value();
+    let nc = spec.compensator.len();
+    let nx = nx_dim.value();
+    if n == 0 {
+        return Err(DesignError::Dimension {
+            name: "plant order n",
+            expected: 1,
+            found: 0,
+        });
+    }
+    if nx != nc + n - 1 {
+        return Err(DesignError::Dimension {
+            name: "dimension of x_xi (n_c + n - 1)",
+            expected: nc + n - 1,
+            found: nx,
+        });
+    }
+    if spec.l_bar.len() != n - 1 {
+        return Err(DesignError::Dimension {
+            name: "l_bar length (n - 1)",
+            expected: n - 1,
+            found: spec.l_bar.len(),
+        });
+    }
+    let p = spec.theta_box.len();
+    if model.num_params() != p {
+        return Err(DesignError::Dimension {
+            name: "model regressor length",
+            expected: p,
+            found: model.num_params(),
+        });
+    }
+    if spec.gamma.diagonal().len() != p {
+        return Err(DesignError::Dimension {
+            name: "gamma length",
+            expected: p,
+            found: spec.gamma.diagonal().len(),
+        });
+    }
+    let dphi_needed = spec.source == RegressorSource::Desired;
+    if dphi_needed && spec.delta_phi.len() != n {
+        return Err(DesignError::Dimension {
+            name: "delta_phi length (n)",
+            expected: n,
+            found: spec.delta_phi.len(),
+        });
+    }
+    check_finite("l_bar", spec.l_bar)?;
+    check_finite("compensator A_c", spec.compensator.a.as_slice())?;
+    check_finite("compensator B_c", spec.compensator.b.as_slice())?;
+    check_finite("compensator C_c", spec.compensator.c.as_slice())?;
+    if dphi_needed {
+        for (i, &d) in spec.delta_phi.iter().enumerate() {
+            if !(d.is_finite() && d >= T::zero()) {
+                return Err(DesignError::InvalidValue {
+                    name: "delta_phi",
+                    index: Some(i),
+                    value: to_f64(d),
+                    rule: "must be finite and >= 0",
+                });
+            }
+        }
+    }
+    let mut conds = Conditions::default();
+    validate_gains(&spec.gains, &mut conds)?;
+    let g = spec.gains;
+    let comp = spec.compensator;
+
+    // (29)–(30): the error system and its Lyapunov function.
+    let (a_xi, b_xi) = xi_matrices(n, spec.l_bar, &comp, nx_dim);
+    let q_xi = spec
+        .q_xi
+        .unwrap_or_else(|| OMatrix::<T, NX, NX>::identity_generic(nx_dim, nx_dim));
+    check_finite("q_xi", q_xi.as_slice())?;
+    let (p_xi, residual, lambda_min_p, lambda_max_p, lambda_min_q) = if nx == 0 {
+        (
+            OMatrix::<T, NX, NX>::zeros_generic(nx_dim, nx_dim),
+            T::zero(),
+            T::one(),
+            T::one(),
+            T::one(),
+        )
+    } else {
+        let (lq_min, _) = crate::lyapunov::symmetric_extreme_eigenvalues(&q_xi);
+        if !conds.check_ge(
+            "Q_xi symmetric positive definite: lambda_min(Q_xi) > 0",
+            to_f64(lq_min),
+            0.0,
+            true,
+        ) {
+            return Err(conds.first_failure().unwrap_or(DesignError::Lyapunov {
+                reason: "Q_xi",
+                residual: 0.0,
+            }));
+        }
+        let sol = solve_lyapunov(&a_xi, &q_xi).map_err(|e| match e {
+            LyapunovError::NotHurwitz { .. } | LyapunovError::Singular => DesignError::NotHurwitz {
+                gershgorin_bound: max_real_part_estimate(&a_xi),
+            },
+            LyapunovError::NoConvergence { residual, .. } => DesignError::Lyapunov {
+                reason: "no convergence",
+                residual: to_f64(residual),
+            },
+            LyapunovError::NotPositiveDefinite { lambda_min } => DesignError::Lyapunov {
+                reason: "P_xi not positive definite",
+                residual: to_f64(lambda_min),
+            },
+            _ => DesignError::Lyapunov {
+                reason: "invalid input",
+                residual: f64::NAN,
+            },
+        })?;
+        conds.check_ge(
+            "A_xi Hurwitz (29): Lyapunov equation (30) solvable with P_xi > 0",
+            1.0,
+            0.0,
+            true,
+        );
+        conds.check_lt(
+            "(30) relative Lyapunov residual < 1e-8 (f64) / 1e-3 (f32)",
+            to_f64(sol.residual),
+            residual_limit::<T>(),
+        );
+        conds.check_ge(
+            "P_xi symmetric positive definite: lambda_min(P_xi) > 0",
+            to_f64(sol.lambda_min),
+            0.0,
+            true,
+        );
+        (sol.p, sol.residual, sol.lambda_min, sol.lambda_max, lq_min)
+    };
+    if let Some(f) = conds.first_failure() {
+        return Err(f);
+    }
+
+    // (32): δ_ξ and δ_xξ from δ_φ of (23).
+    let (delta_xi, delta_x_xi) = if dphi_needed {
+        let dn = spec.delta_phi[n - 1];
+        let mut dbar2 = T::zero();
+        for &d in &spec.delta_phi[..n - 1] {
+            dbar2 += d * d;
+        }
+        let cl2 = comp.c.norm_squared() + spec.l_bar.iter().fold(T::zero(), |a, &l| a + l * l);
+        (dn, dbar2.sqrt() + dn * cl2.sqrt())
+    } else {
+        (T::zero(), T::zero())
+    };
+
+    // (34): k_Q and k_s1.
+    let k_q = if nx == 0 {
+        T::one()
+    } else {
+        spec.k_q.unwrap_or(lambda_min_q * crate::scalar::c(0.5))
+    };
+    if nx > 0 {
+        conds.check_ge("(34) k_Q > 0", to_f64(k_q), 0.0, true);
+        conds.check_lt(
+            "(34) k_Q < lambda_min(Q_xi)",
+            to_f64(k_q),
+            to_f64(lambda_min_q),
+        );
+        if let Some(f) = conds.first_failure() {
+            return Err(f);
+        }
+    }
+    let required = g.k + delta_xi + delta_x_xi * delta_x_xi / (crate::scalar::c::<T>(2.0) * k_q);
+    let k_s1 = resolve_k_s1(
+        &g,
+        required,
+        "(34) k_s1 >= k + delta_xi + delta_xxi^2/(2 k_Q)",
+        &mut conds,
+    )?;
+
+    // (38): λ_V and the predicted bounds.
+    let k = to_f64(g.k);
+    let eps = to_f64(g.epsilon);
+    let lambda_v = if nx == 0 {
+        2.0 * k
+    } else {
+        ((to_f64(lambda_min_q) - to_f64(k_q)) / to_f64(lambda_max_p)).min(2.0 * k)
+    };
+    let lmin_p = to_f64(lambda_min_p);
+    let e1_per_sqrt_vs = if n >= 2 {
+        libm::sqrt(2.0 / lmin_p)
+    } else if nc == 0 {
+        core::f64::consts::SQRT_2
+    } else {
+        core::f64::consts::SQRT_2
+            + libm::sqrt(to_f64(comp.c.norm_squared())) * libm::sqrt(2.0 / lmin_p)
+    };
+    let vs_final = eps / lambda_v;
+    let report = DesignReport {
+        n,
+        n_c: nc,
+        k_s1: to_f64(k_s1),
+        k_s1_required: to_f64(required),
+        lambda_v,
+        epsilon: eps,
+        predicted_final_vs: vs_final,
+        predicted_final_e1: e1_per_sqrt_vs * libm::sqrt(vs_final),
+        e1_per_sqrt_vs,
+        conditions: conds,
+    };
+
+    // Step constants: ξ = lᵀe + C_c x_c, P_ξB_ξ split into x_c and ē parts.
+    let mut l = OVector::<T, N>::from_element_generic(n_dim, U1, T::one());
+    for i in 0..n - 1 {
+        l[i] = spec.l_bar[i];
+    }
+    let ncd = comp.b.shape_generic().0;
+    let mut pb_c = OVector::<T, NC>::zeros_generic(ncd, U1);
+    let mut pb_e = OVector::<T, N>::zeros_generic(n_dim, U1);
+    for i in 0..nx {
+        let mut acc = T::zero();
+        for j in 0..nx {
+            acc += p_xi[(i, j)] * b_xi[j];
+        }
+        if i < nc {
+            pb_c[i] = acc;
+        } else {
+            pb_e[i - nc] = acc;
+        }
+    }
+    let ca = comp.a.tr_mul(&comp.c);
+    let cb = comp.c.dot(&comp.b);
+    let xi_sys = XiSystem {
+        a_xi,
+        b_xi,
+        q_xi,
+        p_xi,
+        lyapunov_residual: residual,
+        lambda_min_p,
+        lambda_max_p,
+        lambda_min_q,
+        k_q,
+        delta_xi,
+        delta_x_xi,
+    };
+    let params = LawParams {
+        source: spec.source,
+        theta_box: spec.theta_box,
+        gamma: spec.gamma,
+        l,
+        comp,
+        ca,
+        cb,
+        pb_c,
+        pb_e,
+        k_s1,
+        delta_phi: None,
+        gains: g,
+        projection: true,
+        u_limits: None,
+        fault_input: FaultInput::HoldLast,
+    };
+    Ok((Controller { model, params }, report, xi_sys))
+}
+
+fn residual_limit<T: Real>() -> f64 {
+    if T::default_epsilon() > crate::scalar::c::<T>(1e-10) {
+        1e-3
+    } else {
+        1e-8
+    }
+}
+
+/// A cheap upper estimate of the largest real part of A's eigenvalues for the
+/// error message (Gershgorin discs): `max_i (a_ii + Σ_{j≠i} |a_ij|)`.
+fn max_real_part_estimate<T: Real, NX: Dim>(a: &OMatrix<T, NX, NX>) -> f64
+where
+    DefaultAllocator: Allocator<NX, NX>,
+{
+    let mut m = f64::NEG_INFINITY;
+    for i in 0..a.nrows() {
+        let mut r = to_f64(a[(i, i)]);
+        for j in 0..a.ncols() {
+            if j != i {
+                r += to_f64(a[(i, j)].abs());
+            }
+        }
+        m = m.max(r);
+    }
+    m
 }

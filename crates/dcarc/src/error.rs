@@ -39,8 +39,9 @@ pub enum DesignError {
     },
     /// `A_ξ` of eq. (29) is not Hurwitz, so `G_ξ(s)` of eq. (26) is unstable.
     NotHurwitz {
-        /// Largest real part of the eigenvalues found (≥ 0), when it could be estimated.
-        max_real_part: f64,
+        /// Gershgorin upper bound on the largest real part of the eigenvalues
+        /// (the `no_std` core computes no eigenvalues; `dcarc design` prints them).
+        gershgorin_bound: f64,
     },
     /// The Lyapunov equation (30) could not be solved to the required accuracy.
     Lyapunov {
@@ -66,9 +67,9 @@ impl fmt::Display for DesignError {
             DesignError::Condition { name, lhs, rhs } => {
                 write!(f, "design condition {name} fails: lhs = {lhs}, rhs = {rhs}")
             }
-            DesignError::NotHurwitz { max_real_part } => write!(
+            DesignError::NotHurwitz { gershgorin_bound } => write!(
                 f,
-                "A_xi (29) is not Hurwitz (largest eigenvalue real part = {max_real_part} >= 0): \
+                "A_xi (29) is not Hurwitz (Gershgorin bound on the eigenvalues' real parts: {gershgorin_bound}): \
                  G_xi(s) of (26) is unstable; choose l_bar / the compensator so that \
                  s^(n-1) + l_(n-1) s^(n-2) + ... + l_1 + G_c(s) has its roots in the open left half-plane"
             ),

@@ -81,7 +81,10 @@ pub mod table;
 
 pub use nalgebra;
 
-pub use design::{first_order, Condition, Conditions, DesignReport, FirstOrderSpec};
+pub use design::{
+    first_order, normal_form, Condition, Conditions, DesignReport, FirstOrderSpec, NormalFormSpec,
+    XiSystem,
+};
 pub use error::DesignError;
 pub use law::{
     Compensator, Controller, ControllerState, DeltaPhi, Fault, FaultInput, Gains, LawDims,
