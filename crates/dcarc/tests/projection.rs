@@ -7,8 +7,10 @@ use proptest::prelude::*;
 
 /// A random box of dimension 1..=6 with a random θ̂ in it (sometimes on a face)
 /// and a random true θ inside.
-fn box_and_points(
-) -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+/// (θ_min, θ_max, θ̂, θ, •, Γ).
+type Case = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
+fn box_and_points() -> impl Strategy<Value = Case> {
     (1usize..=6).prop_flat_map(|p| {
         (
             prop::collection::vec(-100.0..100.0f64, p),
