@@ -62,28 +62,11 @@ fn main() -> ExitCode {
 fn design(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
     let scenario = dcarc_sim::Scenario::from_file(path)?;
     let setup = dcarc_sim::Setup::new(&scenario)?;
-    let d = run::design_json(&setup.report);
+    let d = run::design_json(&setup);
     if json {
         println!("{}", serde_json::to_string_pretty(&d)?);
     } else {
-        println!(
-            "design of {} ({:?})",
-            scenario.name, scenario.controller.law
-        );
-        for c in &d.conditions {
-            println!(
-                "  [{}] {:<55} lhs = {:<12.6} rhs = {:<12.6}",
-                if c.holds { "ok" } else { "FAIL" },
-                c.name,
-                c.lhs,
-                c.rhs
-            );
-        }
-        println!("  k_s1 = {} (required >= {})", d.k_s1, d.k_s1_required);
-        println!(
-            "  lambda_V = {}, V(inf) <= {:.4e}, |e_1(inf)| <= {:.4e}",
-            d.lambda_v, d.predicted_final_vs, d.predicted_final_e1
-        );
+        run::print_design(&scenario.name, &d);
     }
     Ok(())
 }

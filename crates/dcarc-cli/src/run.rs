@@ -141,8 +141,11 @@ pub struct Summary<'a> {
     pub status: &'a str,
     /// Error message when the run stopped early.
     pub error: Option<String>,
-    /// Predicted final bound on |e_1|: √(ε/k) for the first-order laws (Theorems 1/2).
+    /// Predicted final bound on |e_1|: √(ε/k) for the first-order laws (Theorems 1/2),
+    /// `c √(ε/λ_V)` for the normal form (Theorem 3, spec §4).
     pub predicted_final_bound: f64,
+    /// What `run.metrics.envelope_max_excess` measures: `"z^2"` (Theorem 1/2) or `"V_s"` (Theorem 3).
+    pub envelope_quantity: &'a str,
     /// Whether the final-window max |e_1| is within the predicted bound.
     pub final_error_within_bound: Option<bool>,
     /// Whether the Theorem 1/2 part A envelope held along the run (max excess ≤ tolerance).
@@ -155,22 +158,52 @@ pub struct Summary<'a> {
     pub run: Option<RunSummary>,
 }
 
-/// The design report as JSON.
+/// The design report as JSON (what `dcarc design --json` prints).
 #[derive(Debug, Serialize)]
 pub struct DesignJson {
+    /// Plant order n.
+    pub n: usize,
+    /// Compensator order n_c.
+    pub n_c: usize,
+    /// `A_ξ` of (29), rows.
+    pub a_xi: Vec<Vec<f64>>,
+    /// Eigenvalues of `A_ξ` as `[re, im]` pairs.
+    pub a_xi_eigenvalues: Vec<[f64; 2]>,
+    /// `B_ξ` of (29).
+    pub b_xi: Vec<f64>,
+    /// `Q_ξ` of (30), rows.
+    pub q_xi: Vec<Vec<f64>>,
+    /// `P_ξ` solving (30), rows.
+    pub p_xi: Vec<Vec<f64>>,
+    /// `‖A_ξᵀP_ξ + P_ξA_ξ + Q_ξ‖_F/‖Q_ξ‖_F`.
+    pub lyapunov_residual: f64,
+    /// λ_min(P_ξ) (null for n = 1 without compensator).
+    pub lambda_min_p: Option<f64>,
+    /// λ_max(P_ξ).
+    pub lambda_max_p: Option<f64>,
+    /// k_Q of (34).
+    pub k_q: Option<f64>,
+    /// δ_φ of (23) used (normal form).
+    pub delta_phi: Vec<f64>,
+    /// δ_ξ of (32).
+    pub delta_xi: f64,
+    /// δ_xξ of (32).
+    pub delta_x_xi: f64,
+    /// Region of validity of a catalogue δ_φ.
+    pub operating_region: Option<Vec<f64>>,
     /// k_s1 used.
     pub k_s1: f64,
-    /// Smallest k_s1 allowed.
+    /// Smallest k_s1 allowed by (12)/(34).
     pub k_s1_required: f64,
-    /// λ_V.
+    /// λ_V of (38).
     pub lambda_v: f64,
     /// ε.
     pub epsilon: f64,
-    /// V_s(∞) bound.
+    /// `V_s(∞) ≤ ε/λ_V`.
     pub predicted_final_vs: f64,
-    /// |e_1(∞)| bound.
+    /// Bound on `|e_1(∞)|`.
     pub predicted_final_e1: f64,
-    /// Every condition checked.
+    /// Every condition checked, `{name, lhs, rhs, holds}`.
     pub conditions: Vec<ConditionJson>,
 }
 
@@ -187,9 +220,46 @@ pub struct ConditionJson {
     pub holds: bool,
 }
 
-/// Converts a design report.
-pub fn design_json(r: &dcarc::DesignReport) -> DesignJson {
+fn rows(m: &dcarc::nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
+
+/// The design of a scenario as JSON.
+pub fn design_json(setup: &Setup) -> DesignJson {
+    let r = &setup.report;
+    let xi = &setup.xi;
+    let nx = xi.a_xi.nrows();
+    let eig = if nx == 0 {
+        Vec::new()
+    } else {
+        let mut v: Vec<[f64; 2]> = xi
+            .a_xi
+            .complex_eigenvalues()
+            .iter()
+            .map(|c| [c.re, c.im])
+            .collect();
+        v.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        v
+    };
+    let some = |v: f64| (nx > 0).then_some(v);
     DesignJson {
+        n: r.n,
+        n_c: r.n_c,
+        a_xi: rows(&xi.a_xi),
+        a_xi_eigenvalues: eig,
+        b_xi: xi.b_xi.iter().copied().collect(),
+        q_xi: rows(&xi.q_xi),
+        p_xi: rows(&xi.p_xi),
+        lyapunov_residual: xi.lyapunov_residual,
+        lambda_min_p: some(xi.lambda_min_p),
+        lambda_max_p: some(xi.lambda_max_p),
+        k_q: some(xi.k_q),
+        delta_phi: setup.delta_phi.clone(),
+        delta_xi: xi.delta_xi,
+        delta_x_xi: xi.delta_x_xi,
+        operating_region: setup.region.clone(),
         k_s1: r.k_s1,
         k_s1_required: r.k_s1_required,
         lambda_v: r.lambda_v,
@@ -208,6 +278,44 @@ pub fn design_json(r: &dcarc::DesignReport) -> DesignJson {
             })
             .collect(),
     }
+}
+
+/// Prints the design report for people.
+pub fn print_design(name: &str, d: &DesignJson) {
+    println!("design of {name}: n = {}, n_c = {}", d.n, d.n_c);
+    if !d.a_xi.is_empty() {
+        println!("  A_xi (29) = {:?}", d.a_xi);
+        println!("  eigenvalues of A_xi = {:?}", d.a_xi_eigenvalues);
+        println!(
+            "  P_xi (30) = {:?}   (residual {:.2e})",
+            d.p_xi, d.lyapunov_residual
+        );
+        println!(
+            "  lambda(P_xi) in [{:.6}, {:.6}], k_Q = {:.6}",
+            d.lambda_min_p.unwrap_or(f64::NAN),
+            d.lambda_max_p.unwrap_or(f64::NAN),
+            d.k_q.unwrap_or(f64::NAN)
+        );
+        println!(
+            "  delta_phi (23) = {:?} -> delta_xi = {:.6}, delta_xxi = {:.6} (32)",
+            d.delta_phi, d.delta_xi, d.delta_x_xi
+        );
+        if let Some(m) = &d.operating_region {
+            println!("  (delta_phi from the catalogue, valid while |x_j| <= {m:?})");
+        }
+    }
+    for c in &d.conditions {
+        let tag = if c.holds { " ok " } else { "FAIL" };
+        println!(
+            "  [{tag}] {:<62} lhs = {:<12.6} rhs = {:<12.6}",
+            c.name, c.lhs, c.rhs
+        );
+    }
+    println!("  k_s1 = {} (required >= {})", d.k_s1, d.k_s1_required);
+    println!(
+        "  lambda_V (38) = {:.6}; V_s(inf) <= eps/lambda_V = {:.4e}; |e_1(inf)| <= {:.4e}",
+        d.lambda_v, d.predicted_final_vs, d.predicted_final_e1
+    );
 }
 
 /// The tolerance on the envelope check: the bound is exact in continuous
@@ -250,10 +358,11 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         status,
         error: error.clone(),
         predicted_final_bound: bound,
+        envelope_quantity: if setup.is_first_order() { "z^2" } else { "V_s" },
         final_error_within_bound: run.as_ref().map(|r| r.metrics.max_e_final <= bound),
         envelope_held: run.as_ref().map(|r| r.metrics.envelope_max_excess <= tol),
         envelope_tolerance: tol,
-        design: design_json(&setup.report),
+        design: design_json(&setup),
         run,
     };
     write_atomic(
@@ -283,14 +392,15 @@ fn print_summary(s: &Summary<'_>, target: &Path) {
             m.rms_e, m.max_e
         );
         println!(
-            "final window  rms |e| = {:.4e}, max |e| = {:.4e}   (predicted bound sqrt(eps/k) = {:.4e}: {})",
+            "final window  rms |e| = {:.4e}, max |e| = {:.4e}   (predicted final bound = {:.4e}: {})",
             m.rms_e_final,
             m.max_e_final,
             s.predicted_final_bound,
             if s.final_error_within_bound == Some(true) { "within" } else { "EXCEEDED" }
         );
         println!(
-            "Theorem A     max[z^2 - envelope] = {:.3e} at t = {:.3} ({})",
+            "Theorem A     max[{} - envelope] = {:.3e} at t = {:.3} ({})",
+            s.envelope_quantity,
             m.envelope_max_excess,
             m.envelope_max_excess_t,
             if s.envelope_held == Some(true) {
@@ -346,7 +456,11 @@ pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
             log_y: false,
         },
         Panel {
-            title: "Tracking error |e| against the Theorem 1/2 envelope and final bound".into(),
+            title: if setup.is_first_order() {
+                "Tracking error |e| against the Theorem 1/2 envelope and final bound".into()
+            } else {
+                "Output error |e1| against the bound implied by the Theorem 3 envelope".into()
+            },
             y_label: "|e| (log)".into(),
             series: vec![
                 series(
@@ -357,13 +471,27 @@ pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
                     0,
                 ),
                 series(
-                    "envelope sqrt(e^-2kt z0^2 + eps/k (1-e^-2kt))",
+                    if setup.is_first_order() {
+                        "envelope sqrt(e^-2kt z0^2 + eps/k (1-e^-2kt))"
+                    } else {
+                        "c sqrt(V_s envelope)"
+                    },
                     t,
                     env.clone(),
                     LineStyle::Dashed,
                     1,
                 ),
-                series("sqrt(eps/k)", t, vec![bound; t.len()], LineStyle::Dotted, 2),
+                series(
+                    if setup.is_first_order() {
+                        "sqrt(eps/k)"
+                    } else {
+                        "predicted final |e1|"
+                    },
+                    t,
+                    vec![bound; t.len()],
+                    LineStyle::Dotted,
+                    2,
+                ),
             ],
             log_y: true,
         },
@@ -379,6 +507,27 @@ pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
             log_y: false,
         },
     ];
+    if !setup.is_first_order() {
+        panels.insert(
+            2,
+            Panel {
+                title: "Lyapunov function V_s (37) against its Theorem 3 envelope (38)".into(),
+                y_label: "V_s (log)".into(),
+                series: vec![
+                    series("V_s", t, r.v.clone(), LineStyle::Solid, 0),
+                    series("envelope", t, r.v_envelope.clone(), LineStyle::Dashed, 1),
+                    series(
+                        "eps/lambda_V",
+                        t,
+                        vec![setup.report.predicted_final_vs; t.len()],
+                        LineStyle::Dotted,
+                        2,
+                    ),
+                ],
+                log_y: true,
+            },
+        );
+    }
     // Estimates normalised to their box, (θ̂_i − θ_min,i)/(θ_max,i − θ_min,i) ∈ [0, 1],
     // so that parameters of different scales share one readable panel.
     let mut est = Vec::new();

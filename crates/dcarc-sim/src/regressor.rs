@@ -174,37 +174,40 @@ impl TermSpec {
         }
     }
 
-    /// For a term of the scalar state x (n = 1): `(sup |φ_i|, sup |φ_i'|)`
-    /// over the segment between `a` and `b` — closed forms used by the
-    /// catalogue bound on δ_φ (spec §3, option 3).
-    pub fn segment_bounds(&self, a: f64, b: f64) -> (f64, f64) {
-        let m = a.abs().max(b.abs());
+    /// Closed-form bounds over a box region of the state in which
+    /// `|x_i| ≤ m[i]` (0-based `m`): returns `(sup |φ_i|, sup |∂φ_i/∂x_j|)` for
+    /// the 1-based state index `j`. Used by the catalogue bounds on δ_φ
+    /// (spec §3 option 3, and (23) for the normal form). Allocation-free, so
+    /// it may run inside a controller step.
+    pub fn region_bounds(&self, m: &[f64], j: usize) -> (f64, f64) {
+        let mx = |x: usize| m[x - 1];
+        let d = |x: usize| if x == j { 1.0 } else { 0.0 };
         match self {
             TermSpec::Constant => (1.0, 0.0),
-            TermSpec::Power { k, .. } => {
+            TermSpec::Power { x, k } => {
                 let k = *k as i32;
                 let lip = if k == 0 {
                     0.0
                 } else {
-                    k as f64 * m.powi(k - 1)
+                    k as f64 * mx(*x).powi(k - 1)
                 };
-                (m.powi(k), lip)
+                (mx(*x).powi(k), d(*x) * lip)
             }
-            TermSpec::SignedSquare { .. } => (m * m, 2.0 * m),
-            TermSpec::Sin { omega, .. } | TermSpec::Cos { omega, .. } => (1.0, omega.abs()),
-            TermSpec::Tanh { c, .. } => (1.0, 1.0 / c),
+            TermSpec::SignedSquare { x } => (mx(*x) * mx(*x), d(*x) * 2.0 * mx(*x)),
+            TermSpec::Sin { x, omega } | TermSpec::Cos { x, omega } => (1.0, d(*x) * omega.abs()),
+            TermSpec::Tanh { x, c } => (1.0, d(*x) / c),
             TermSpec::Product { factors } => {
-                // |Π f_j|' ≤ Σ_j |f_j'| Π_{i≠j} |f_i|   (no allocation: this runs in a step)
-                let sup = factors.iter().map(|f| f.segment_bounds(a, b).0).product();
+                // |∂(Π f)/∂x_j| ≤ Σ_f |∂f/∂x_j| Π_{g≠f} sup|g|
+                let sup = factors.iter().map(|f| f.region_bounds(m, j).0).product();
                 let lip = (0..factors.len())
-                    .map(|j| {
+                    .map(|a| {
                         let others: f64 = factors
                             .iter()
                             .enumerate()
-                            .filter(|(i, _)| *i != j)
-                            .map(|(_, f)| f.segment_bounds(a, b).0)
+                            .filter(|(b, _)| *b != a)
+                            .map(|(_, f)| f.region_bounds(m, j).0)
                             .product();
-                        factors[j].segment_bounds(a, b).1 * others
+                        factors[a].region_bounds(m, j).1 * others
                     })
                     .sum();
                 (sup, lip)
@@ -268,6 +271,17 @@ impl Catalogue {
             .unwrap_or(0)
     }
 
+    /// `Σ_i θ̄_i sup |∂φ_i/∂x_j|` over the region `|x_i| ≤ m[i]`: entry `j`
+    /// (1-based) of a δ_φ with `|φ̃ᵀθ| ≤ δ_φᵀ|e|` (eq. (23)) for `x`, `x_d` in
+    /// that (convex) region, by the mean-value theorem.
+    pub fn delta_phi_region(&self, m: &[f64], j: usize) -> f64 {
+        self.terms
+            .iter()
+            .zip(&self.theta_bar)
+            .map(|(t, tb)| t.region_bounds(m, j).1 * tb)
+            .sum()
+    }
+
     /// Evaluates φ(x) into `phi`.
     pub fn eval<T: Real>(&self, x: &[T], phi: &mut [T]) {
         for (p, t) in phi.iter_mut().zip(&self.terms) {
@@ -296,14 +310,10 @@ impl<T: Real> Model<T> for Catalogue {
         if x.len() != 1 {
             return None;
         }
-        let a = dcarc::scalar::to_f64(x[0]);
-        let b = dcarc::scalar::to_f64(x_d[0]);
-        let s: f64 = self
-            .terms
-            .iter()
-            .zip(&self.theta_bar)
-            .map(|(t, tb)| t.segment_bounds(a, b).1 * tb)
-            .sum();
-        Some(c(s))
+        // The segment between x_d and x lies in |x| ≤ max(|x|, |x_d|).
+        let m = [dcarc::scalar::to_f64(x[0])
+            .abs()
+            .max(dcarc::scalar::to_f64(x_d[0]).abs())];
+        Some(c(self.delta_phi_region(&m, 1)))
     }
 }

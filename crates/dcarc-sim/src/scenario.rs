@@ -140,6 +140,54 @@ pub enum DeltaPhiSpec {
     Constant,
 }
 
+/// The compensator `ẋ_c = A_c x_c + B_c e_1`, `y_c = C_c x_c` of (24).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum CompensatorSpec {
+    /// No compensator (n_c = 0).
+    #[default]
+    None,
+    /// An integrator: `A_c = 0`, `B_c = 1`, `C_c = k_i` (a PID-like sliding surface).
+    Integrator {
+        /// Integral gain `k_i`.
+        k_i: f64,
+    },
+    /// A general state-space compensator.
+    StateSpace {
+        /// `A_c` as rows (n_c × n_c).
+        a: Vec<Vec<f64>>,
+        /// `B_c` (n_c entries).
+        b: Vec<f64>,
+        /// `C_c` (n_c entries).
+        c: Vec<f64>,
+    },
+}
+
+impl CompensatorSpec {
+    /// Number of compensator states n_c.
+    pub fn len(&self) -> usize {
+        match self {
+            CompensatorSpec::None => 0,
+            CompensatorSpec::Integrator { .. } => 1,
+            CompensatorSpec::StateSpace { b, .. } => b.len(),
+        }
+    }
+
+    /// `true` for no compensator.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// `(A_c rows, B_c, C_c)`.
+    pub fn matrices(&self) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
+        match self {
+            CompensatorSpec::None => (vec![], vec![], vec![]),
+            CompensatorSpec::Integrator { k_i } => (vec![vec![0.0]], vec![1.0], vec![*k_i]),
+            CompensatorSpec::StateSpace { a, b, c } => (a.clone(), b.clone(), c.clone()),
+        }
+    }
+}
+
 /// Where φ_d comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -181,9 +229,26 @@ pub struct ControllerSpec {
     /// δ_φ option (first-order DCARC).
     #[serde(default)]
     pub delta_phi: DeltaPhiSpec,
-    /// δ_φ when `delta_phi = "constant"`.
+    /// δ_φ when `delta_phi = "constant"`: n entries, `|φ̃ᵀθ| ≤ δ_φᵀ|e|` (eq. (10)/(23)).
     #[serde(default)]
-    pub delta_phi_value: Option<f64>,
+    pub delta_phi_value: Option<Vec<f64>>,
+    /// Normal form: the margins `m_j` of the operating region
+    /// `|x_j| ≤ max_t |x_d,j(t)| + m_j` over which `delta_phi = "catalogue"`
+    /// bounds the regressor's derivatives (default `0.1 + 0.25 max_t |x_d,j|`).
+    #[serde(default)]
+    pub region_margin: Option<Vec<f64>>,
+    /// Normal form: `L̄ = [l_1 … l_{n−1}]` of (25) (required for n ≥ 2).
+    #[serde(default)]
+    pub l_bar: Option<Vec<f64>>,
+    /// Normal form: the dynamic compensator (24) (default none).
+    #[serde(default)]
+    pub compensator: CompensatorSpec,
+    /// Normal form: `Q_ξ` of (30), rows (default identity).
+    #[serde(default)]
+    pub q_xi: Option<Vec<Vec<f64>>>,
+    /// Normal form: `k_Q` of (34) (default λ_min(Q_ξ)/2).
+    #[serde(default)]
+    pub k_q: Option<f64>,
     /// φ_d on-line or from an off-line table.
     #[serde(default)]
     pub phi_d: PhiDSource,
@@ -405,13 +470,6 @@ impl Scenario {
                 format!("must be in 1..={MAX_ORDER}"),
             ));
         }
-        if n > 1 {
-            return Err(FieldError::new(
-                "plant.order",
-                n,
-                "only first-order plants (order = 1) are supported by this version",
-            ));
-        }
         if pl.regressor.is_empty() {
             return Err(FieldError::new(
                 "plant.regressor",
@@ -466,6 +524,18 @@ impl Scenario {
         }
 
         self.reference.validate("reference")?;
+        if let ReferenceSpec::FilteredSquare { order, .. } = &self.reference {
+            if *order < n + 1 {
+                return Err(FieldError::new(
+                    "reference.order",
+                    order,
+                    format!(
+                        "must be >= n + 1 = {} so that y_d^(n), which the law uses, is continuous",
+                        n + 1
+                    ),
+                ));
+            }
+        }
 
         let c = &self.controller;
         positive("controller.k", c.k)?;
@@ -493,7 +563,7 @@ impl Scenario {
             }
             _ => {}
         }
-        match (c.delta_phi, c.delta_phi_value) {
+        match (&c.delta_phi, &c.delta_phi_value) {
             (DeltaPhiSpec::Constant, None) => {
                 return Err(FieldError::new(
                     "controller.delta_phi_value",
@@ -501,15 +571,123 @@ impl Scenario {
                     "required when delta_phi = \"constant\"",
                 ))
             }
-            (DeltaPhiSpec::Constant, Some(d)) => non_negative("controller.delta_phi_value", d)?,
+            (DeltaPhiSpec::Constant, Some(d)) => {
+                len(
+                    "controller.delta_phi_value",
+                    d,
+                    n,
+                    "one per state: |phi~ theta| <= delta_phi^T |e| (23)",
+                )?;
+                each("controller.delta_phi_value", d, non_negative)?;
+            }
             (_, Some(d)) => {
                 return Err(FieldError::new(
                     "controller.delta_phi_value",
-                    d,
+                    format!("{d:?}"),
                     "only allowed with delta_phi = \"constant\"",
                 ))
             }
             _ => {}
+        }
+        let nc = c.compensator.len();
+        let first_order_law = n == 1 && nc == 0;
+        if c.delta_phi == DeltaPhiSpec::Computed && !first_order_law && c.law != LawKind::Arc {
+            return Err(FieldError::new(
+                "controller.delta_phi",
+                "\"computed\"",
+                "the on-line delta_phi (spec §3 option 2) exists only for n = 1 without compensator; use \"catalogue\" or \"constant\"",
+            ));
+        }
+        if let Some(m) = &c.region_margin {
+            len("controller.region_margin", m, n, "one per state")?;
+            each("controller.region_margin", m, non_negative)?;
+        }
+        match (&c.l_bar, n) {
+            (None, 1) => {}
+            (None, _) => {
+                return Err(FieldError::new(
+                    "controller.l_bar",
+                    "(missing)",
+                    format!("required for order n = {n}: n - 1 = {} entries", n - 1),
+                ))
+            }
+            (Some(l), _) => {
+                len(
+                    "controller.l_bar",
+                    l,
+                    n - 1,
+                    "n - 1 entries [l_1 … l_(n-1)] of (25)",
+                )?;
+                each("controller.l_bar", l, finite)?;
+            }
+        }
+        match &c.compensator {
+            CompensatorSpec::None => {}
+            CompensatorSpec::Integrator { k_i } => finite("controller.compensator.k_i", *k_i)?,
+            CompensatorSpec::StateSpace { a, b, c: cc } => {
+                if b.is_empty() || b.len() > 4 {
+                    return Err(FieldError::new(
+                        "controller.compensator.b",
+                        format!("{b:?}"),
+                        "n_c = length of b must be in 1..=4",
+                    ));
+                }
+                each("controller.compensator.b", b, finite)?;
+                len(
+                    "controller.compensator.c",
+                    cc,
+                    b.len(),
+                    "n_c entries (the length of b)",
+                )?;
+                each("controller.compensator.c", cc, finite)?;
+                if a.len() != b.len() {
+                    return Err(FieldError::new(
+                        "controller.compensator.a",
+                        format!("{} rows", a.len()),
+                        format!("A_c must be square n_c x n_c = {0} x {0}", b.len()),
+                    ));
+                }
+                for (i, row) in a.iter().enumerate() {
+                    len(
+                        &format!("controller.compensator.a[{i}]"),
+                        row,
+                        b.len(),
+                        "A_c must be square n_c x n_c",
+                    )?;
+                    each(&format!("controller.compensator.a[{i}]"), row, finite)?;
+                }
+            }
+        }
+        let nx = nc + n - 1;
+        if let Some(q) = &c.q_xi {
+            if q.len() != nx {
+                return Err(FieldError::new(
+                    "controller.q_xi",
+                    format!("{} rows", q.len()),
+                    format!("Q_xi must be (n_c + n - 1) x (n_c + n - 1) = {nx} x {nx}"),
+                ));
+            }
+            for (i, row) in q.iter().enumerate() {
+                len(
+                    &format!("controller.q_xi[{i}]"),
+                    row,
+                    nx,
+                    "Q_xi must be square",
+                )?;
+                each(&format!("controller.q_xi[{i}]"), row, finite)?;
+                for j in 0..i {
+                    if (q[i][j] - q[j][i]).abs() > 1e-12 * (1.0 + q[i][j].abs()) {
+                        return Err(FieldError::new(
+                            format!("controller.q_xi[{i}][{j}]"),
+                            q[i][j],
+                            format!("Q_xi must be symmetric: q_xi[{j}][{i}] = {}", q[j][i]),
+                        ));
+                    }
+                }
+            }
+        }
+        if let Some(kq) = c.k_q {
+            positive("controller.k_q", kq)?;
         }
         if let Some(th) = &c.theta_hat0 {
             len("controller.theta_hat0", th, p, "one per parameter")?;

@@ -40,10 +40,10 @@ use crate::scenario::{
     DeltaPhiSpec, HBoundSpec, IntegratorKind, LawKind, Mode, PhiDSource, RobustFormSpec, Scenario,
     ScenarioError,
 };
-use dcarc::nalgebra::{DVector, Dyn};
+use dcarc::nalgebra::{DMatrix, DVector, Dyn};
 use dcarc::{
-    AdaptationRate, Controller, ControllerState, DeltaPhi, DesignReport, Gains, HBound, ParamBox,
-    RegressorSource, RobustForm, StepInput, StepOutput,
+    AdaptationRate, Compensator, Controller, ControllerState, DeltaPhi, DesignReport, Gains,
+    HBound, NormalFormSpec, ParamBox, RegressorSource, RobustForm, StepInput, StepOutput, XiSystem,
 };
 use serde::Serialize;
 use std::fmt;
@@ -120,6 +120,13 @@ pub struct Setup {
     pub reference: Box<dyn Reference>,
     /// θ̂(0).
     pub theta_hat0: Vec<f64>,
+    /// The error system (28)–(30) with P_ξ (empty for the first-order law).
+    pub xi: XiSystem<f64, Dyn>,
+    /// For `delta_phi = "catalogue"` in the normal form: the region
+    /// `|x_j| ≤ region[j]` over which δ_φ of (23) was computed.
+    pub region: Option<Vec<f64>>,
+    /// The δ_φ vector of (23) the normal-form design used (empty for n = 1).
+    pub delta_phi: Vec<f64>,
 }
 
 impl fmt::Debug for Setup {
@@ -179,17 +186,99 @@ impl Setup {
         let delta_phi = match c.delta_phi {
             DeltaPhiSpec::Computed => DeltaPhi::Computed,
             DeltaPhiSpec::Catalogue => DeltaPhi::Model,
-            DeltaPhiSpec::Constant => DeltaPhi::Constant(c.delta_phi_value.unwrap_or(0.0)),
+            DeltaPhiSpec::Constant => {
+                DeltaPhi::Constant(c.delta_phi_value.as_ref().map_or(0.0, |v| v[0]))
+            }
         };
-        let spec = dcarc::FirstOrderSpec {
-            source,
-            theta_box,
-            gamma,
-            gains,
-            delta_phi,
+        let n = pl.order;
+        let nc = c.compensator.len();
+        let nx = nc + n - 1;
+        let reference = scenario.reference.build();
+        let (mut controller, report, xi, region, delta_phi_used) = if n == 1 && nc == 0 {
+            let spec = dcarc::FirstOrderSpec {
+                source,
+                theta_box,
+                gamma,
+                gains,
+                delta_phi,
+            };
+            let (ctrl, report) = dcarc::first_order(model.clone(), spec, Dyn(1), Dyn(0))
+                .map_err(|e| design_error("controller", e))?;
+            let empty = DMatrix::zeros(0, 0);
+            let xi = XiSystem {
+                a_xi: empty.clone(),
+                b_xi: DVector::zeros(0),
+                q_xi: empty.clone(),
+                p_xi: empty,
+                lyapunov_residual: 0.0,
+                lambda_min_p: f64::INFINITY,
+                lambda_max_p: 0.0,
+                lambda_min_q: f64::INFINITY,
+                k_q: 0.0,
+                delta_xi: 0.0,
+                delta_x_xi: 0.0,
+            };
+            (ctrl, report, xi, None, Vec::new())
+        } else {
+            let (a_rows, b, cc) = c.compensator.matrices();
+            let comp = Compensator {
+                a: DMatrix::from_fn(nc, nc, |i, j| a_rows[i][j]),
+                b: DVector::from_vec(b),
+                c: DVector::from_vec(cc),
+            };
+            let mut region = None;
+            let dphi: Vec<f64> = match (c.law, c.delta_phi) {
+                (LawKind::Arc, _) => vec![0.0; n],
+                (_, DeltaPhiSpec::Constant) => {
+                    c.delta_phi_value.clone().unwrap_or_else(|| vec![0.0; n])
+                }
+                _ => {
+                    // (23) over the region |x_j| ≤ max_t |x_d,j| + m_j (mean-value theorem).
+                    let mut peak = vec![0.0f64; n];
+                    let mut yd = vec![0.0; n + 1];
+                    let samples = 20_000;
+                    for k in 0..=samples {
+                        reference.eval(
+                            scenario.simulation.t_end * k as f64 / samples as f64,
+                            &mut yd,
+                        );
+                        for j in 0..n {
+                            peak[j] = peak[j].max(yd[j].abs());
+                        }
+                    }
+                    let m: Vec<f64> = (0..n)
+                        .map(|j| {
+                            peak[j]
+                                + c.region_margin
+                                    .as_ref()
+                                    .map_or(0.1 + 0.25 * peak[j], |m| m[j])
+                        })
+                        .collect();
+                    let d = (1..=n).map(|j| model.delta_phi_region(&m, j)).collect();
+                    region = Some(m);
+                    d
+                }
+            };
+            let q_xi = c
+                .q_xi
+                .as_ref()
+                .map(|rows| DMatrix::from_fn(nx, nx, |i, j| rows[i][j]));
+            let l_bar = c.l_bar.clone().unwrap_or_default();
+            let spec = NormalFormSpec {
+                source,
+                theta_box,
+                gamma,
+                gains,
+                l_bar: &l_bar,
+                compensator: comp,
+                q_xi,
+                k_q: c.k_q,
+                delta_phi: &dphi,
+            };
+            let (ctrl, report, xi) = dcarc::normal_form(model.clone(), spec, Dyn(n), Dyn(nx))
+                .map_err(|e| design_error("controller", e))?;
+            (ctrl, report, xi, region, dphi)
         };
-        let (mut controller, report) = dcarc::first_order(model.clone(), spec, Dyn(1), Dyn(0))
-            .map_err(|e| design_error("controller", e))?;
         if let Some([lo, hi]) = c.u_limits {
             controller = controller
                 .with_input_limits(Some((lo, hi)))
@@ -205,9 +294,34 @@ impl Setup {
             controller,
             report,
             plant,
-            reference: scenario.reference.build(),
+            reference,
             theta_hat0,
+            xi,
+            region,
+            delta_phi: delta_phi_used,
         })
+    }
+
+    /// `V_s` of (37) from the true error `e`, the compensator state and the
+    /// controller's L̄, C_c (`½z²` for the first-order law).
+    pub fn lyapunov_value(&self, e: &[f64], x_c: &[f64]) -> f64 {
+        let l = self.controller.l_bar();
+        let cc = &self.controller.compensator().c;
+        let n = e.len();
+        let mut xi = e[n - 1];
+        for i in 0..n - 1 {
+            xi += l[i] * e[i];
+        }
+        for (j, &v) in x_c.iter().enumerate() {
+            xi += cc[j] * v;
+        }
+        self.xi.lyapunov_value(x_c, &e[..n - 1], xi)
+    }
+
+    /// `true` for the first-order law (n = 1, no compensator), whose envelope
+    /// check is reported in z² units as Theorem 1/2 state it.
+    pub fn is_first_order(&self) -> bool {
+        self.controller.order() == 1 && self.controller.compensator_len() == 0
     }
 }
 
@@ -355,11 +469,11 @@ pub struct RunSummary {
     pub rows: u64,
     /// Wall-clock time of the simulation loop, s.
     pub wall_time_s: f64,
-}
-
-/// Evaluates V for the first-order design: `V = ½ e_1²` (ξ = z).
-fn lyapunov_value(e1: f64) -> f64 {
-    0.5 * e1 * e1
+    /// The region of validity of a catalogue δ_φ (normal form), if one was used.
+    pub operating_region: Option<Vec<f64>>,
+    /// Whether the true state stayed in that region (if not, the δ_φ of (23),
+    /// and with it the Theorem 3 guarantee, was not valid along the whole run).
+    pub operating_region_held: Option<bool>,
 }
 
 struct Loop<'a> {
@@ -462,9 +576,12 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
     let state = ctrl
         .initial_state(&setup.theta_hat0, &x, &y_d0[..n])
         .map_err(|e| SimError::Output(e.to_string()))?;
-    let v0 = lyapunov_value(x[0] - y_d0[0]);
+    let e0: Vec<f64> = (0..n).map(|i| x[i] - y_d0[i]).collect();
+    let v0 = setup.lyapunov_value(&e0, state.x_c.as_slice());
     // First-order: report the envelope check in z² units (Theorem 1's statement).
-    let excess_scale = 2.0;
+    let excess_scale = if setup.is_first_order() { 2.0 } else { 1.0 };
+    let mut e_buf = vec![0.0; n];
+    let mut region_held = true;
     let report = setup.report;
     let mut lp = Loop {
         setup,
@@ -483,8 +600,15 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
     macro_rules! log_point {
         ($t:expr, $x:expr, $y_meas:expr, $log:expr) => {{
             let t = $t;
-            let e1 = $x[0] - lp.y_d[0];
-            let v = lyapunov_value(e1);
+            let xs: &[f64] = $x;
+            for i in 0..n {
+                e_buf[i] = xs[i] - lp.y_d[i];
+            }
+            if let Some(m) = &setup.region {
+                region_held &= xs.iter().zip(m).all(|(v, m)| v.abs() <= *m);
+            }
+            let e1 = e_buf[0];
+            let v = setup.lyapunov_value(&e_buf, lp.state.x_c.as_slice());
             let env = report.vs_envelope(v0, t);
             let th = lp.state.theta_hat.as_slice();
             let in_box = ctrl.theta_box().contains(th);
@@ -567,7 +691,10 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
         }
         Mode::Sampled => {
             let ts = sm.sample_period.unwrap_or(1e-3);
-            let k_total = ((t_end / ts).round() as u64).max(1);
+            // K samples cover [0, t_end]; when T_s does not divide t_end the last
+            // hold interval is shortened so that the run ends exactly at t_end.
+            let ratio = t_end / ts;
+            let k_total = ((ratio - 1e-9 * ratio.max(1.0)).ceil() as u64).max(1);
             let decim = ((out_dt / ts).round() as u64).max(1);
             let substeps = sm.substeps.unwrap_or(10);
             let noise_std = scn.sensor.noise_std.clone().unwrap_or_else(|| vec![0.0; n]);
@@ -623,13 +750,12 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                     u,
                 };
                 t = tk;
-                rk4.integrate_to(
-                    &mut held,
-                    &mut t,
-                    &mut x,
-                    (k + 1) as f64 * ts,
-                    ts / substeps as f64,
-                );
+                let t_next = if k + 1 == k_total {
+                    t_end
+                } else {
+                    (k + 1) as f64 * ts
+                };
+                rk4.integrate_to(&mut held, &mut t, &mut x, t_next, ts / substeps as f64);
                 // 7. divergence check
                 check_divergence(t, &x, bound)?;
             }
@@ -648,5 +774,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
         rhs_evaluations: rhs_evals,
         rows,
         wall_time_s: start.elapsed().as_secs_f64(),
+        operating_region: setup.region.clone(),
+        operating_region_held: setup.region.as_ref().map(|_| region_held),
     })
 }

@@ -12,6 +12,7 @@
 //! | `sampled_converges_to_continuous_first_order` | sampled → continuous as T_s → 0, O(T_s) |
 //! | `phi_d_table_equals_online_bitwise` | off-line φ_d table gives the on-line run bit for bit |
 //! | `same_seed_same_recording_different_seed_different` | determinism of noise and random Δ |
+//! | `sampled_run_ends_at_t_end_when_t_s_does_not_divide_it` | regression: the last sampled row is at t_end |
 //!
 //! Scenarios are written as TOML text (the public scenario format), so a
 //! failing case prints a document that can be re-run with the CLI.
@@ -703,7 +704,7 @@ fn final_accuracy_bound_sqrt_eps_over_k() {
         for law in ["arc", "dcarc", "drc"] {
             for robust in ["tanh", "quadratic"] {
                 let (setup, s, rec) = run(&accuracy_scenario(law, robust, k, eps));
-                let bound = (eps / k as f64).sqrt();
+                let bound = (eps / k).sqrt();
                 assert!((setup.report.predicted_final_e1 - bound).abs() <= 1e-12 * bound);
                 assert_eq!(rec.e[0], 0.0, "z(0) must be 0 for this check");
                 let fin = s.metrics.max_e_final;
@@ -721,10 +722,17 @@ fn final_accuracy_bound_sqrt_eps_over_k() {
                     "{law}/{robust}: |e| {:e} > √(ε/k) at some t",
                     s.metrics.max_e
                 );
-                // Not vacuous: the persistent Δ keeps the error away from zero.
+                // Not vacuous: the persistent Δ keeps the error away from zero,
+                // and on this plant it reaches a sizeable fraction of the bound
+                // (measured 0.18–0.60 over these (k, ε), laws and forms; 0.05
+                // leaves margin for a change of integrator or reference).
                 assert!(
                     fin > 1e-6,
                     "{law}/{robust}: final |e| {fin:e} is zero — the check says nothing"
+                );
+                assert!(
+                    fin > 0.05 * bound,
+                    "{law}/{robust}: final |e| {fin:e} ≪ √(ε/k) = {bound:e}: the bound is not exercised"
                 );
             }
         }
