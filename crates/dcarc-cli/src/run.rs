@@ -72,7 +72,7 @@ impl<W: Write> Observer for CsvObserver<W> {
             self.header_done = true;
         }
         self.buf.clear();
-        let o = r.out;
+        let o = r.terms;
         for v in [
             r.t,
             r.y_d[0],
@@ -359,8 +359,14 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         error: error.clone(),
         predicted_final_bound: bound,
         envelope_quantity: if setup.is_first_order() { "z^2" } else { "V_s" },
-        final_error_within_bound: run.as_ref().map(|r| r.metrics.max_e_final <= bound),
-        envelope_held: run.as_ref().map(|r| r.metrics.envelope_max_excess <= tol),
+        final_error_within_bound: run
+            .as_ref()
+            .filter(|_| setup.has_guarantee())
+            .map(|r| r.metrics.max_e_final <= bound),
+        envelope_held: run
+            .as_ref()
+            .filter(|_| setup.has_guarantee())
+            .map(|r| r.metrics.envelope_max_excess <= tol),
         envelope_tolerance: tol,
         design: design_json(&setup),
         run,
@@ -396,7 +402,11 @@ fn print_summary(s: &Summary<'_>, target: &Path) {
             m.rms_e_final,
             m.max_e_final,
             s.predicted_final_bound,
-            if s.final_error_within_bound == Some(true) { "within" } else { "EXCEEDED" }
+            match s.final_error_within_bound {
+                Some(true) => "within",
+                Some(false) => "EXCEEDED",
+                None => "no guarantee for this law",
+            }
         );
         println!(
             "Theorem A     max[{} - envelope] = {:.3e} at t = {:.3} ({})",

@@ -24,6 +24,8 @@ pub struct MetricsAccumulator {
     in_box: bool,
     faults: u64,
     saturated: u64,
+    settle_band: f64,
+    last_outside: f64,
 }
 
 /// Final metrics, as written to `summary.json`.
@@ -59,11 +61,17 @@ pub struct Metrics {
     pub saturated: u64,
     /// Number of evaluation points.
     pub points: u64,
+    /// Settling band used for `settling_time`.
+    pub settle_band: f64,
+    /// Transient speed: the last time |e_1| was outside the settling band
+    /// (0 if it never was), s.
+    pub settling_time: f64,
 }
 
 impl MetricsAccumulator {
-    /// New accumulator; the final window starts at `final_start`.
-    pub fn new(final_start: f64) -> Self {
+    /// New accumulator; the final window starts at `final_start`; the
+    /// settling time is measured against `settle_band`.
+    pub fn new(final_start: f64, settle_band: f64) -> Self {
         Self {
             final_start,
             n: 0,
@@ -82,6 +90,8 @@ impl MetricsAccumulator {
             in_box: true,
             faults: 0,
             saturated: 0,
+            settle_band,
+            last_outside: 0.0,
         }
     }
 
@@ -101,6 +111,9 @@ impl MetricsAccumulator {
     ) {
         self.n += 1;
         let ae = e1.abs();
+        if !(ae <= self.settle_band) {
+            self.last_outside = t;
+        }
         self.sum_e2 += e1 * e1;
         self.max_e = self.max_e.max(ae);
         if t >= self.final_start - 1e-12 {
@@ -146,6 +159,8 @@ impl MetricsAccumulator {
             faults: self.faults,
             saturated: self.saturated,
             points: self.n,
+            settle_band: self.settle_band,
+            settling_time: self.last_outside,
         }
     }
 }
@@ -157,7 +172,7 @@ mod tests {
     #[test]
     fn hand_computed_metrics() {
         // e = [1, -2, 2], u = [0, 3, -1], final window from t = 1 (last two points).
-        let mut m = MetricsAccumulator::new(1.0);
+        let mut m = MetricsAccumulator::new(1.0, 1.5);
         m.push(0.0, 1.0, 0.0, -0.5, true, false, false);
         m.push(1.0, -2.0, 3.0, 0.25, true, false, true);
         m.push(2.0, 2.0, -1.0, -1.0, true, true, false);
@@ -174,5 +189,7 @@ mod tests {
         assert_eq!(r.envelope_max_excess, 0.25);
         assert_eq!(r.envelope_max_excess_t, 1.0);
         assert_eq!((r.faults, r.saturated, r.points), (1, 1, 3));
+        // |e| > 1.5 last at t = 2
+        assert_eq!(r.settling_time, 2.0);
     }
 }

@@ -326,7 +326,7 @@ impl Reference for FilteredSquare {
         while last > 0 && (last as f64) * half > t {
             last -= 1;
         }
-        while ((last + 1) as f64) * half <= t {
+        while last < u64::MAX && ((last + 1) as f64) * half <= t {
             last += 1;
         }
         let command = if last.is_multiple_of(2) {

@@ -197,19 +197,14 @@ impl TermSpec {
             TermSpec::Sin { x, omega } | TermSpec::Cos { x, omega } => (1.0, d(*x) * omega.abs()),
             TermSpec::Tanh { x, c } => (1.0, d(*x) / c),
             TermSpec::Product { factors } => {
-                // |∂(Π f)/∂x_j| ≤ Σ_f |∂f/∂x_j| Π_{g≠f} sup|g|
-                let sup = factors.iter().map(|f| f.region_bounds(m, j).0).product();
-                let lip = (0..factors.len())
-                    .map(|a| {
-                        let others: f64 = factors
-                            .iter()
-                            .enumerate()
-                            .filter(|(b, _)| *b != a)
-                            .map(|(_, f)| f.region_bounds(m, j).0)
-                            .product();
-                        factors[a].region_bounds(m, j).1 * others
-                    })
-                    .sum();
+                // |∂(Π f)/∂x_j| ≤ Σ_f |∂f/∂x_j| Π_{g≠f} sup|g|, accumulated in one pass
+                // (the product rule: L ← L·s_f + S·l_f, S ← S·s_f), so nested products cost O(size).
+                let (mut sup, mut lip) = (1.0, 0.0);
+                for f in factors {
+                    let (s_f, l_f) = f.region_bounds(m, j);
+                    lip = lip * s_f + sup * l_f;
+                    sup *= s_f;
+                }
                 (sup, lip)
             }
         }

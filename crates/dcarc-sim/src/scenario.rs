@@ -101,6 +101,44 @@ pub enum LawKind {
     Arc,
     /// Deterministic robust control: the DCARC law with Γ = 0 and θ̂ fixed at `theta_hat0`.
     Drc,
+    /// Plain adaptive control with the state regressor: certainty equivalence,
+    /// `τ = φ(x) ξ`, no `u_s2`, no projection (no robustness guarantee).
+    Ac,
+    /// Desired-compensation adaptive control: as `ac` with `φ_d` (Sadegh–Horowitz).
+    Dcac,
+    /// PID on the output (derivative on measurement, filtered, anti-windup); see `[controller.pid]`.
+    Pid,
+}
+
+impl LawKind {
+    /// `true` for the laws Theorems 1–3 speak of (ARC, DCARC, and DRC = Γ = 0).
+    pub fn has_guarantee(self) -> bool {
+        matches!(self, LawKind::Dcarc | LawKind::Arc | LawKind::Drc)
+    }
+}
+
+/// PID gains: either `omega` (the pole-placement rule of `dcarc::pid`) or explicit gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PidSpec {
+    /// Closed-loop pole location −ω of the tuning rule, rad/s.
+    #[serde(default)]
+    pub omega: Option<f64>,
+    /// k_p (explicit gains instead of `omega`).
+    #[serde(default)]
+    pub kp: Option<f64>,
+    /// k_i.
+    #[serde(default)]
+    pub ki: Option<f64>,
+    /// k_d.
+    #[serde(default)]
+    pub kd: Option<f64>,
+    /// Derivative filter time constant T_f (default from the rule).
+    #[serde(default)]
+    pub t_f: Option<f64>,
+    /// Anti-windup tracking time T_t (default from the rule).
+    #[serde(default)]
+    pub t_t: Option<f64>,
 }
 
 /// `u_s2` form.
@@ -205,10 +243,15 @@ pub enum PhiDSource {
 pub struct ControllerSpec {
     /// Which law.
     pub law: LawKind,
-    /// Convergence rate k > 0.
-    pub k: f64,
-    /// ε > 0.
-    pub epsilon: f64,
+    /// Convergence rate k > 0 (all laws but `pid`).
+    #[serde(default)]
+    pub k: Option<f64>,
+    /// ε > 0 (all laws but `pid`).
+    #[serde(default)]
+    pub epsilon: Option<f64>,
+    /// PID gains (`law = "pid"` only).
+    #[serde(default)]
+    pub pid: Option<PidSpec>,
     /// Linear gain k_s1 (default: the smallest the conditions allow).
     #[serde(default)]
     pub k_s1: Option<f64>,
@@ -221,8 +264,9 @@ pub struct ControllerSpec {
     /// h when `h_bound = "given"`.
     #[serde(default)]
     pub h_given: Option<f64>,
-    /// Diagonal of Γ, one entry per parameter (ignored by `drc`).
-    pub gamma: Vec<f64>,
+    /// Diagonal of Γ, one entry per parameter (ignored by `drc`; all laws but `pid`).
+    #[serde(default)]
+    pub gamma: Option<Vec<f64>>,
     /// θ̂(0); default: the midpoint of the box.
     #[serde(default)]
     pub theta_hat0: Option<Vec<f64>>,
@@ -314,6 +358,10 @@ pub struct SimulationSpec {
     /// A state entry beyond this magnitude stops the run as diverged (default 1e6).
     #[serde(default)]
     pub divergence_bound: Option<f64>,
+    /// Settling band for the transient metric: the settling time is the last
+    /// time |e_1| exceeds it (default 2 % of max |y_d|, at least 1e-9).
+    #[serde(default)]
+    pub settle_band: Option<f64>,
 }
 
 /// Sensor models applied to the measured state in sampled mode.
@@ -329,6 +377,10 @@ pub struct SensorSpec {
     /// Seed of the noise generator.
     #[serde(default)]
     pub seed: u64,
+    /// The controller measures only x_1; x_2 … x_n are backward differences
+    /// of the measured x_1 (an encoder axis without a velocity sensor). Sampled mode, n ≥ 2.
+    #[serde(default)]
+    pub differentiate: bool,
 }
 
 /// Why a scenario was refused.
@@ -524,6 +576,15 @@ impl Scenario {
         }
 
         self.reference.validate("reference")?;
+        if let ReferenceSpec::FilteredSquare { period, .. } = &self.reference {
+            if self.simulation.t_end / (0.5 * period) > 1e9 {
+                return Err(FieldError::new(
+                    "reference.period",
+                    period,
+                    format!("too short for t_end = {}: at most 1e9 switchings per run", self.simulation.t_end),
+                ));
+            }
+        }
         if let ReferenceSpec::FilteredSquare { order, .. } = &self.reference {
             if *order < n + 1 {
                 return Err(FieldError::new(
@@ -538,13 +599,104 @@ impl Scenario {
         }
 
         let c = &self.controller;
-        positive("controller.k", c.k)?;
-        positive("controller.epsilon", c.epsilon)?;
+        let need = |field: &str| {
+            FieldError::new(
+                format!("controller.{field}"),
+                "(missing)",
+                format!("required for law = {:?}", c.law).to_lowercase(),
+            )
+        };
+        let forbid = |field: &str| {
+            FieldError::new(
+                format!("controller.{field}"),
+                "(given)",
+                "not used by law = \"pid\": remove it",
+            )
+        };
+        if c.law == LawKind::Pid {
+            for (f, given) in [
+                ("k", c.k.is_some()),
+                ("epsilon", c.epsilon.is_some()),
+                ("gamma", c.gamma.is_some()),
+            ] {
+                if given {
+                    return Err(forbid(f));
+                }
+            }
+            let Some(ps) = &c.pid else {
+                return Err(need("pid"));
+            };
+            if n > 2 {
+                return Err(FieldError::new(
+                    "controller.law",
+                    "\"pid\"",
+                    format!("a PID controls plants of order 1 or 2; this plant has order {n}"),
+                ));
+            }
+            match (ps.omega, ps.kp) {
+                (Some(w), None) => positive("controller.pid.omega", w)?,
+                (None, Some(kp)) => {
+                    non_negative("controller.pid.kp", kp)?;
+                    for (f, v) in [("ki", ps.ki), ("kd", ps.kd)] {
+                        if let Some(v) = v {
+                            non_negative(&format!("controller.pid.{f}"), v)?;
+                        }
+                    }
+                }
+                (Some(_), Some(kp)) => {
+                    return Err(FieldError::new(
+                        "controller.pid.kp",
+                        kp,
+                        "give either omega (tuning rule) or explicit gains, not both",
+                    ))
+                }
+                (None, None) => {
+                    return Err(FieldError::new(
+                        "controller.pid",
+                        "{}",
+                        "needs omega (tuning rule) or kp",
+                    ))
+                }
+            }
+            if ps.omega.is_some() && (ps.ki.is_some() || ps.kd.is_some()) {
+                return Err(FieldError::new(
+                    "controller.pid",
+                    "omega with ki/kd",
+                    "give either omega (tuning rule) or explicit gains, not both",
+                ));
+            }
+            for (f, v) in [("t_f", ps.t_f), ("t_t", ps.t_t)] {
+                if let Some(v) = v {
+                    positive(&format!("controller.pid.{f}"), v)?;
+                }
+            }
+        } else if c.pid.is_some() {
+            return Err(FieldError::new(
+                "controller.pid",
+                "(given)",
+                "only used by law = \"pid\"",
+            ));
+        }
+        let k = if c.law == LawKind::Pid {
+            1.0
+        } else {
+            c.k.ok_or_else(|| need("k"))?
+        };
+        let epsilon = if c.law == LawKind::Pid {
+            1.0
+        } else {
+            c.epsilon.ok_or_else(|| need("epsilon"))?
+        };
+        positive("controller.k", k)?;
+        positive("controller.epsilon", epsilon)?;
         if let Some(k) = c.k_s1 {
             positive("controller.k_s1", k)?;
         }
-        len("controller.gamma", &c.gamma, p, "one per parameter")?;
-        each("controller.gamma", &c.gamma, non_negative)?;
+        if c.law != LawKind::Pid {
+            let gamma = c.gamma.as_ref().ok_or_else(|| need("gamma"))?;
+            len("controller.gamma", gamma, p, "one per parameter")?;
+            each("controller.gamma", gamma, non_negative)?;
+        }
         match (c.h_bound, c.h_given) {
             (HBoundSpec::Given, None) => {
                 return Err(FieldError::new(
@@ -750,6 +902,25 @@ impl Scenario {
         }
         if let Some(v) = sm.divergence_bound {
             positive("simulation.divergence_bound", v)?;
+        }
+        if let Some(v) = sm.settle_band {
+            positive("simulation.settle_band", v)?;
+        }
+        if self.sensor.differentiate {
+            if sm.mode != Mode::Sampled {
+                return Err(FieldError::new(
+                    "sensor.differentiate",
+                    true,
+                    "differencing acts at samples: only allowed in sampled mode",
+                ));
+            }
+            if n < 2 {
+                return Err(FieldError::new(
+                    "sensor.differentiate",
+                    true,
+                    "needs a plant of order n >= 2 (there is no derivative to estimate for n = 1)",
+                ));
+            }
         }
         match sm.mode {
             Mode::Sampled => {

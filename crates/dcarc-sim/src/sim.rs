@@ -41,9 +41,11 @@ use crate::scenario::{
     ScenarioError,
 };
 use dcarc::nalgebra::{DMatrix, DVector, Dyn};
+use dcarc::pid::{Pid, PidGains, PidOutput, PidState};
 use dcarc::{
     AdaptationRate, Compensator, Controller, ControllerState, DeltaPhi, DesignReport, Gains,
-    HBound, NormalFormSpec, ParamBox, RegressorSource, RobustForm, StepInput, StepOutput, XiSystem,
+    HBound, NormalFormSpec, ParamBox, RegressorSource, RobustForm, Status, StepInput, StepOutput,
+    XiSystem,
 };
 use serde::Serialize;
 use std::fmt;
@@ -106,19 +108,38 @@ impl Plant {
     }
 }
 
+/// The controller of a run: one of the core's laws.
+#[derive(Debug, Clone)]
+pub enum LoopController {
+    /// The ARC/DCARC family (ARC, DCARC, DRC, AC, DC-AC): one law, `dcarc::law`.
+    Law(DynController),
+    /// The PID baseline, `dcarc::pid`.
+    Pid(Pid<f64>),
+}
+
+impl LoopController {
+    /// The ARC-family law, if this is one.
+    pub fn law(&self) -> Option<&DynController> {
+        match self {
+            LoopController::Law(c) => Some(c),
+            LoopController::Pid(_) => None,
+        }
+    }
+}
+
 /// Everything a run needs, built and validated from a [`Scenario`].
 pub struct Setup {
     /// The scenario.
     pub scenario: Scenario,
     /// The designed controller.
-    pub controller: DynController,
-    /// What the design guarantees.
+    pub controller: LoopController,
+    /// What the design guarantees (meaningful when [`Setup::has_guarantee`]).
     pub report: DesignReport,
     /// The true plant.
     pub plant: Plant,
     /// The reference.
     pub reference: Box<dyn Reference>,
-    /// θ̂(0).
+    /// θ̂(0) (empty for PID).
     pub theta_hat0: Vec<f64>,
     /// The error system (28)–(30) with P_ξ (empty for the first-order law).
     pub xi: XiSystem<f64, Dyn>,
@@ -142,6 +163,39 @@ fn design_error(path: &str, e: dcarc::DesignError) -> ScenarioError {
     ScenarioError::Field(FieldError::new(path, "(design)", e.to_string()))
 }
 
+fn empty_xi() -> XiSystem<f64, Dyn> {
+    let empty = DMatrix::zeros(0, 0);
+    XiSystem {
+        a_xi: empty.clone(),
+        b_xi: DVector::zeros(0),
+        q_xi: empty.clone(),
+        p_xi: empty,
+        lyapunov_residual: 0.0,
+        lambda_min_p: f64::INFINITY,
+        lambda_max_p: 0.0,
+        lambda_min_q: f64::INFINITY,
+        k_q: 0.0,
+        delta_xi: 0.0,
+        delta_x_xi: 0.0,
+    }
+}
+
+/// A report for a controller without a guarantee (PID): every bound is NaN.
+fn no_guarantee_report(n: usize) -> DesignReport {
+    DesignReport {
+        n,
+        n_c: 0,
+        k_s1: f64::NAN,
+        k_s1_required: f64::NAN,
+        lambda_v: f64::NAN,
+        epsilon: f64::NAN,
+        predicted_final_vs: f64::NAN,
+        predicted_final_e1: f64::NAN,
+        e1_per_sqrt_vs: f64::NAN,
+        conditions: dcarc::Conditions::default(),
+    }
+}
+
 impl Setup {
     /// Designs the controller and builds plant and reference. The design's
     /// conditions ((12)/(34)) are checked here; a refusal names the condition.
@@ -149,11 +203,56 @@ impl Setup {
         scenario.validate()?;
         let pl = &scenario.plant;
         let c = &scenario.controller;
+        let n = pl.order;
         let p = pl.regressor.len();
         let theta_bar: Vec<f64> = (0..p)
             .map(|i| pl.theta_min[i].abs().max(pl.theta_max[i].abs()))
             .collect();
-        let model = Catalogue::new(pl.regressor.clone(), theta_bar.clone(), scenario.delta());
+        let model = Catalogue::new(pl.regressor.clone(), theta_bar, scenario.delta());
+        let reference = scenario.reference.build();
+        let plant = Plant::new(model.clone(), pl.theta.clone(), pl.disturbance.build());
+        if c.law == LawKind::Pid {
+            let ps = c.pid.clone().unwrap_or_default();
+            let mut g = match ps.omega {
+                Some(w) => {
+                    PidGains::pole_placement(n, w).map_err(|e| design_error("controller.pid", e))?
+                }
+                None => {
+                    let kp = ps.kp.unwrap_or(0.0);
+                    let ki = ps.ki.unwrap_or(0.0);
+                    let kd = ps.kd.unwrap_or(0.0);
+                    let ti = if ki > 0.0 { kp / ki } else { 1.0 };
+                    let td = if kp > 0.0 { kd / kp } else { 0.0 };
+                    PidGains {
+                        kp,
+                        ki,
+                        kd,
+                        t_f: (td / 10.0).max(1e-4),
+                        t_t: if td > 0.0 { (ti * td).sqrt() } else { ti },
+                        u_limits: None,
+                    }
+                }
+            };
+            if let Some(v) = ps.t_f {
+                g.t_f = v;
+            }
+            if let Some(v) = ps.t_t {
+                g.t_t = v;
+            }
+            g.u_limits = c.u_limits.map(|[lo, hi]| (lo, hi));
+            let pid = Pid::new(g).map_err(|e| design_error("controller.pid", e))?;
+            return Ok(Self {
+                scenario: scenario.clone(),
+                controller: LoopController::Pid(pid),
+                report: no_guarantee_report(n),
+                plant,
+                reference,
+                theta_hat0: Vec::new(),
+                xi: empty_xi(),
+                region: None,
+                delta_phi: Vec::new(),
+            });
+        }
         let theta_box = ParamBox::new(
             DVector::from_vec(pl.theta_min.clone()),
             DVector::from_vec(pl.theta_max.clone()),
@@ -161,17 +260,19 @@ impl Setup {
         .map_err(|e| design_error("plant.theta_min", e))?;
         let gamma_v = match c.law {
             LawKind::Drc => DVector::zeros(p),
-            _ => DVector::from_vec(c.gamma.clone()),
+            _ => DVector::from_vec(c.gamma.clone().unwrap_or_else(|| vec![0.0; p])),
         };
         let gamma =
             AdaptationRate::new(gamma_v).map_err(|e| design_error("controller.gamma", e))?;
+        let plain_adaptive = matches!(c.law, LawKind::Ac | LawKind::Dcac);
         let gains = Gains {
-            k: c.k,
-            epsilon: c.epsilon,
+            k: c.k.unwrap_or(1.0),
+            epsilon: c.epsilon.unwrap_or(1.0),
             k_s1: c.k_s1,
-            robust: match c.robust {
-                RobustFormSpec::Tanh => RobustForm::Tanh,
-                RobustFormSpec::Quadratic => RobustForm::Quadratic,
+            robust: match (plain_adaptive, c.robust) {
+                (true, _) => RobustForm::Off,
+                (false, RobustFormSpec::Tanh) => RobustForm::Tanh,
+                (false, RobustFormSpec::Quadratic) => RobustForm::Quadratic,
             },
             h_bound: match c.h_bound {
                 HBoundSpec::Elementwise => HBound::Elementwise,
@@ -180,20 +281,20 @@ impl Setup {
             },
         };
         let source = match c.law {
-            LawKind::Arc => RegressorSource::Measured,
-            LawKind::Dcarc | LawKind::Drc => RegressorSource::Desired,
+            LawKind::Arc | LawKind::Ac => RegressorSource::Measured,
+            _ => RegressorSource::Desired,
         };
-        let delta_phi = match c.delta_phi {
-            DeltaPhiSpec::Computed => DeltaPhi::Computed,
-            DeltaPhiSpec::Catalogue => DeltaPhi::Model,
-            DeltaPhiSpec::Constant => {
+        // Plain adaptive control has no φ̃ domination: k_s1 = k.
+        let delta_phi = match (plain_adaptive, c.delta_phi) {
+            (true, _) => DeltaPhi::Constant(0.0),
+            (false, DeltaPhiSpec::Computed) => DeltaPhi::Computed,
+            (false, DeltaPhiSpec::Catalogue) => DeltaPhi::Model,
+            (false, DeltaPhiSpec::Constant) => {
                 DeltaPhi::Constant(c.delta_phi_value.as_ref().map_or(0.0, |v| v[0]))
             }
         };
-        let n = pl.order;
         let nc = c.compensator.len();
         let nx = nc + n - 1;
-        let reference = scenario.reference.build();
         let (mut controller, report, xi, region, delta_phi_used) = if n == 1 && nc == 0 {
             let spec = dcarc::FirstOrderSpec {
                 source,
@@ -202,23 +303,9 @@ impl Setup {
                 gains,
                 delta_phi,
             };
-            let (ctrl, report) = dcarc::first_order(model.clone(), spec, Dyn(1), Dyn(0))
+            let (ctrl, report) = dcarc::first_order(model, spec, Dyn(1), Dyn(0))
                 .map_err(|e| design_error("controller", e))?;
-            let empty = DMatrix::zeros(0, 0);
-            let xi = XiSystem {
-                a_xi: empty.clone(),
-                b_xi: DVector::zeros(0),
-                q_xi: empty.clone(),
-                p_xi: empty,
-                lyapunov_residual: 0.0,
-                lambda_min_p: f64::INFINITY,
-                lambda_max_p: 0.0,
-                lambda_min_q: f64::INFINITY,
-                k_q: 0.0,
-                delta_xi: 0.0,
-                delta_x_xi: 0.0,
-            };
-            (ctrl, report, xi, None, Vec::new())
+            (ctrl, report, empty_xi(), None, Vec::new())
         } else {
             let (a_rows, b, cc) = c.compensator.matrices();
             let comp = Compensator {
@@ -227,9 +314,9 @@ impl Setup {
                 c: DVector::from_vec(cc),
             };
             let mut region = None;
-            let dphi: Vec<f64> = match (c.law, c.delta_phi) {
-                (LawKind::Arc, _) => vec![0.0; n],
-                (_, DeltaPhiSpec::Constant) => {
+            let dphi: Vec<f64> = match (source, plain_adaptive, c.delta_phi) {
+                (RegressorSource::Measured, _, _) | (_, true, _) => vec![0.0; n],
+                (_, _, DeltaPhiSpec::Constant) => {
                     c.delta_phi_value.clone().unwrap_or_else(|| vec![0.0; n])
                 }
                 _ => {
@@ -275,10 +362,13 @@ impl Setup {
                 k_q: c.k_q,
                 delta_phi: &dphi,
             };
-            let (ctrl, report, xi) = dcarc::normal_form(model.clone(), spec, Dyn(n), Dyn(nx))
+            let (ctrl, report, xi) = dcarc::normal_form(model, spec, Dyn(n), Dyn(nx))
                 .map_err(|e| design_error("controller", e))?;
             (ctrl, report, xi, region, dphi)
         };
+        if plain_adaptive {
+            controller = controller.without_projection();
+        }
         if let Some([lo, hi]) = c.u_limits {
             controller = controller
                 .with_input_limits(Some((lo, hi)))
@@ -288,10 +378,9 @@ impl Setup {
             .theta_hat0
             .clone()
             .unwrap_or_else(|| controller.theta_box().midpoint().as_slice().to_vec());
-        let plant = Plant::new(model, pl.theta.clone(), pl.disturbance.build());
         Ok(Self {
             scenario: scenario.clone(),
-            controller,
+            controller: LoopController::Law(controller),
             report,
             plant,
             reference,
@@ -302,11 +391,14 @@ impl Setup {
         })
     }
 
-    /// `V_s` of (37) from the true error `e`, the compensator state and the
-    /// controller's L̄, C_c (`½z²` for the first-order law).
+    /// `V_s` of (37) from the true error `e` and the compensator state
+    /// (`½z²` for the first-order law); NaN for a controller without one (PID).
     pub fn lyapunov_value(&self, e: &[f64], x_c: &[f64]) -> f64 {
-        let l = self.controller.l_bar();
-        let cc = &self.controller.compensator().c;
+        let Some(ctrl) = self.controller.law() else {
+            return f64::NAN;
+        };
+        let l = ctrl.l_bar();
+        let cc = &ctrl.compensator().c;
         let n = e.len();
         let mut xi = e[n - 1];
         for i in 0..n - 1 {
@@ -318,10 +410,62 @@ impl Setup {
         self.xi.lyapunov_value(x_c, &e[..n - 1], xi)
     }
 
-    /// `true` for the first-order law (n = 1, no compensator), whose envelope
-    /// check is reported in z² units as Theorem 1/2 state it.
+    /// `true` for the first-order setting (n = 1, no compensator), whose
+    /// envelope check is reported in z² units as Theorem 1/2 state it.
     pub fn is_first_order(&self) -> bool {
-        self.controller.order() == 1 && self.controller.compensator_len() == 0
+        self.scenario.plant.order == 1 && self.scenario.controller.compensator.is_empty()
+    }
+
+    /// `true` when Theorems 1–3 apply (ARC, DCARC, DRC); false for AC and PID.
+    pub fn has_guarantee(&self) -> bool {
+        self.scenario.controller.law.has_guarantee()
+    }
+
+    /// `true` when θ̂ is projected (every law but the plain adaptive ones).
+    pub fn projects(&self) -> bool {
+        !matches!(self.scenario.controller.law, LawKind::Ac | LawKind::Dcac)
+    }
+
+    /// The parameter box (from the scenario).
+    pub fn theta_in_box(&self, th: &[f64]) -> bool {
+        let pl = &self.scenario.plant;
+        th.iter()
+            .zip(pl.theta_min.iter().zip(&pl.theta_max))
+            .all(|(v, (lo, hi))| v >= lo && v <= hi)
+    }
+}
+
+/// The terms of one controller step, whatever the controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Terms {
+    /// Applied input u.
+    pub u: f64,
+    /// Unsaturated law output.
+    pub alpha: f64,
+    /// Model compensation α_f / u_f (PID: 0).
+    pub alpha_f: f64,
+    /// Linear feedback α_s1 / u_s1 (PID: P + I + D).
+    pub alpha_s1: f64,
+    /// Nonlinear robust feedback α_s2 / u_s2 (PID: 0).
+    pub alpha_s2: f64,
+    /// ξ as the controller computed it (PID: −e).
+    pub xi: f64,
+    /// Robust gain h.
+    pub h: f64,
+    /// Effective k_s1.
+    pub k_s1: f64,
+    /// δ_φ used.
+    pub delta_phi: f64,
+    /// Step outcome.
+    pub status: Status,
+    /// Adaptation function τ (empty for PID).
+    pub tau: Vec<f64>,
+}
+
+impl Terms {
+    /// `true` unless the step faulted.
+    pub fn is_ok(&self) -> bool {
+        !matches!(self.status, Status::Fault(_))
     }
 }
 
@@ -336,11 +480,11 @@ pub struct Row<'a> {
     pub x: &'a [f64],
     /// What the controller measured (equals `x` in continuous mode).
     pub y_meas: &'a [f64],
-    /// θ̂ used at this step.
+    /// θ̂ used at this step (empty for PID).
     pub theta_hat: &'a [f64],
-    /// The law's output (u and every term).
-    pub out: &'a DynOutput,
-    /// Lyapunov function value `V(t)` (½z² for n = 1) from the true state.
+    /// The controller's output (u and every term).
+    pub terms: &'a Terms,
+    /// Lyapunov function value `V(t)` (½z² for n = 1) from the true state; NaN without a guarantee.
     pub v: f64,
     /// Its Theorem 1–3 envelope.
     pub v_envelope: f64,
@@ -401,13 +545,13 @@ impl Observer for Recording {
         self.y_d.push(r.y_d[0]);
         self.y.push(r.x[0]);
         self.e.push(r.x[0] - r.y_d[0]);
-        self.u.push(r.out.u);
-        self.alpha_f.push(r.out.alpha_f);
-        self.alpha_s1.push(r.out.alpha_s1);
-        self.alpha_s2.push(r.out.alpha_s2);
-        self.xi.push(r.out.xi);
-        self.h.push(r.out.h);
-        self.k_s1.push(r.out.k_s1);
+        self.u.push(r.terms.u);
+        self.alpha_f.push(r.terms.alpha_f);
+        self.alpha_s1.push(r.terms.alpha_s1);
+        self.alpha_s2.push(r.terms.alpha_s2);
+        self.xi.push(r.terms.xi);
+        self.h.push(r.terms.h);
+        self.k_s1.push(r.terms.k_s1);
         if self.theta_hat.is_empty() {
             self.theta_hat = vec![Vec::new(); r.theta_hat.len()];
         }
@@ -461,6 +605,9 @@ pub struct RunSummary {
     pub theta_hat_final: Vec<f64>,
     /// True θ.
     pub theta_true: Vec<f64>,
+    /// Estimate convergence: `‖(θ̂_final − θ)/θ_M‖_∞`, the largest final
+    /// estimation error relative to the box width (NaN for PID).
+    pub theta_error_final: f64,
     /// Controller steps (sampled) or right-hand-side evaluations (continuous).
     pub controller_evaluations: u64,
     /// Plant right-hand-side evaluations by the integrator.
@@ -476,57 +623,176 @@ pub struct RunSummary {
     pub operating_region_held: Option<bool>,
 }
 
+/// The controller's run-time state inside the loop.
+enum Running {
+    Law {
+        ctrl: DynController,
+        state: DynState,
+        out: DynOutput,
+    },
+    Pid {
+        pid: Pid<f64>,
+        state: PidState<f64>,
+        out: Option<PidOutput<f64>>,
+    },
+}
+
 struct Loop<'a> {
     setup: &'a Setup,
     plant: Plant,
     n: usize,
-    p: usize,
     y_d: Vec<f64>,
-    state: DynState,
-    out: DynOutput,
+    run: Running,
+    terms: Terms,
+    projects: bool,
     evals: u64,
 }
 
 impl Loop<'_> {
-    /// Evaluates the law at `(t, x)` with the state currently held.
-    fn eval_law(&mut self, t: f64, x: &[f64], phi_d: Option<&[f64]>) {
+    /// Number of controller states integrated with the plant in continuous mode.
+    fn cstate_len(&self) -> usize {
+        match &self.run {
+            Running::Law { state, .. } => state.theta_hat.len() + state.x_c.len(),
+            Running::Pid { .. } => 2,
+        }
+    }
+
+    fn store(&self, z: &mut [f64]) {
+        match &self.run {
+            Running::Law { state, .. } => {
+                let p = state.theta_hat.len();
+                z[..p].copy_from_slice(state.theta_hat.as_slice());
+                z[p..].copy_from_slice(state.x_c.as_slice());
+            }
+            Running::Pid { state, .. } => {
+                z[0] = state.integral;
+                z[1] = state.x_f;
+            }
+        }
+    }
+
+    fn load(&mut self, z: &[f64]) {
+        match &mut self.run {
+            Running::Law { state, .. } => {
+                let p = state.theta_hat.len();
+                state.theta_hat.as_mut_slice().copy_from_slice(&z[..p]);
+                state.x_c.as_mut_slice().copy_from_slice(&z[p..]);
+            }
+            Running::Pid { state, .. } => {
+                state.integral = z[0];
+                state.x_f = z[1];
+            }
+        }
+    }
+
+    fn cstate_dot(&self, dz: &mut [f64]) {
+        match &self.run {
+            Running::Law { out, .. } => {
+                let p = out.theta_hat_dot.len();
+                dz[..p].copy_from_slice(out.theta_hat_dot.as_slice());
+                dz[p..].copy_from_slice(out.x_c_dot.as_slice());
+            }
+            Running::Pid { out, .. } => {
+                let o = out.as_ref().expect("evaluated before use");
+                dz[0] = o.integral_dot;
+                dz[1] = o.x_f_dot;
+            }
+        }
+    }
+
+    fn theta_hat(&self) -> &[f64] {
+        match &self.run {
+            Running::Law { state, .. } => state.theta_hat.as_slice(),
+            Running::Pid { .. } => &[],
+        }
+    }
+
+    fn x_c(&self) -> &[f64] {
+        match &self.run {
+            Running::Law { state, .. } => state.x_c.as_slice(),
+            Running::Pid { .. } => &[],
+        }
+    }
+
+    /// Evaluates the controller at `(t, x)` with the state currently held.
+    fn eval(&mut self, t: f64, x: &[f64], phi_d: Option<&[f64]>) {
         self.setup.reference.eval(t, &mut self.y_d);
-        let input = StepInput {
-            t,
-            x,
-            y_d: &self.y_d,
-            phi_d,
-        };
-        self.setup
-            .controller
-            .evaluate(&self.state, &input, &mut self.out);
+        let tm = &mut self.terms;
+        match &mut self.run {
+            Running::Law { ctrl, state, out } => {
+                let input = StepInput {
+                    t,
+                    x,
+                    y_d: &self.y_d,
+                    phi_d,
+                };
+                ctrl.evaluate(state, &input, out);
+                tm.u = out.u;
+                tm.alpha = out.alpha;
+                tm.alpha_f = out.alpha_f;
+                tm.alpha_s1 = out.alpha_s1;
+                tm.alpha_s2 = out.alpha_s2;
+                tm.xi = out.xi;
+                tm.h = out.h;
+                tm.k_s1 = out.k_s1;
+                tm.delta_phi = out.delta_phi;
+                tm.status = out.status;
+                tm.tau.copy_from_slice(out.tau.as_slice());
+            }
+            Running::Pid { pid, state, out } => {
+                let o = pid.evaluate(state, x[0], self.y_d[0]);
+                tm.u = o.u;
+                tm.alpha = o.u_unsat;
+                tm.alpha_f = 0.0;
+                tm.alpha_s1 = o.p + o.i + o.d;
+                tm.alpha_s2 = 0.0;
+                tm.xi = -o.e;
+                tm.h = 0.0;
+                tm.k_s1 = 0.0;
+                tm.delta_phi = 0.0;
+                tm.status = o.status;
+                *out = Some(o);
+            }
+        }
         self.evals += 1;
+    }
+
+    /// The discrete update of a sampled step.
+    fn advance(&mut self, ts: f64) {
+        match &mut self.run {
+            Running::Law { ctrl, state, out } => ctrl.advance(state, out, ts),
+            Running::Pid { pid, state, out } => {
+                if let Some(o) = out {
+                    pid.advance(state, o, ts)
+                }
+            }
+        }
     }
 }
 
 impl OdeSystem for Loop<'_> {
     fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
-        let (n, p) = (self.n, self.p);
-        self.state
-            .theta_hat
-            .as_mut_slice()
-            .copy_from_slice(&z[n..n + p]);
-        self.state.x_c.as_mut_slice().copy_from_slice(&z[n + p..]);
-        self.eval_law(t, &z[..n], None);
-        let u = self.out.u;
+        let n = self.n;
+        self.load(&z[n..]);
+        self.eval(t, &z[..n], None);
+        let u = self.terms.u;
         self.plant.derivative(t, &z[..n], u, &mut dz[..n]);
-        dz[n..n + p].copy_from_slice(self.out.theta_hat_dot.as_slice());
-        dz[n + p..].copy_from_slice(self.out.x_c_dot.as_slice());
+        self.cstate_dot(&mut dz[n..]);
     }
 
     fn post_step(&mut self, _t: f64, z: &mut [f64]) -> bool {
-        let (n, p) = (self.n, self.p);
-        let th = &mut z[n..n + p];
-        let before_inside = self.setup.controller.theta_box().contains(th);
-        if before_inside {
+        let (n, p) = (self.n, self.theta_hat().len());
+        if !self.projects || p == 0 {
             return false;
         }
-        self.setup.controller.theta_box().clamp_in_place(th);
+        let Running::Law { ctrl, .. } = &self.run else {
+            return false;
+        };
+        let th = &mut z[n..n + p];
+        if ctrl.theta_box().contains(th) {
+            return false;
+        }
+        ctrl.theta_box().clamp_in_place(th);
         true
     }
 }
@@ -563,36 +829,80 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
     let sm = &scn.simulation;
     let n = scn.plant.order;
     let p = scn.plant.regressor.len();
-    let ctrl = &setup.controller;
     let t_end = sm.t_end;
     let final_window = sm.final_window.unwrap_or(0.2 * t_end);
     let bound = sm.divergence_bound.unwrap_or(1e6);
     let out_dt = sm.output_interval.unwrap_or(1e-3).min(t_end);
-    let mut acc = MetricsAccumulator::new(t_end - final_window);
 
     let mut x = scn.plant.x0.clone();
     let mut y_d0 = vec![0.0; n + 1];
     setup.reference.eval(0.0, &mut y_d0);
-    let state = ctrl
-        .initial_state(&setup.theta_hat0, &x, &y_d0[..n])
-        .map_err(|e| SimError::Output(e.to_string()))?;
-    let e0: Vec<f64> = (0..n).map(|i| x[i] - y_d0[i]).collect();
-    let v0 = setup.lyapunov_value(&e0, state.x_c.as_slice());
-    // First-order: report the envelope check in z² units (Theorem 1's statement).
-    let excess_scale = if setup.is_first_order() { 2.0 } else { 1.0 };
-    let mut e_buf = vec![0.0; n];
-    let mut region_held = true;
-    let report = setup.report;
+    let settle_band = sm.settle_band.unwrap_or_else(|| {
+        let mut peak = 0.0f64;
+        let mut yd = vec![0.0; n + 1];
+        for k in 0..=1000 {
+            setup.reference.eval(t_end * k as f64 / 1000.0, &mut yd);
+            peak = peak.max(yd[0].abs());
+        }
+        (0.02 * peak).max(1e-9)
+    });
+    let mut acc = MetricsAccumulator::new(t_end - final_window, settle_band);
+    let run = match &setup.controller {
+        LoopController::Law(ctrl) => {
+            let state = ctrl
+                .initial_state(&setup.theta_hat0, &x, &y_d0[..n])
+                .map_err(|e| SimError::Output(e.to_string()))?;
+            Running::Law {
+                ctrl: ctrl.clone(),
+                state,
+                out: ctrl.new_output(),
+            }
+        }
+        LoopController::Pid(pid) => Running::Pid {
+            pid: *pid,
+            state: pid.initial_state(x[0]),
+            out: None,
+        },
+    };
+    let tau_len = if matches!(run, Running::Law { .. }) {
+        p
+    } else {
+        0
+    };
     let mut lp = Loop {
         setup,
         plant: setup.plant.clone(),
         n,
-        p,
         y_d: vec![0.0; n + 1],
-        state,
-        out: ctrl.new_output(),
+        run,
+        terms: Terms {
+            u: 0.0,
+            alpha: 0.0,
+            alpha_f: 0.0,
+            alpha_s1: 0.0,
+            alpha_s2: 0.0,
+            xi: 0.0,
+            h: 0.0,
+            k_s1: 0.0,
+            delta_phi: 0.0,
+            status: Status::Ok,
+            tau: vec![0.0; tau_len],
+        },
+        projects: setup.projects(),
         evals: 0,
     };
+    let guarantee = setup.has_guarantee();
+    let e0: Vec<f64> = (0..n).map(|i| x[i] - y_d0[i]).collect();
+    let v0 = if guarantee {
+        setup.lyapunov_value(&e0, lp.x_c())
+    } else {
+        f64::NAN
+    };
+    // First-order: report the envelope check in z² units (Theorem 1's statement).
+    let excess_scale = if setup.is_first_order() { 2.0 } else { 1.0 };
+    let report = setup.report;
+    let mut e_buf = vec![0.0; n];
+    let mut region_held = true;
     let mut rows = 0u64;
     let rhs_evals;
 
@@ -608,16 +918,22 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                 region_held &= xs.iter().zip(m).all(|(v, m)| v.abs() <= *m);
             }
             let e1 = e_buf[0];
-            let v = setup.lyapunov_value(&e_buf, lp.state.x_c.as_slice());
-            let env = report.vs_envelope(v0, t);
-            let th = lp.state.theta_hat.as_slice();
-            let in_box = ctrl.theta_box().contains(th);
-            let fault = !lp.out.is_ok();
-            let sat = matches!(lp.out.status, dcarc::Status::Saturated);
+            let (v, env) = if guarantee {
+                (
+                    setup.lyapunov_value(&e_buf, lp.x_c()),
+                    report.vs_envelope(v0, t),
+                )
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            let th = lp.theta_hat();
+            let in_box = !lp.projects || setup.theta_in_box(th);
+            let fault = !lp.terms.is_ok();
+            let sat = matches!(lp.terms.status, Status::Saturated);
             acc.push(
                 t,
                 e1,
-                lp.out.u,
+                lp.terms.u,
                 excess_scale * (v - env),
                 in_box,
                 fault,
@@ -627,10 +943,10 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                 let row = Row {
                     t,
                     y_d: &lp.y_d,
-                    x: $x,
+                    x: xs,
                     y_meas: $y_meas,
                     theta_hat: th,
-                    out: &lp.out,
+                    terms: &lp.terms,
                     v,
                     v_envelope: env,
                 };
@@ -642,11 +958,9 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
 
     match sm.mode {
         Mode::Continuous => {
-            let nc = ctrl.compensator_len();
-            let mut z = Vec::with_capacity(n + p + nc);
-            z.extend_from_slice(&x);
-            z.extend_from_slice(lp.state.theta_hat.as_slice());
-            z.extend_from_slice(lp.state.x_c.as_slice());
+            let mut z = vec![0.0; n + lp.cstate_len()];
+            z[..n].copy_from_slice(&x);
+            lp.store(&mut z[n..]);
             let steps = ((t_end / out_dt).round() as u64).max(1);
             let mut rk4 = Rk4::new(z.len());
             let mut dp = match sm.integrator {
@@ -665,6 +979,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
             };
             let h = sm.step.unwrap_or(1e-4);
             let mut t = 0.0;
+            let mut xs = vec![0.0; n];
             for j in 0..=steps {
                 let tj = if j == steps { t_end } else { j as f64 * out_dt };
                 if j > 0 {
@@ -677,13 +992,9 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                     t = tj;
                 }
                 check_divergence(t, &z[..n], bound)?;
-                lp.state
-                    .theta_hat
-                    .as_mut_slice()
-                    .copy_from_slice(&z[n..n + p]);
-                lp.state.x_c.as_mut_slice().copy_from_slice(&z[n + p..]);
-                lp.eval_law(t, &z[..n], None);
-                let xs = z[..n].to_vec();
+                lp.load(&z[n..]);
+                xs.copy_from_slice(&z[..n]);
+                lp.eval(t, &xs, None);
                 log_point!(t, &xs[..], &xs[..], true);
             }
             rhs_evals = dp.as_ref().map_or(rk4.rhs_evals(), |d| d.rhs_evals());
@@ -699,6 +1010,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
             let substeps = sm.substeps.unwrap_or(10);
             let noise_std = scn.sensor.noise_std.clone().unwrap_or_else(|| vec![0.0; n]);
             let quantum = scn.sensor.quantum.clone().unwrap_or_else(|| vec![0.0; n]);
+            let differentiate = scn.sensor.differentiate;
             let mut noise: Vec<GaussianNoise> = noise_std
                 .iter()
                 .enumerate()
@@ -712,16 +1024,26 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                     )
                 })
                 .collect();
-            let table: Option<Vec<f64>> = (scn.controller.phi_d == PhiDSource::Table).then(|| {
-                let mut data = vec![0.0; (k_total as usize) * p];
-                let mut scratch = vec![0.0; n + 1];
-                dcarc::table::fill_phi_table(ctrl, &mut data, 0.0, ts, &mut scratch, |t, out| {
-                    setup.reference.eval(t, out)
-                });
-                data
-            });
+            let table: Option<Vec<f64>> = match (&setup.controller, scn.controller.phi_d) {
+                (LoopController::Law(ctrl), PhiDSource::Table) => {
+                    let mut data = vec![0.0; (k_total as usize) * p];
+                    let mut scratch = vec![0.0; n + 1];
+                    dcarc::table::fill_phi_table(
+                        ctrl,
+                        &mut data,
+                        0.0,
+                        ts,
+                        &mut scratch,
+                        |t, out| setup.reference.eval(t, out),
+                    );
+                    Some(data)
+                }
+                _ => None,
+            };
             let mut rk4 = Rk4::new(n);
             let mut y_meas = vec![0.0; n];
+            // Differencing: history of the measured x_1 (and of its differences).
+            let mut prev = vec![f64::NAN; n];
             let mut t = 0.0;
             for k in 0..k_total {
                 let tk = k as f64 * ts;
@@ -734,17 +1056,28 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                     };
                     y_meas[i] = quantize(noisy, quantum[i]);
                 }
+                if differentiate {
+                    // x_{j+1} ≈ (d_j,k − d_j,k−1)/T_s, d_0 = measured x_1; at k = 0 the
+                    // true initial derivatives are used (the axis starts from a known state).
+                    let mut d = y_meas[0];
+                    for j in 1..n {
+                        let next = if k == 0 { x[j] } else { (d - prev[j - 1]) / ts };
+                        prev[j - 1] = d;
+                        d = next;
+                        y_meas[j] = d;
+                    }
+                }
                 // 2.–3. reference, table row, law
                 let row = table
                     .as_ref()
                     .map(|d| &d[k as usize * p..(k as usize + 1) * p]);
-                lp.eval_law(tk, &y_meas, row);
+                lp.eval(tk, &y_meas, row);
                 // 4. log and metrics
                 log_point!(tk, &x[..], &y_meas[..], k.is_multiple_of(decim));
                 // 5. discrete update
-                ctrl.advance(&mut lp.state, &lp.out, ts);
+                lp.advance(ts);
                 // 6. hold u_k and integrate the plant over [t_k, t_{k+1}]
-                let u = lp.out.u;
+                let u = lp.terms.u;
                 let mut held = HeldPlant {
                     plant: &mut lp.plant,
                     u,
@@ -761,15 +1094,25 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
             }
             // Final row at t_end, with the law evaluated (not applied) there.
             let xs = x.clone();
-            lp.eval_law(t, &xs, None);
+            lp.eval(t, &xs, None);
             log_point!(t, &xs[..], &xs[..], true);
             rhs_evals = rk4.rhs_evals();
         }
     }
+    let th = lp.theta_hat().to_vec();
+    let pl = &scn.plant;
+    let theta_error_final = if th.is_empty() {
+        f64::NAN
+    } else {
+        (0..p)
+            .map(|i| ((th[i] - pl.theta[i]) / (pl.theta_max[i] - pl.theta_min[i])).abs())
+            .fold(0.0, f64::max)
+    };
     Ok(RunSummary {
         metrics: acc.finish(),
-        theta_hat_final: lp.state.theta_hat.as_slice().to_vec(),
+        theta_hat_final: th,
         theta_true: setup.plant.theta().to_vec(),
+        theta_error_final,
         controller_evaluations: lp.evals,
         rhs_evaluations: rhs_evals,
         rows,
