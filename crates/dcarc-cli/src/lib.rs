@@ -3,6 +3,7 @@
 //! it, so the same functions can be called from tests and scripts.
 #![deny(missing_docs)]
 
+pub mod compare;
 pub mod output;
 pub mod plot;
 pub mod run;

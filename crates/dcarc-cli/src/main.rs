@@ -1,7 +1,7 @@
 //! The `dcarc` command-line tool.
 
 use clap::{Parser, Subcommand};
-use dcarc_cli::run;
+use dcarc_cli::{compare, run};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -29,6 +29,54 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a comparative study: controllers × conditions × seeds; tables, plots, report, claim verdict.
+    Compare {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+        /// Replace a non-empty output directory.
+        #[arg(long)]
+        force: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print nothing on success.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Run the study's [sweep] grid in parallel; heat maps per controller.
+    Sweep {
+        /// Study file (TOML) with a [sweep] table.
+        study: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+        /// Replace a non-empty output directory.
+        #[arg(long)]
+        force: bool,
+        /// Run only the I-th of N deterministic slices (for job arrays), e.g. 0/4.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print nothing on success.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Merge the outputs of sweep shards into the unsharded result.
+    Merge {
+        /// Shard output directories.
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace a non-empty output directory.
+        #[arg(long)]
+        force: bool,
+    },
     /// Check a scenario's design conditions and print the guaranteed bounds.
     Design {
         /// Scenario file (TOML).
@@ -49,6 +97,26 @@ fn main() -> ExitCode {
             quiet,
         } => run::run(&scenario, &out, force, quiet).map(|_| ()),
         Command::Design { scenario, json } => design(&scenario, json),
+        Command::Compare {
+            study,
+            out,
+            force,
+            threads,
+            quiet,
+        } => compare::compare(&study, &out, force, threads, quiet).map(|_| ()),
+        Command::Sweep {
+            study,
+            out,
+            force,
+            shard,
+            threads,
+            quiet,
+        } => shard
+            .as_deref()
+            .map(compare::parse_shard)
+            .transpose()
+            .and_then(|s| compare::sweep(&study, &out, force, s, threads, quiet)),
+        Command::Merge { dirs, out, force } => compare::merge(&dirs, &out, force),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -17,6 +17,7 @@ pub mod reference;
 pub mod regressor;
 pub mod scenario;
 pub mod sim;
+pub mod study;
 
 pub use error::FieldError;
 pub use scenario::{Scenario, ScenarioError};

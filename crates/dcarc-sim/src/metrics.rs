@@ -111,7 +111,8 @@ impl MetricsAccumulator {
     ) {
         self.n += 1;
         let ae = e1.abs();
-        if !(ae <= self.settle_band) {
+        // NaN counts as outside the band.
+        if ae.is_nan() || ae > self.settle_band {
             self.last_outside = t;
         }
         self.sum_e2 += e1 * e1;

@@ -83,7 +83,7 @@ pub fn quantize(value: f64, quantum: f64) -> f64 {
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DisturbanceSpec {
     /// `Δ = 0`.
-    Zero,
+    Zero {},
     /// `Δ = value`.
     Constant {
         /// The constant value.
@@ -142,7 +142,7 @@ impl DisturbanceSpec {
     pub fn validate(&self, path: &str) -> Result<(), FieldError> {
         const NN: &str = "must be finite and ≥ 0";
         match *self {
-            Self::Zero => Ok(()),
+            Self::Zero {} => Ok(()),
             Self::Constant { value } => check(path, "value", value, true, "must be finite"),
             Self::Sinusoid {
                 amplitude,
@@ -183,7 +183,7 @@ impl DisturbanceSpec {
     /// `|value|` for `Constant`, `|A|` for the others.
     pub fn bound(&self) -> f64 {
         match *self {
-            Self::Zero => 0.0,
+            Self::Zero {} => 0.0,
             Self::Constant { value } => value.abs(),
             Self::Sinusoid { amplitude, .. }
             | Self::RandomSmooth { amplitude, .. }
@@ -236,7 +236,7 @@ impl Disturbance {
     /// when `x` is empty.
     pub fn eval(&self, t: f64, x: &[f64]) -> f64 {
         match self.spec {
-            DisturbanceSpec::Zero => 0.0,
+            DisturbanceSpec::Zero {} => 0.0,
             DisturbanceSpec::Constant { value } => value,
             DisturbanceSpec::Sinusoid {
                 amplitude,
@@ -277,7 +277,7 @@ mod tests {
 
     fn specs() -> Vec<DisturbanceSpec> {
         vec![
-            DisturbanceSpec::Zero,
+            DisturbanceSpec::Zero {},
             DisturbanceSpec::Constant { value: -0.7 },
             DisturbanceSpec::Sinusoid {
                 amplitude: 1.5,
@@ -427,7 +427,7 @@ mod tests {
         .unwrap();
         assert_eq!(s.bound(), 1.0);
         let z: DisturbanceSpec = serde_json::from_str(r#"{"kind":"zero"}"#).unwrap();
-        assert_eq!(z, DisturbanceSpec::Zero);
+        assert_eq!(z, DisturbanceSpec::Zero {});
         assert!(
             serde_json::from_str::<DisturbanceSpec>(r#"{"kind":"constant","value":1,"x":2}"#)
                 .is_err()

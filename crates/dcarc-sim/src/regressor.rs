@@ -29,8 +29,8 @@ fn one() -> usize {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TermSpec {
-    /// φ_i = 1.
-    Constant,
+    /// φ_i = 1. (An empty struct variant, so that unknown keys are refused.)
+    Constant {},
     /// φ_i = x_j^k.
     Power {
         /// State index j (1-based).
@@ -91,7 +91,7 @@ impl TermSpec {
             }
         };
         match self {
-            TermSpec::Constant => Ok(()),
+            TermSpec::Constant {} => Ok(()),
             TermSpec::Power { x, k } => {
                 check_x(*x)?;
                 if *k > 16 {
@@ -145,7 +145,7 @@ impl TermSpec {
     /// Evaluates the term at state `x`.
     pub fn eval<T: Real>(&self, x: &[T]) -> T {
         match self {
-            TermSpec::Constant => T::one(),
+            TermSpec::Constant {} => T::one(),
             TermSpec::Power { x: j, k } => x[j - 1].powi(*k as i32),
             TermSpec::SignedSquare { x: j } => x[j - 1] * x[j - 1].abs(),
             TermSpec::Sin { x: j, omega } => (c::<T>(*omega) * x[j - 1]).sin(),
@@ -160,7 +160,7 @@ impl TermSpec {
     /// Human-readable formula, e.g. `sin(2 x1)`.
     pub fn formula(&self) -> String {
         match self {
-            TermSpec::Constant => "1".into(),
+            TermSpec::Constant {} => "1".into(),
             TermSpec::Power { x, k } => format!("x{x}^{k}"),
             TermSpec::SignedSquare { x } => format!("x{x}|x{x}|"),
             TermSpec::Sin { x, omega } => format!("sin({omega} x{x})"),
@@ -183,7 +183,7 @@ impl TermSpec {
         let mx = |x: usize| m[x - 1];
         let d = |x: usize| if x == j { 1.0 } else { 0.0 };
         match self {
-            TermSpec::Constant => (1.0, 0.0),
+            TermSpec::Constant {} => (1.0, 0.0),
             TermSpec::Power { x, k } => {
                 let k = *k as i32;
                 let lip = if k == 0 {
@@ -212,7 +212,7 @@ impl TermSpec {
 
     fn max_state_index(&self) -> usize {
         match self {
-            TermSpec::Constant => 0,
+            TermSpec::Constant {} => 0,
             TermSpec::Power { x, .. }
             | TermSpec::SignedSquare { x }
             | TermSpec::Sin { x, .. }

@@ -88,7 +88,7 @@ pub struct PlantSpec {
 }
 
 fn zero_disturbance() -> DisturbanceSpec {
-    DisturbanceSpec::Zero
+    DisturbanceSpec::Zero {}
 }
 
 /// Which law.
@@ -179,12 +179,11 @@ pub enum DeltaPhiSpec {
 }
 
 /// The compensator `ẋ_c = A_c x_c + B_c e_1`, `y_c = C_c x_c` of (24).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum CompensatorSpec {
     /// No compensator (n_c = 0).
-    #[default]
-    None,
+    None {},
     /// An integrator: `A_c = 0`, `B_c = 1`, `C_c = k_i` (a PID-like sliding surface).
     Integrator {
         /// Integral gain `k_i`.
@@ -201,11 +200,17 @@ pub enum CompensatorSpec {
     },
 }
 
+impl Default for CompensatorSpec {
+    fn default() -> Self {
+        CompensatorSpec::None {}
+    }
+}
+
 impl CompensatorSpec {
     /// Number of compensator states n_c.
     pub fn len(&self) -> usize {
         match self {
-            CompensatorSpec::None => 0,
+            CompensatorSpec::None {} => 0,
             CompensatorSpec::Integrator { .. } => 1,
             CompensatorSpec::StateSpace { b, .. } => b.len(),
         }
@@ -219,7 +224,7 @@ impl CompensatorSpec {
     /// `(A_c rows, B_c, C_c)`.
     pub fn matrices(&self) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>) {
         match self {
-            CompensatorSpec::None => (vec![], vec![], vec![]),
+            CompensatorSpec::None {} => (vec![], vec![], vec![]),
             CompensatorSpec::Integrator { k_i } => (vec![vec![0.0]], vec![1.0], vec![*k_i]),
             CompensatorSpec::StateSpace { a, b, c } => (a.clone(), b.clone(), c.clone()),
         }
@@ -298,7 +303,7 @@ pub struct ControllerSpec {
     pub phi_d: PhiDSource,
     /// Actuator limits `[u_min, u_max]`.
     #[serde(default)]
-    pub u_limits: Option<[f64; 2]>,
+    pub u_limits: Option<Vec<f64>>,
 }
 
 /// Continuous (theorem) or sampled-data (implementation) simulation.
@@ -429,10 +434,73 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Scena
         path: String::new(),
         message: e.to_string().trim().to_string(),
     })?;
-    serde_path_to_error::deserialize(de).map_err(|e| ScenarioError::Parse {
-        path: e.path().to_string(),
-        message: e.inner().to_string().trim().to_string(),
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let message = e.inner().to_string().trim().to_string();
+        let path = refine_path(text, &e.path().to_string(), &message);
+        ScenarioError::Parse { path, message }
     })
+}
+
+/// Inside an internally tagged item (a regressor term, a reference, a
+/// disturbance) serde reports the path of the item, not of the field: find
+/// the one key of that item whose value is the one the message quotes.
+fn refine_path(text: &str, path: &str, message: &str) -> String {
+    let Ok(doc) = text.parse::<toml::Table>() else {
+        return path.to_string();
+    };
+    let mut v = toml::Value::Table(doc);
+    for part in path.split('.') {
+        let (name, idx) = match part.split_once('[') {
+            Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (part, None),
+        };
+        let Some(next) = v.get(name).cloned() else {
+            return path.to_string();
+        };
+        v = match idx {
+            Some(i) => match next.get(i) {
+                Some(x) => x.clone(),
+                None => return path.to_string(),
+            },
+            None => next,
+        };
+    }
+    let quoted = |x: &toml::Value| match x {
+        toml::Value::String(s) => Some(format!("string {s:?}")),
+        toml::Value::Integer(i) => Some(format!("integer `{i}`")),
+        toml::Value::Float(f) => Some(format!("floating point `{f}`")),
+        toml::Value::Boolean(b) => Some(format!("boolean `{b}`")),
+        _ => None,
+    };
+    // Every leaf below the item, with its relative path.
+    fn leaves(v: &toml::Value, at: String, out: &mut Vec<(String, toml::Value)>) {
+        match v {
+            toml::Value::Table(t) => {
+                for (k, x) in t {
+                    if k != "kind" {
+                        leaves(x, format!("{at}.{k}"), out);
+                    }
+                }
+            }
+            toml::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    leaves(x, format!("{at}[{i}]"), out);
+                }
+            }
+            other => out.push((at, other.clone())),
+        }
+    }
+    let mut all = Vec::new();
+    leaves(&v, String::new(), &mut all);
+    let hits: Vec<&String> = all
+        .iter()
+        .filter(|(_, x)| quoted(x).is_some_and(|q| message.contains(&q)))
+        .map(|(p, _)| p)
+        .collect();
+    match hits.as_slice() {
+        [k] => format!("{path}{k}"),
+        _ => path.to_string(),
+    }
 }
 
 /// Rule helpers shared by every validation in the crate.
@@ -576,12 +644,24 @@ impl Scenario {
         }
 
         self.reference.validate("reference")?;
-        if let ReferenceSpec::FilteredSquare { period, .. } = &self.reference {
+        if let ReferenceSpec::FilteredSquare { period, omega, .. } = &self.reference {
+            // Each evaluation sums the switchings whose transients are still alive
+            // (about 700/ω s back); a period far below 1/ω would make that sum huge.
+            if period * omega < 1.0 {
+                return Err(FieldError::new(
+                    "reference.period",
+                    period,
+                    format!("must be >= 1/omega = {} (a square wave much faster than the filter is filtered to its mean)", 1.0 / omega),
+                ));
+            }
             if self.simulation.t_end / (0.5 * period) > 1e9 {
                 return Err(FieldError::new(
                     "reference.period",
                     period,
-                    format!("too short for t_end = {}: at most 1e9 switchings per run", self.simulation.t_end),
+                    format!(
+                        "too short for t_end = {}: at most 1e9 switchings per run",
+                        self.simulation.t_end
+                    ),
                 ));
             }
         }
@@ -743,7 +823,8 @@ impl Scenario {
         }
         let nc = c.compensator.len();
         let first_order_law = n == 1 && nc == 0;
-        if c.delta_phi == DeltaPhiSpec::Computed && !first_order_law && c.law != LawKind::Arc {
+        let uses_delta_phi = matches!(c.law, LawKind::Dcarc | LawKind::Drc);
+        if c.delta_phi == DeltaPhiSpec::Computed && !first_order_law && uses_delta_phi {
             return Err(FieldError::new(
                 "controller.delta_phi",
                 "\"computed\"",
@@ -774,7 +855,7 @@ impl Scenario {
             }
         }
         match &c.compensator {
-            CompensatorSpec::None => {}
+            CompensatorSpec::None {} => {}
             CompensatorSpec::Integrator { k_i } => finite("controller.compensator.k_i", *k_i)?,
             CompensatorSpec::StateSpace { a, b, c: cc } => {
                 if b.is_empty() || b.len() > 4 {
@@ -857,7 +938,9 @@ impl Scenario {
                 }
             }
         }
-        if let Some([lo, hi]) = c.u_limits {
+        if let Some(ul) = &c.u_limits {
+            len("controller.u_limits", ul, 2, "[u_min, u_max]")?;
+            let (lo, hi) = (ul[0], ul[1]);
             finite("controller.u_limits[0]", lo)?;
             finite("controller.u_limits[1]", hi)?;
             if lo >= hi {
@@ -889,6 +972,21 @@ impl Scenario {
         }
         if let Some(v) = sm.output_interval {
             positive("simulation.output_interval", v)?;
+        }
+        let rows = sm.t_end / sm.output_interval.unwrap_or(1e-3);
+        if rows > 1e8 {
+            return Err(FieldError::new(
+                "simulation.output_interval",
+                sm.output_interval.unwrap_or(1e-3),
+                format!("t_end / output_interval = {rows:.3e} logged rows; at most 1e8"),
+            ));
+        }
+        if sm.t_end > 1e7 {
+            return Err(FieldError::new(
+                "simulation.t_end",
+                sm.t_end,
+                "must be <= 1e7 s",
+            ));
         }
         if let Some(v) = sm.final_window {
             positive("simulation.final_window", v)?;
@@ -955,6 +1053,23 @@ impl Scenario {
                         "t_end / sample_period must be <= 1e10",
                     ));
                 }
+                let entries = sm.t_end / ts * p as f64;
+                if c.phi_d == PhiDSource::Table && entries > 1e8 {
+                    return Err(FieldError::new(
+                        "controller.phi_d",
+                        "\"table\"",
+                        format!("the table would hold {entries:.3e} entries (t_end / sample_period × p); at most 1e8 (800 MB): use phi_d = \"online\" or a shorter run"),
+                    ));
+                }
+                for (name, given) in [
+                    ("step", sm.step.is_some()),
+                    ("rtol", sm.rtol.is_some()),
+                    ("atol", sm.atol.is_some()),
+                ] {
+                    if given {
+                        return Err(FieldError::new(format!("simulation.{name}"), "(given)", "a continuous-mode integrator setting: not used in sampled mode (the plant uses `substeps` RK4 steps per sample)"));
+                    }
+                }
             }
             Mode::Continuous => {
                 if sm.sample_period.is_some() {
@@ -964,6 +1079,22 @@ impl Scenario {
                         "only allowed in sampled mode (mode = \"sampled\")",
                     ));
                 }
+                if let Some(s) = sm.substeps {
+                    return Err(FieldError::new(
+                        "simulation.substeps",
+                        s,
+                        "only used in sampled mode (mode = \"sampled\")",
+                    ));
+                }
+                if let (IntegratorKind::Rk4, step) = (sm.integrator, sm.step.unwrap_or(1e-4)) {
+                    if sm.t_end / step > 1e10 {
+                        return Err(FieldError::new(
+                            "simulation.step",
+                            step,
+                            "t_end / step must be <= 1e10",
+                        ));
+                    }
+                }
                 if c.phi_d == PhiDSource::Table {
                     return Err(FieldError::new(
                         "controller.phi_d",
@@ -971,22 +1102,17 @@ impl Scenario {
                         "a phi_d table is indexed by sample: only allowed in sampled mode",
                     ));
                 }
-                let noisy = self
-                    .sensor
-                    .noise_std
-                    .as_ref()
-                    .is_some_and(|v| v.iter().any(|&x| x != 0.0))
-                    || self
-                        .sensor
-                        .quantum
-                        .as_ref()
-                        .is_some_and(|v| v.iter().any(|&x| x != 0.0));
-                if noisy {
-                    return Err(FieldError::new(
-                        "sensor",
-                        "noise/quantisation",
-                        "sensor models act at samples: only allowed in sampled mode",
-                    ));
+                for (name, v) in [
+                    ("noise_std", &self.sensor.noise_std),
+                    ("quantum", &self.sensor.quantum),
+                ] {
+                    if let Some(v) = v.as_ref().filter(|v| v.iter().any(|&x| x != 0.0)) {
+                        return Err(FieldError::new(
+                            format!("sensor.{name}"),
+                            format!("{v:?}"),
+                            "sensor models act at samples: only allowed in sampled mode",
+                        ));
+                    }
                 }
                 let dp = DpOptions {
                     rtol: sm.rtol.unwrap_or(1e-8),

@@ -110,6 +110,7 @@ impl Plant {
 
 /// The controller of a run: one of the core's laws.
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)] // one per run, never in a collection
 pub enum LoopController {
     /// The ARC/DCARC family (ARC, DCARC, DRC, AC, DC-AC): one law, `dcarc::law`.
     Law(DynController),
@@ -160,7 +161,34 @@ impl fmt::Debug for Setup {
 }
 
 fn design_error(path: &str, e: dcarc::DesignError) -> ScenarioError {
-    ScenarioError::Field(FieldError::new(path, "(design)", e.to_string()))
+    use dcarc::DesignError as D;
+    // Name the scenario field the refused condition is about.
+    let (field, value) = match &e {
+        D::Condition { name, lhs, .. } => {
+            let f = if name.contains("k_s1") {
+                "controller.k_s1".to_string()
+            } else if name.contains("k_Q") {
+                "controller.k_q".to_string()
+            } else if name.contains("Q_xi") {
+                "controller.q_xi".to_string()
+            } else {
+                path.to_string()
+            };
+            (f, lhs.to_string())
+        }
+        D::InvalidValue {
+            name, index, value, ..
+        } => {
+            let idx = index.map_or(String::new(), |i| format!("[{i}]"));
+            (format!("{path}.{name}{idx}"), value.to_string())
+        }
+        D::NotHurwitz { .. } => (
+            "controller.l_bar".to_string(),
+            "(with the compensator)".to_string(),
+        ),
+        _ => (path.to_string(), "(design)".to_string()),
+    };
+    ScenarioError::Field(FieldError::new(field, value, e.to_string()))
 }
 
 fn empty_xi() -> XiSystem<f64, Dyn> {
@@ -239,7 +267,7 @@ impl Setup {
             if let Some(v) = ps.t_t {
                 g.t_t = v;
             }
-            g.u_limits = c.u_limits.map(|[lo, hi]| (lo, hi));
+            g.u_limits = c.u_limits.as_ref().map(|v| (v[0], v[1]));
             let pid = Pid::new(g).map_err(|e| design_error("controller.pid", e))?;
             return Ok(Self {
                 scenario: scenario.clone(),
@@ -369,7 +397,7 @@ impl Setup {
         if plain_adaptive {
             controller = controller.without_projection();
         }
-        if let Some([lo, hi]) = c.u_limits {
+        if let Some(&[lo, hi]) = c.u_limits.as_deref() {
             controller = controller
                 .with_input_limits(Some((lo, hi)))
                 .map_err(|e| design_error("controller.u_limits", e))?;
@@ -624,6 +652,7 @@ pub struct RunSummary {
 }
 
 /// The controller's run-time state inside the loop.
+#[allow(clippy::large_enum_variant)] // one per run
 enum Running {
     Law {
         ctrl: DynController,

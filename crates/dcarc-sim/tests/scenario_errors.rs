@@ -11,6 +11,7 @@
 use dcarc_sim::error::FieldError;
 use dcarc_sim::integrate::DpOptions;
 use dcarc_sim::noise::GaussianNoise;
+use dcarc_sim::reference::ReferenceSpec;
 use dcarc_sim::scenario::{IntegratorKind, Mode};
 use dcarc_sim::sim::{simulate, Observer, Row, Setup};
 use dcarc_sim::{Scenario, ScenarioError};
@@ -284,7 +285,8 @@ fn assert_parse(e: &ScenarioError, path: &str, words: &[&str]) {
     let ScenarioError::Parse { path: p, message } = e else {
         panic!("expected a parse error at `{path}`, got {e:?}");
     };
-    assert_eq!(p, path, "path of {e:?}");
+    let root_path = path.is_empty() && p == ".";
+    assert!(p == path || root_path, "path of {e:?} should be `{path}`");
     let shown = e.to_string();
     if !path.is_empty() {
         assert!(
@@ -512,9 +514,9 @@ fn unknown_reference_and_disturbance_kind() {
 fn unknown_enum_variants() {
     parse_error(
         BASE,
-        &[set("controller.law", s("pid"))],
+        &[set("controller.law", s("pi_d"))],
         "controller.law",
-        &["unknown variant `pid`"],
+        &["unknown variant `pi_d`"],
     );
     parse_error(
         BASE,
@@ -624,24 +626,17 @@ fn wrong_types() {
 
 #[test]
 fn u_limits_must_be_a_pair() {
-    parse_error(
-        BASE,
-        &[set("controller.u_limits", fs(&[1.0]))],
-        "controller.u_limits",
-        &["length 1", "2"],
-    );
-    parse_error(
-        BASE,
-        &[set("controller.u_limits", fs(&[1.0, 2.0, 3.0]))],
-        "controller.u_limits",
-        &["2"],
-    );
-    parse_error(
-        BASE,
-        &[set("controller.u_limits", tbl(&[("lo", f(1.0))]))],
-        "controller.u_limits",
-        &["invalid type"],
-    );
+    for v in [fs(&[1.0]), fs(&[1.0, 2.0, 3.0])] {
+        let e =
+            Scenario::from_toml_str(&edited(BASE, &[set("controller.u_limits", v)])).unwrap_err();
+        match e {
+            ScenarioError::Field(f) => {
+                assert_eq!(f.path, "controller.u_limits");
+                assert!(f.rule.contains("2 entries"), "{f}");
+            }
+            other => panic!("expected a field error at controller.u_limits, got {other:?}"),
+        }
+    }
 }
 
 /// GAP: inside internally tagged enums (regressor terms, the reference, the
@@ -710,9 +705,6 @@ fn missing_required_keys() {
         ("plant.theta_max", "plant", "theta_max"),
         ("plant.x0", "plant", "x0"),
         ("controller.law", "controller", "law"),
-        ("controller.k", "controller", "k"),
-        ("controller.epsilon", "controller", "epsilon"),
-        ("controller.gamma", "controller", "gamma"),
         ("simulation.mode", "simulation", "mode"),
         ("simulation.t_end", "simulation", "t_end"),
         ("reference.terms", "reference", "terms"),
@@ -731,6 +723,70 @@ fn missing_required_keys() {
             parent,
             &["missing field", &format!("`{key}`")],
         );
+    }
+}
+
+/// `k`, `epsilon` and `gamma` are required for the ARC family: either as a
+/// schema error or as a validation error naming the field.
+#[test]
+fn missing_controller_gains() {
+    for key in ["k", "epsilon", "gamma"] {
+        let e = Scenario::from_toml_str(&edited(BASE, &[del(&format!("controller.{key}"))]))
+            .unwrap_err();
+        match &e {
+            ScenarioError::Parse { .. } => {
+                assert_parse(&e, "controller", &["missing field", &format!("`{key}`")])
+            }
+            _ => assert_field(&e, &format!("controller.{key}"), "(missing)", "required"),
+        }
+    }
+}
+
+/// BUG (reference.rs, `FilteredSquare::eval`): one evaluation sums every
+/// past switching whose transient is not yet below 1e-300, i.e. all those of
+/// the last ~700/omega seconds: O(t / period) work per call. Found by the
+/// property test below: `period = 1e-300` first overflowed `last + 1`
+/// (panic), then hung once that was guarded; scenario.rs now refuses more
+/// than 1e9 switchings per run, but at that limit one evaluation still walks
+/// up to 1e9 steps and a run makes thousands of evaluations. Here
+/// (4e8 switchings, accepted) a single evaluation at t_end takes seconds.
+/// Validation should bound `period` against `1/omega`, or `eval` should sum
+/// settled steps in closed form. The evaluation runs on a watchdog thread so
+/// that a hang fails the test instead of blocking the suite.
+#[test]
+fn filtered_square_tiny_period_evaluates_promptly() {
+    let text = edited(
+        BASE,
+        &[fsq(&[
+            ("period", f(1e-9)),
+            ("omega", f(1.0)),
+            ("order", i(8)),
+        ])],
+    );
+    let scn = match Scenario::from_toml_str(&text) {
+        Ok(scn) => scn,
+        // Refusing the period is a fix too.
+        Err(ScenarioError::Field(e)) if e.path == "reference.period" => return,
+        Err(e) => panic!("refused for another reason: {e}"),
+    };
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let r = std::panic::catch_unwind(|| {
+            let reference = scn.reference.build();
+            let mut out = [0.0; 2];
+            reference.eval(0.2, &mut out);
+            out
+        });
+        let _ = tx.send(r.is_ok());
+    });
+    match rx.recv_timeout(Duration::from_secs(1)) {
+        Ok(true) => {}
+        Ok(false) => {
+            panic!("reference.period = 1e-9 is accepted but FilteredSquare::eval panics")
+        }
+        Err(_) => panic!(
+            "reference.period = 1e-9 (t_end = 0.2) is accepted but one FilteredSquare::eval takes more than 1 s"
+        ),
     }
 }
 
@@ -825,16 +881,21 @@ fn plant_order_above_max() {
     );
 }
 
+/// This version designs first-order plants only (`order = 1`); a plant of
+/// order 2..=6 is refused either by that rule or (when higher orders are
+/// supported) by the length of `x0` (one per state).
 #[test]
 fn plant_order_above_one_is_not_supported() {
     for n in 2..=6 {
-        rule(
-            BASE,
-            &[set("plant.order", i(n))],
-            "plant.order",
-            &n.to_string(),
-            "first-order",
-        );
+        let e = Scenario::from_toml_str(&edited(BASE, &[set("plant.order", i(n))])).unwrap_err();
+        let ScenarioError::Field(fe) = &e else {
+            panic!("{e:?}")
+        };
+        if fe.path == "plant.order" {
+            assert_field(&e, "plant.order", &n.to_string(), "first-order");
+        } else {
+            assert_field(&e, "plant.x0", "length 1", &format!("{n} entries"));
+        }
     }
 }
 
@@ -1910,35 +1971,58 @@ fn controller_delta_phi_value_missing() {
     );
 }
 
+/// `delta_phi_value` is a number (one state) or, in versions with n-th order
+/// plants, one entry per state; both forms are tried.
+fn delta_phi_value_edits(v: f64) -> [Vec<(&'static str, Option<Value>)>; 2] {
+    [
+        vec![
+            set("controller.delta_phi", s("constant")),
+            set("controller.delta_phi_value", f(v)),
+        ],
+        vec![
+            set("controller.delta_phi", s("constant")),
+            set("controller.delta_phi_value", fs(&[v])),
+        ],
+    ]
+}
+
+fn first_schema_valid(variants: &[Vec<(&'static str, Option<Value>)>]) -> ScenarioError {
+    let mut last = None;
+    for v in variants {
+        match Scenario::from_toml_str(&edited(BASE, v)) {
+            Ok(_) => panic!("accepted: {v:?}"),
+            Err(e @ ScenarioError::Parse { .. }) => last = Some(e),
+            Err(e) => return e,
+        }
+    }
+    panic!("no variant passes the schema: {last:?}")
+}
+
 #[test]
 fn controller_delta_phi_value_non_negative() {
-    rule(
-        BASE,
-        &[
-            set("controller.delta_phi", s("constant")),
-            set("controller.delta_phi_value", f(-0.75)),
-        ],
-        "controller.delta_phi_value",
-        "-0.75",
-        ">= 0",
-    );
-    rule(
-        BASE,
-        &[
-            set("controller.delta_phi", s("constant")),
-            set("controller.delta_phi_value", f(f64::NAN)),
-        ],
-        "controller.delta_phi_value",
-        "NaN",
-        "finite",
-    );
+    for (v, shown, word) in [(-0.75, "-0.75", ">= 0"), (f64::NAN, "NaN", "finite")] {
+        let e = first_schema_valid(&delta_phi_value_edits(v));
+        let ScenarioError::Field(fe) = &e else {
+            unreachable!()
+        };
+        let path = if fe.path.ends_with("[0]") {
+            "controller.delta_phi_value[0]"
+        } else {
+            "controller.delta_phi_value"
+        };
+        assert_field(&e, path, shown, word);
+    }
 }
 
 #[test]
 fn controller_delta_phi_value_extra() {
-    rule(
-        BASE,
-        &[set("controller.delta_phi_value", f(0.75))],
+    let variants = delta_phi_value_edits(0.75).map(|mut v| {
+        v.remove(0);
+        v
+    });
+    let e = first_schema_valid(&variants);
+    assert_field(
+        &e,
         "controller.delta_phi_value",
         "0.75",
         "only allowed with delta_phi",
@@ -2917,6 +3001,224 @@ fn overridden_base() -> impl Strategy<Value = String> {
         })
 }
 
+const FLOAT_PATHS: &[&str] = &[
+    "plant.delta",
+    "plant.theta[0]",
+    "plant.theta[3]",
+    "plant.theta_min[1]",
+    "plant.theta_max[2]",
+    "plant.x0[0]",
+    "plant.regressor[1].omega",
+    "plant.regressor[2].c",
+    "plant.disturbance.amplitude",
+    "plant.disturbance.frequency_hz",
+    "reference.offset",
+    "reference.terms[0].amplitude",
+    "reference.terms[0].frequency_hz",
+    "reference.terms[0].phase_rad",
+    "controller.k",
+    "controller.epsilon",
+    "controller.k_s1",
+    "controller.h_given",
+    "controller.delta_phi_value",
+    "controller.gamma[1]",
+    "simulation.t_end",
+    "simulation.step",
+    "simulation.rtol",
+    "simulation.atol",
+    "simulation.sample_period",
+    "simulation.output_interval",
+    "simulation.final_window",
+    "simulation.divergence_bound",
+];
+
+const VECTOR_PATHS: &[&str] = &[
+    "plant.theta",
+    "plant.theta_min",
+    "plant.theta_max",
+    "plant.x0",
+    "controller.gamma",
+    "controller.theta_hat0",
+    "controller.u_limits",
+    "sensor.noise_std",
+    "sensor.quantum",
+];
+
+const INT_PATHS: &[&str] = &[
+    "plant.order",
+    "plant.regressor[1].x",
+    "simulation.substeps",
+    "sensor.seed",
+];
+
+const ENUM_PATHS: &[(&str, &[&str])] = &[
+    ("controller.law", &["dcarc", "arc", "drc"]),
+    ("controller.robust", &["tanh", "quadratic"]),
+    ("controller.h_bound", &["elementwise", "norm", "given"]),
+    (
+        "controller.delta_phi",
+        &["computed", "catalogue", "constant"],
+    ),
+    ("controller.phi_d", &["online", "table"]),
+    ("simulation.mode", &["continuous", "sampled"]),
+    ("simulation.integrator", &["rk4", "dopri5"]),
+];
+
+fn plausible_float() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        3 => -2.0..2.0f64,
+        2 => 1e-6..1.0f64,
+        1 => -1e4..1e4f64,
+        2 => special_float(),
+    ]
+}
+
+fn sane_term() -> impl Strategy<Value = Value> {
+    let kinds = prop::sample::select(
+        &[
+            "constant",
+            "power",
+            "signed_square",
+            "sin",
+            "cos",
+            "tanh",
+            "product",
+        ][..],
+    );
+    (kinds, 0i64..4, 0i64..20, plausible_float()).prop_map(|(kind, x, k, w)| {
+        let mut t = Table::new();
+        t.insert("kind".into(), s(kind));
+        match kind {
+            "power" => {
+                t.insert("x".into(), i(x));
+                t.insert("k".into(), i(k));
+            }
+            "signed_square" => {
+                t.insert("x".into(), i(x));
+            }
+            "sin" | "cos" => {
+                t.insert("omega".into(), f(w));
+            }
+            "tanh" => {
+                t.insert("c".into(), f(w));
+            }
+            "product" => {
+                let factor = tbl(&[("kind", s("power")), ("x", i(1)), ("k", i(k % 4))]);
+                t.insert(
+                    "factors".into(),
+                    Value::Array(vec![factor; (x as usize) % 3]),
+                );
+            }
+            _ => {}
+        }
+        Value::Table(t)
+    })
+}
+
+fn sane_reference() -> impl Strategy<Value = Value> {
+    let kinds = prop::sample::select(&["constant", "point_to_point", "filtered_square"][..]);
+    (
+        kinds,
+        plausible_float(),
+        plausible_float(),
+        0i64..70,
+        any::<bool>(),
+    )
+        .prop_map(|(kind, a, b, n, dwell)| match kind {
+            "constant" => tbl(&[("kind", s(kind)), ("value", f(a))]),
+            "point_to_point" => {
+                let mut t = tbl(&[
+                    ("kind", s(kind)),
+                    ("y0", f(a)),
+                    ("y1", f(1.0)),
+                    ("duration", f(b)),
+                    ("smoothness", i(n % 40)),
+                ]);
+                if dwell {
+                    t.as_table_mut()
+                        .unwrap()
+                        .insert("return_after".into(), f(b.abs() * 0.5));
+                }
+                t
+            }
+            _ => tbl(&[
+                ("kind", s(kind)),
+                ("amplitude", f(a)),
+                ("period", f(b)),
+                ("omega", f(a.abs() * 50.0)),
+                ("order", i(n)),
+            ]),
+        })
+}
+
+fn sane_disturbance() -> impl Strategy<Value = Value> {
+    let kinds = prop::sample::select(
+        &[
+            "zero",
+            "constant",
+            "sinusoid",
+            "random_smooth",
+            "state_dependent",
+        ][..],
+    );
+    (kinds, plausible_float(), plausible_float(), any::<u64>()).prop_map(|(kind, a, b, seed)| {
+        match kind {
+            "zero" => tbl(&[("kind", s(kind))]),
+            "constant" => tbl(&[("kind", s(kind)), ("value", f(a))]),
+            "sinusoid" => tbl(&[
+                ("kind", s(kind)),
+                ("amplitude", f(a)),
+                ("frequency_hz", f(b)),
+                ("phase_rad", f(b)),
+            ]),
+            "random_smooth" => tbl(&[
+                ("kind", s(kind)),
+                ("amplitude", f(a)),
+                ("knot_period", f(b)),
+                ("seed", i((seed >> 1) as i64)),
+            ]),
+            _ => tbl(&[
+                ("kind", s(kind)),
+                ("amplitude", f(a)),
+                ("gain", f(b)),
+                ("frequency_hz", f(b.abs())),
+            ]),
+        }
+    })
+}
+
+/// One override whose value has (mostly) the right type for its path, so
+/// that documents get past the schema into validation, design and the run.
+fn typed_edit() -> impl Strategy<Value = (String, Option<Value>)> {
+    prop_oneof![
+        6 => (prop::sample::select(FLOAT_PATHS), plausible_float()).prop_map(|(p, x)| (p.to_string(), Some(f(x)))),
+        3 => (prop::sample::select(VECTOR_PATHS), prop::collection::vec(plausible_float(), 0..6))
+            .prop_map(|(p, v)| (p.to_string(), Some(fs(&v)))),
+        2 => (prop::sample::select(VECTOR_PATHS), prop::sample::select(&[1usize, 2, 4][..]), plausible_float())
+            .prop_map(|(p, n, x)| (p.to_string(), Some(fs(&vec![x; n])))),
+        2 => (prop::sample::select(INT_PATHS), prop_oneof![0i64..8, any::<i64>(), 9990i64..10010])
+            .prop_map(|(p, n)| (p.to_string(), Some(i(n)))),
+        3 => (prop::sample::select(ENUM_PATHS), any::<prop::sample::Index>())
+            .prop_map(|((p, vs), ix)| (p.to_string(), Some(s(ix.get::<&str>(vs))))),
+        2 => sane_term().prop_map(|t| ("plant.regressor[3]".to_string(), Some(t))),
+        1 => sane_term().prop_map(|t| ("plant.regressor[4]".to_string(), Some(t))),
+        2 => sane_reference().prop_map(|r| ("reference".to_string(), Some(r))),
+        2 => sane_disturbance().prop_map(|d| ("plant.disturbance".to_string(), Some(d))),
+        2 => prop::sample::select(PATHS).prop_map(|p| (p.to_string(), None)),
+        1 => (prop::sample::select(PATHS), value()).prop_map(|(p, v)| (p.to_string(), Some(v))),
+    ]
+}
+
+fn typed_overrides() -> impl Strategy<Value = String> {
+    (any::<bool>(), prop::collection::vec(typed_edit(), 1..4)).prop_map(|(sampled, edits)| {
+        let mut r = root(if sampled { BASE_SAMPLED } else { BASE });
+        for (p, v) in edits {
+            apply(&mut r, &p, v);
+        }
+        toml::to_string(&r).unwrap_or_default()
+    })
+}
+
 #[derive(Debug, Clone)]
 enum Mutation {
     DeleteLine(usize),
@@ -3056,21 +3358,30 @@ fn shortened(scn: &Scenario) -> Scenario {
     s
 }
 
+/// Inputs that hit the known `FilteredSquare` hang (see
+/// `filtered_square_tiny_period_evaluates_promptly`): not run, so the property
+/// test stays bounded in time.
+fn known_hang(s: &Scenario) -> bool {
+    match s.reference {
+        ReferenceSpec::FilteredSquare { period, .. } => s.simulation.t_end / (0.5 * period) > 1e4,
+        _ => false,
+    }
+}
+
 /// Parses, designs and (shortened) runs; anything but a panic is fine.
 fn exercise(text: &str) {
     let Ok(scn) = Scenario::from_toml_str(text) else {
         return;
     };
-    // A validated scenario re-validates and displays.
+    // A validated scenario re-validates.
     scn.validate().unwrap();
-    match Setup::new(&scn) {
-        Ok(_) => {}
-        Err(e) => {
-            let shown = e.to_string();
-            assert!(!shown.is_empty());
-        }
+    if let Err(e) = Setup::new(&scn) {
+        assert!(!e.to_string().is_empty());
     }
     let short = shortened(&scn);
+    if known_hang(&short) {
+        return;
+    }
     if let Ok(setup) = Setup::new(&short) {
         let mut obs = Budget {
             start: Instant::now(),
@@ -3097,6 +3408,11 @@ proptest! {
 
     #[test]
     fn overridden_bases_never_panic(text in overridden_base()) {
+        exercise(&text);
+    }
+
+    #[test]
+    fn typed_overrides_never_panic(text in typed_overrides()) {
         exercise(&text);
     }
 

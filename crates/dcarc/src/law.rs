@@ -41,7 +41,7 @@
 use crate::error::DesignError;
 use crate::model::Model;
 use crate::param::{AdaptationRate, ParamBox};
-use crate::robust::{h_value, robust_term, HBound, RobustForm};
+use crate::robust::{h_value_with, robust_term, HBound, RobustForm};
 use crate::scalar::{to_f64, Real};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
@@ -216,6 +216,89 @@ where
     pub(crate) projection: bool,
     pub(crate) u_limits: Option<(T, T)>,
     pub(crate) fault_input: FaultInput<T>,
+}
+
+/// The terms of `α_s = α_s1 + α_s2` of (33), in any scalar `S`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AlphaS<S> {
+    /// `α_s1`.
+    pub(crate) alpha_s1: S,
+    /// `α_s2`.
+    pub(crate) alpha_s2: S,
+    /// The robust gain `h` used by `α_s2`.
+    pub(crate) h: S,
+}
+
+impl<T: Real, N: Dim, P: Dim, NC: Dim> LawParams<T, N, P, NC>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+{
+    /// `α_s = α_s1 + α_s2` of (33) — THE implementation, generic over the
+    /// scalar `S` so that the same code runs in `T` (the law of §2–4) and in
+    /// dual numbers over `T` (the exact partial derivatives that the
+    /// backstepping law of §5 needs). `lift` embeds the design constants into
+    /// `S`; `x_c(j)`, `e(i)` (i < n), `phi(i)` (i < p) read the arguments;
+    /// `extra` is the on-line `−δ_φ ξ` term of the first-order DCARC (12)
+    /// (zero otherwise); `delta ≥ |Δ|` is the bound of A1.
+    ///
+    /// ```text
+    /// α_s1 = −k_s1 ξ − C_c(A_c x_c + B_c e_1) − L̄ᵀ[e_2 … e_n]ᵀ − B_ξᵀP_ξ x_ξ + extra
+    /// α_s2 = −h tanh(0.2785 h ξ/ε)  or  −h² ξ/(4ε),   h from (14)/(36)
+    /// ```
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn alpha_s<S: Real>(
+        &self,
+        lift: impl Fn(T) -> S,
+        x_c: impl Fn(usize) -> S,
+        e: impl Fn(usize) -> S,
+        xi: S,
+        extra: S,
+        phi: impl Fn(usize) -> S,
+        delta: S,
+    ) -> AlphaS<S> {
+        let n = self.l.len();
+        let nc = self.comp.len();
+        // C_c(A_c x_c + B_c e_1)
+        let mut comp_rate = S::zero();
+        for j in 0..nc {
+            comp_rate += lift(self.ca[j]) * x_c(j);
+        }
+        comp_rate += lift(self.cb) * e(0);
+        // L̄ᵀ[e_2 … e_n]
+        let mut lbar_de = S::zero();
+        for i in 0..n - 1 {
+            lbar_de += lift(self.l[i]) * e(i + 1);
+        }
+        // B_ξᵀ P_ξ x_ξ
+        let mut cross = S::zero();
+        for j in 0..nc {
+            cross += lift(self.pb_c[j]) * x_c(j);
+        }
+        for i in 0..n {
+            cross += lift(self.pb_e[i]) * e(i);
+        }
+        let alpha_s1 = -lift(self.k_s1) * xi - comp_rate - lbar_de - cross + extra;
+
+        let bound = match self.gains.h_bound {
+            HBound::Elementwise => HBound::Elementwise,
+            HBound::Norm => HBound::Norm,
+            HBound::Given(h) => HBound::Given(lift(h)),
+        };
+        let h = h_value_with(
+            bound,
+            self.theta_box.len(),
+            phi,
+            |i| lift(self.theta_box.theta_m(i)),
+            delta,
+        );
+        let alpha_s2 = robust_term(self.gains.robust, h, xi, lift(self.gains.epsilon));
+        AlphaS {
+            alpha_s1,
+            alpha_s2,
+            h,
+        }
+    }
 }
 
 /// Everything the law keeps between steps. Clone it, reset it, log it.
@@ -500,15 +583,10 @@ where
         }
     }
 
-    fn fault(
-        &self,
-        state: &ControllerState<T, P, NC>,
-        out: &mut StepOutput<T, N, P, NC>,
-        f: Fault,
-    ) {
+    fn fault(&self, last_u: T, out: &mut StepOutput<T, N, P, NC>, f: Fault) {
         let z = T::zero();
         out.u = match self.params.fault_input {
-            FaultInput::HoldLast => state.last_u,
+            FaultInput::HoldLast => last_u,
             FaultInput::Value(v) => v,
         };
         out.alpha = z;
@@ -538,6 +616,20 @@ where
         input: &StepInput<'_, T>,
         out: &mut StepOutput<T, N, P, NC>,
     ) {
+        self.evaluate_parts(&state.theta_hat, &state.x_c, state.last_u, input, out)
+    }
+
+    /// [`Self::evaluate`] on the parts of the state (θ̂, `x_c`, last `u`), so
+    /// that the backstepping law of §5 can evaluate its α layer without
+    /// copying its own state.
+    pub(crate) fn evaluate_parts(
+        &self,
+        theta_hat_v: &OVector<T, P>,
+        x_c_v: &OVector<T, NC>,
+        last_u: T,
+        input: &StepInput<'_, T>,
+        out: &mut StepOutput<T, N, P, NC>,
+    ) {
         let prm = &self.params;
         let n = prm.l.len();
         let p = prm.theta_box.len();
@@ -545,25 +637,25 @@ where
             || input.y_d.len() < n + 1
             || input.phi_d.is_some_and(|t| t.len() != p)
         {
-            return self.fault(state, out, Fault::BadInputLength);
+            return self.fault(last_u, out, Fault::BadInputLength);
         }
         if !input.x.iter().all(|v| v.is_finite()) {
-            return self.fault(state, out, Fault::NonFiniteMeasurement);
+            return self.fault(last_u, out, Fault::NonFiniteMeasurement);
         }
         if !input.t.is_finite() || !input.y_d[..=n].iter().all(|v| v.is_finite()) {
-            return self.fault(state, out, Fault::NonFiniteReference);
+            return self.fault(last_u, out, Fault::NonFiniteReference);
         }
         let x = input.x;
         let x_d = &input.y_d[..n];
-        let theta_hat = state.theta_hat.as_slice();
-        let x_c = state.x_c.as_slice();
+        let theta_hat = theta_hat_v.as_slice();
+        let x_c = x_c_v.as_slice();
 
         // Tracking error and ξ of eq. (25).
         for i in 0..n {
             out.e[i] = x[i] - x_d[i];
         }
         let e = out.e.as_slice();
-        let mut xi = prm.comp.c.dot(&state.x_c);
+        let mut xi = prm.comp.c.dot(x_c_v);
         for i in 0..n {
             xi += prm.l[i] * e[i];
         }
@@ -577,7 +669,7 @@ where
             (RegressorSource::Measured, _) => self.model.regressor(x, out.phi.as_mut_slice()),
         }
         if !out.phi.iter().all(|v| v.is_finite()) {
-            return self.fault(state, out, Fault::NonFiniteRegressor);
+            return self.fault(last_u, out, Fault::NonFiniteRegressor);
         }
         let phi = out.phi.as_slice();
 
@@ -613,34 +705,20 @@ where
                     delta_phi = d;
                     extra = -d * xi;
                 }
-                _ => return self.fault(state, out, Fault::MissingDeltaPhi),
+                _ => return self.fault(last_u, out, Fault::MissingDeltaPhi),
             },
             Some(DeltaPhi::Constant(_)) | None => {}
         }
 
-        // Linear robust feedback α_s1 of (33).
-        let comp_rate = prm.ca.dot(&state.x_c) + prm.cb * e[0]; // C_c(A_c x_c + B_c e_1)
-        let mut lbar_de = T::zero(); // L̄ᵀ[e_2 … e_n]
-        for i in 0..n - 1 {
-            lbar_de += prm.l[i] * e[i + 1];
-        }
-        let mut cross = T::zero(); // B_ξᵀ P_ξ x_ξ
-        for (j, &xcj) in x_c.iter().enumerate() {
-            cross += prm.pb_c[j] * xcj;
-        }
-        for i in 0..n {
-            cross += prm.pb_e[i] * e[i];
-        }
-        let alpha_s1 = -prm.k_s1 * xi - comp_rate - lbar_de - cross + extra;
-
-        // Nonlinear robust feedback α_s2, (14)–(16)/(36).
+        // α_s = α_s1 + α_s2 of (33), (14)–(16)/(36): the one generic
+        // implementation, shared with the backstepping law of §5.
         let delta = self.model.delta_bound(input.t, x);
-        let h = h_value(prm.gains.h_bound, phi, |i| prm.theta_box.theta_m(i), delta);
-        let alpha_s2 = robust_term(prm.gains.robust, h, xi, prm.gains.epsilon);
+        let terms = prm.alpha_s(|v| v, |j| x_c[j], |i| e[i], xi, extra, |i| phi[i], delta);
+        let (alpha_s1, alpha_s2, h) = (terms.alpha_s1, terms.alpha_s2, terms.h);
 
         let alpha = alpha_f + alpha_s1 + alpha_s2;
         if !alpha.is_finite() {
-            return self.fault(state, out, Fault::NonFiniteOutput);
+            return self.fault(last_u, out, Fault::NonFiniteOutput);
         }
         let (u, status) = match prm.u_limits {
             Some((_, hi)) if alpha > hi => (hi, Status::Saturated),
@@ -671,7 +749,7 @@ where
         if !out.theta_hat_dot.iter().all(|v| v.is_finite())
             || !out.x_c_dot.iter().all(|v| v.is_finite())
         {
-            return self.fault(state, out, Fault::NonFiniteOutput);
+            return self.fault(last_u, out, Fault::NonFiniteOutput);
         }
 
         out.u = u;

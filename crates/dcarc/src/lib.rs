@@ -62,25 +62,39 @@
 //! - [`model`]: the [`Model`] trait the user implements (φ, δ, δ_φ).
 //! - [`law`]: the one ARC/DCARC law for the normal form, first order included.
 //! - [`design`]: design-time conditions and the guaranteed bounds.
+//! - [`backstepping`](mod@backstepping): the §5 DCARC backstepping law for plants with
+//!   first-order input dynamics (Theorem 4), with closed-form partials of α_s.
+//! - `autodiff` (feature `std`): exact partials of α_s and `φ̇_d` by
+//!   forward-mode automatic differentiation (num-dual).
 //! - [`table`]: off-line tables of `φ_d(t)` (Remark 2 (i)).
+//! - [`pid`]: the PID baseline of the comparative study (spec §7).
+//! - [`lyapunov`]: the Lyapunov equation (30) and the Hurwitz test, `no_std`.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 // Index loops mirror the subscripts of the equations and walk several
 // parallel arrays at once; iterator chains would hide the math.
 #![allow(clippy::needless_range_loop)]
 
+#[cfg(feature = "std")]
+pub mod autodiff;
+pub mod backstepping;
 pub mod design;
 pub mod error;
 pub mod law;
 pub mod lyapunov;
 pub mod model;
 pub mod param;
+pub mod pid;
 pub mod robust;
 pub mod scalar;
 pub mod table;
 
 pub use nalgebra;
 
+pub use backstepping::{
+    backstepping, Backstepping, BacksteppingInput, BacksteppingOutput, BacksteppingReport,
+    BacksteppingSpec, BacksteppingState, ClosedForm, InputModel, PartialsMethod,
+};
 pub use design::{
     first_order, normal_form, Condition, Conditions, DesignReport, FirstOrderSpec, NormalFormSpec,
     XiSystem,

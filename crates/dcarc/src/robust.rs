@@ -56,23 +56,58 @@ pub fn robust_term<T: Real>(form: RobustForm, h: T, s: T, epsilon: T) -> T {
     }
 }
 
+/// `∂u_s2/∂s` of (15)/(16) for a constant gain `h` (closed form):
+/// `−κh²/ε · (1 − tanh²(κ h s/ε))` (tanh form), `−h²/(4ε)` (quadratic), 0 (off).
+///
+/// ```
+/// use dcarc::robust::{robust_term_slope, RobustForm};
+/// // quadratic: −h²/(4ε) = −4/0.4 = −10, whatever s
+/// assert!((robust_term_slope(RobustForm::Quadratic, 2.0_f64, 0.5, 0.1) + 10.0).abs() < 1e-12);
+/// ```
+#[inline]
+pub fn robust_term_slope<T: Real>(form: RobustForm, h: T, s: T, epsilon: T) -> T {
+    match form {
+        RobustForm::Tanh => {
+            let g = c::<T>(TANH_KAPPA) * h / epsilon;
+            let th = (g * s).tanh();
+            -g * h * (T::one() - th * th)
+        }
+        RobustForm::Quadratic => -h * h / (c::<T>(4.0) * epsilon),
+        RobustForm::Off => T::zero(),
+    }
+}
+
 /// `h` of eq. (14)/(36) from the regressor `phi` the law uses (φ_d for DCARC,
 /// φ(x) for ARC), the box widths via `theta_m(i)`, and the bound `delta ≥ |Δ|`.
 #[inline]
 pub fn h_value<T: Real>(bound: HBound<T>, phi: &[T], theta_m: impl Fn(usize) -> T, delta: T) -> T {
+    h_value_with(bound, phi.len(), |i| phi[i], theta_m, delta)
+}
+
+/// [`h_value`] with the `p` regressor entries read through `phi(i)`, so that
+/// it runs in any scalar (e.g. dual numbers) without a buffer.
+#[inline]
+pub fn h_value_with<T: Real>(
+    bound: HBound<T>,
+    p: usize,
+    phi: impl Fn(usize) -> T,
+    theta_m: impl Fn(usize) -> T,
+    delta: T,
+) -> T {
     match bound {
         HBound::Elementwise => {
             let mut acc = delta;
-            for (i, &p) in phi.iter().enumerate() {
-                acc += p.abs() * theta_m(i);
+            for i in 0..p {
+                acc += phi(i).abs() * theta_m(i);
             }
             acc
         }
         HBound::Norm => {
             let mut phi2 = T::zero();
             let mut tm2 = T::zero();
-            for (i, &p) in phi.iter().enumerate() {
-                phi2 += p * p;
+            for i in 0..p {
+                let f = phi(i);
+                phi2 += f * f;
                 let w = theta_m(i);
                 tm2 += w * w;
             }

@@ -1,0 +1,678 @@
+//! `dcarc compare`, `dcarc sweep` and `dcarc merge`: comparative studies
+//! (spec §7) with tables, plots, a Markdown and a self-contained HTML report,
+//! and parameter sweeps that can be sharded over a batch scheduler.
+
+use crate::output::{write_atomic, OutputDir};
+use crate::plot::{
+    render_bars_png, render_bars_svg, render_heatmap_png, render_heatmap_svg, render_png,
+    render_svg, BarChart, Figure, HeatMap, LineStyle, Panel, Series,
+};
+use anyhow::{bail, Context, Result};
+use base64::Engine;
+use dcarc_sim::sim::{Recording, Setup};
+use dcarc_sim::study::{
+    evaluate_claim, mean_std, run_jobs, summarize, time_controller_step, Axis, JobResult, Study,
+    SummaryRow, Timing, Verdict,
+};
+use serde::{Deserialize, Serialize};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Progress reporting: a bar on a terminal, a few plain lines otherwise.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    done: AtomicUsize,
+    total: usize,
+    quiet: bool,
+}
+
+impl Progress {
+    fn new(total: usize, quiet: bool) -> Self {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = indicatif::ProgressBar::new(total as u64);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} runs  {elapsed} (eta {eta})",
+            ) {
+                b.set_style(style);
+            }
+            b
+        });
+        Self {
+            bar,
+            done: AtomicUsize::new(0),
+            total,
+            quiet,
+        }
+    }
+
+    fn tick(&self) {
+        let k = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        match &self.bar {
+            Some(b) => b.inc(1),
+            None if !self.quiet => {
+                let step = (self.total / 10).max(1);
+                if k.is_multiple_of(step) || k == self.total {
+                    eprintln!("progress: {k}/{} runs", self.total);
+                }
+            }
+            None => {}
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        if t == 0 {
+            bail!("--threads 0: must be at least 1");
+        }
+        b = b.num_threads(t);
+    }
+    b.build().context("cannot start the worker threads")
+}
+
+fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<()> {
+    let mut w =
+        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn read_results(path: &Path) -> Result<Vec<JobResult>> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut out = Vec::new();
+    for row in r.deserialize() {
+        out.push(row.with_context(|| format!("malformed row in {}", path.display()))?);
+    }
+    Ok(out)
+}
+
+/// One line of timing.csv.
+#[derive(Debug, Serialize)]
+struct TimingRow {
+    controller: String,
+    ns_per_step_median: f64,
+    ns_per_step_q1: f64,
+    ns_per_step_q3: f64,
+}
+
+fn measure_timing(study: &Study) -> Result<Timing> {
+    let mut t = Vec::new();
+    for (ci, c) in study.spec.controllers.iter().enumerate() {
+        let scn = study.scenario(ci, &study.spec.conditions[0].set, 0)?;
+        let setup = Setup::new(&scn)?;
+        let (m, lo, hi) = time_controller_step(&setup, 20_000, 9);
+        t.push((c.name.clone(), m, lo, hi));
+    }
+    Ok(t)
+}
+
+fn fmt(v: f64) -> String {
+    if v.is_nan() {
+        "–".into()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+fn overlay(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<Figure> {
+    let mut err = Vec::new();
+    let mut inp = Vec::new();
+    let mut est = Vec::new();
+    let scn = study.scenario(0, &study.spec.conditions[cond].set, 0)?;
+    let pl = &scn.plant;
+    for (i, (name, r)) in recs.iter().enumerate() {
+        err.push(Series {
+            label: name.clone(),
+            t: r.t.clone(),
+            y: r.e.iter().map(|v| v.abs()).collect(),
+            style: LineStyle::Solid,
+            color: i,
+        });
+        inp.push(Series {
+            label: name.clone(),
+            t: r.t.clone(),
+            y: r.u.clone(),
+            style: LineStyle::Solid,
+            color: i,
+        });
+        if !r.theta_hat.is_empty() {
+            let y: Vec<f64> = (0..r.t.len())
+                .map(|k| {
+                    (0..r.theta_hat.len())
+                        .map(|j| {
+                            ((r.theta_hat[j][k] - pl.theta[j])
+                                / (pl.theta_max[j] - pl.theta_min[j]))
+                                .abs()
+                        })
+                        .fold(0.0, f64::max)
+                })
+                .collect();
+            est.push(Series {
+                label: name.clone(),
+                t: r.t.clone(),
+                y,
+                style: LineStyle::Solid,
+                color: i,
+            });
+        }
+    }
+    Ok(Figure {
+        title: format!(
+            "{} — {} (repetition 0)",
+            study.spec.name, study.spec.conditions[cond].name
+        ),
+        x_label: "t [s]".into(),
+        panels: vec![
+            Panel {
+                title: "Tracking error |e1|".into(),
+                y_label: "|e1| (log)".into(),
+                series: err,
+                log_y: true,
+            },
+            Panel {
+                title: "Control input u".into(),
+                y_label: "u".into(),
+                series: inp,
+                log_y: false,
+            },
+            Panel {
+                title: "Parameter estimation error max_i |theta_hat_i - theta_i| / theta_M,i"
+                    .into(),
+                y_label: "relative error".into(),
+                series: est,
+                log_y: false,
+            },
+        ],
+    })
+}
+
+fn embed_png(path: &Path) -> String {
+    match std::fs::read(path) {
+        Ok(b) => format!(
+            "<img alt=\"{}\" src=\"data:image/png;base64,{}\"/>",
+            path.file_name().unwrap_or_default().to_string_lossy(),
+            base64::engine::general_purpose::STANDARD.encode(b)
+        ),
+        Err(_) => String::new(),
+    }
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Markdown table of the main metrics (means ± std over repetitions).
+fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timing) -> Vec<Vec<String>> {
+    let metrics = [
+        "rms_e_final",
+        "max_e_final",
+        "predicted_final_e1",
+        "max_u",
+        "chattering",
+        "settling_time",
+        "theta_error_final",
+    ];
+    let mut rows = vec![{
+        let mut h = vec![
+            "controller".to_string(),
+            "condition".to_string(),
+            "completed".to_string(),
+        ];
+        h.extend(metrics.iter().map(|m| m.to_string()));
+        h.push("ns/step".into());
+        h
+    }];
+    for c in &study.spec.controllers {
+        for k in &study.spec.conditions {
+            let mut row = vec![c.name.clone(), k.name.clone()];
+            let done = summary
+                .iter()
+                .find(|r| r.controller == c.name && r.condition == k.name)
+                .map_or("0/0".into(), |r| r.completed.clone());
+            row.push(done);
+            for m in metrics {
+                let r = summary
+                    .iter()
+                    .find(|r| r.controller == c.name && r.condition == k.name && r.metric == m);
+                row.push(match r {
+                    Some(r) if study.spec.seeds > 1 && r.std.is_finite() => {
+                        format!("{} ± {}", fmt(r.mean), fmt(r.std))
+                    }
+                    Some(r) => fmt(r.mean),
+                    None => "–".into(),
+                });
+            }
+            row.push(
+                timing
+                    .iter()
+                    .find(|t| t.0 == c.name)
+                    .map_or("–".into(), |t| format!("{:.0}", t.1)),
+            );
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+fn markdown_table(rows: &[Vec<String>]) -> String {
+    let mut s = String::new();
+    for (i, r) in rows.iter().enumerate() {
+        s += &format!("| {} |\n", r.join(" | "));
+        if i == 0 {
+            s += &format!("|{}\n", "---|".repeat(r.len()));
+        }
+    }
+    s
+}
+
+fn html_table(rows: &[Vec<String>]) -> String {
+    let mut s = String::from("<table>\n");
+    for (i, r) in rows.iter().enumerate() {
+        let tag = if i == 0 { "th" } else { "td" };
+        s += "<tr>";
+        for c in r {
+            s += &format!("<{tag}>{}</{tag}>", html_escape(c));
+        }
+        s += "</tr>\n";
+    }
+    s + "</table>\n"
+}
+
+/// `dcarc compare STUDY --out DIR`.
+pub fn compare(
+    study_path: &Path,
+    out: &Path,
+    force: bool,
+    threads: Option<usize>,
+    quiet: bool,
+) -> Result<Option<Verdict>> {
+    let study = Study::from_file(study_path)?;
+    let dir = OutputDir::create(out, force)?;
+    let jobs = study.compare_jobs();
+    let progress = Progress::new(jobs.len(), quiet);
+    let results =
+        pool(threads)?.install(|| run_jobs(&study, &jobs, false, true, &|| progress.tick()));
+    progress.finish();
+    let (rows, recs): (Vec<JobResult>, Vec<Option<Recording>>) = results.into_iter().unzip();
+    let timing = measure_timing(&study)?;
+    let summary = summarize(&rows);
+    write_csv(&dir.file("results.csv"), &rows)?;
+    write_csv(&dir.file("summary.csv"), &summary)?;
+    let trows: Vec<TimingRow> = timing
+        .iter()
+        .map(|t| TimingRow {
+            controller: t.0.clone(),
+            ns_per_step_median: t.1,
+            ns_per_step_q1: t.2,
+            ns_per_step_q3: t.3,
+        })
+        .collect();
+    write_csv(&dir.file("timing.csv"), &trows)?;
+
+    // Overlay plots, one per condition, of repetition 0.
+    let mut figures = Vec::new();
+    for (ki, k) in study.spec.conditions.iter().enumerate() {
+        let list: Vec<(String, &Recording)> = rows
+            .iter()
+            .zip(&recs)
+            .filter(|(r, _)| r.condition == k.name && r.seed == 0)
+            .filter_map(|(r, rec)| rec.as_ref().map(|rec| (r.controller.clone(), rec)))
+            .collect();
+        let fig = overlay(&study, ki, &list)?;
+        let name = format!("overlay_{ki}");
+        render_png(&fig, &dir.file(&format!("{name}.png")), 1200, 1000)?;
+        render_svg(&fig, &dir.file(&format!("{name}.svg")), 1200, 1000)?;
+        figures.push((format!("Condition “{}”", k.name), format!("{name}.png")));
+    }
+    // Bar charts of the main metrics.
+    let groups: Vec<String> = study
+        .spec
+        .conditions
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    let bars: Vec<String> = study
+        .spec
+        .controllers
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    for (metric, log) in [
+        ("rms_e_final", true),
+        ("max_e_final", true),
+        ("max_u", false),
+        ("chattering", true),
+    ] {
+        let get = |c: &str, k: &str, f: fn(&SummaryRow) -> f64| {
+            summary
+                .iter()
+                .find(|r| r.controller == c && r.condition == k && r.metric == metric)
+                .map_or(f64::NAN, f)
+        };
+        let chart = BarChart {
+            title: format!("{metric} (mean over repetitions)"),
+            y_label: metric.into(),
+            groups: groups.clone(),
+            bars: bars.clone(),
+            values: bars
+                .iter()
+                .map(|c| groups.iter().map(|k| get(c, k, |r| r.mean)).collect())
+                .collect(),
+            errors: (study.spec.seeds > 1).then(|| {
+                bars.iter()
+                    .map(|c| groups.iter().map(|k| get(c, k, |r| r.std)).collect())
+                    .collect()
+            }),
+            log_y: log,
+        };
+        render_bars_png(&chart, &dir.file(&format!("bars_{metric}.png")), 1000, 600)?;
+        render_bars_svg(&chart, &dir.file(&format!("bars_{metric}.svg")), 1000, 600)?;
+        figures.push((format!("Bar chart: {metric}"), format!("bars_{metric}.png")));
+    }
+
+    let verdict = evaluate_claim(&study, &rows, &timing);
+    let table = metric_table(&study, &summary, &timing);
+    let machine = machine_line();
+    let mut md = format!(
+        "# {}\n\n{}\n\nStudy file `{}`; {} controllers × {} conditions × {} repetitions = {} runs. Generated by `dcarc compare` on {machine}.\n\n",
+        study.spec.name,
+        study.spec.description,
+        study_path.display(),
+        study.spec.controllers.len(),
+        study.spec.conditions.len(),
+        study.spec.seeds,
+        rows.len()
+    );
+    if let Some(v) = &verdict {
+        md += &format!(
+            "## Claim: {}\n\n**Verdict: {}**\n\nCriterion: {}\n\n",
+            v.statement, v.verdict, v.criterion
+        );
+        for e in &v.evidence {
+            md += &format!("- {e}\n");
+        }
+        md += "\n";
+    }
+    md += "## Results (mean ± std over repetitions)\n\n";
+    md += &markdown_table(&table);
+    md += "\n`ns/step` is a quick in-process timing of one controller step (median of 9 batches); the rigorous figures come from `cargo bench`.\nFull data: `results.csv` (one row per run), `summary.csv`, `timing.csv`.\n\n## Plots\n\n";
+    for (title, file) in &figures {
+        md += &format!("### {title}\n\n![{title}]({file})\n\n");
+    }
+    write_atomic(&dir.file("report.md"), md.as_bytes())?;
+
+    let mut html = format!(
+        "<!doctype html><html><head><meta charset=\"utf-8\"><title>{0}</title><style>body{{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#222}}table{{border-collapse:collapse;font-size:13px}}td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}}th{{background:#f3f3f3}}img{{max-width:100%;border:1px solid #eee;margin:0.5em 0}}.PASS{{color:#060}}.FAIL{{color:#a00}}.MIXED{{color:#a60}}</style></head><body><h1>{0}</h1><p>{1}</p><p>Study file <code>{2}</code>; {3} runs. Generated by <code>dcarc compare</code> on {4}.</p>",
+        html_escape(&study.spec.name),
+        html_escape(&study.spec.description),
+        html_escape(&study_path.display().to_string()),
+        rows.len(),
+        html_escape(&machine)
+    );
+    if let Some(v) = &verdict {
+        html += &format!(
+            "<h2>Claim</h2><p>{}</p><p><b class=\"{}\">Verdict: {}</b></p><p>Criterion: {}</p><ul>",
+            html_escape(&v.statement),
+            v.verdict,
+            v.verdict,
+            html_escape(&v.criterion)
+        );
+        for e in &v.evidence {
+            html += &format!("<li>{}</li>", html_escape(e));
+        }
+        html += "</ul>";
+    }
+    html += "<h2>Results (mean ± std over repetitions)</h2>";
+    html += &html_table(&table);
+    html += "<h2>Plots</h2>";
+    for (title, file) in &figures {
+        html += &format!(
+            "<h3>{}</h3>{}",
+            html_escape(title),
+            embed_png(&dir.file(file))
+        );
+    }
+    html += "</body></html>\n";
+    write_atomic(&dir.file("report.html"), html.as_bytes())?;
+    if let Some(v) = &verdict {
+        write_atomic(
+            &dir.file("verdict.json"),
+            serde_json::to_string_pretty(v)?.as_bytes(),
+        )?;
+    }
+    let target = dir.commit()?;
+    if !quiet {
+        println!("{}", markdown_table(&table));
+        if let Some(v) = &verdict {
+            println!("claim: {}\nverdict: {}", v.statement, v.verdict);
+            for e in &v.evidence {
+                println!("  - {e}");
+            }
+        }
+        println!("wrote {}/{{results.csv, summary.csv, timing.csv, report.md, report.html, *.png, *.svg}}", target.display());
+    }
+    Ok(verdict)
+}
+
+fn machine_line() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{cpu}, {cores} cores")
+}
+
+/// What a sweep directory describes (`meta.json`), so shards can be merged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepMeta {
+    /// Study name.
+    pub study: String,
+    /// Controllers, in order.
+    pub controllers: Vec<String>,
+    /// The grid axes.
+    pub axes: Vec<Axis>,
+    /// The heat-map metric.
+    pub metric: String,
+    /// Repetitions.
+    pub seeds: u32,
+    /// Jobs of the whole (unsharded) sweep.
+    pub total_jobs: usize,
+    /// `(i, n)` when this directory holds shard i of n.
+    pub shard: Option<(usize, usize)>,
+}
+
+/// Parses `I/N`.
+pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
+    let (i, n) = s
+        .split_once('/')
+        .with_context(|| format!("--shard {s}: expected I/N, e.g. 0/4"))?;
+    let (i, n): (usize, usize) = (
+        i.trim()
+            .parse()
+            .with_context(|| format!("--shard {s}: I is not a number"))?,
+        n.trim()
+            .parse()
+            .with_context(|| format!("--shard {s}: N is not a number"))?,
+    );
+    if n == 0 || i >= n {
+        bail!("--shard {s}: need 0 <= I < N");
+    }
+    Ok((i, n))
+}
+
+fn heatmaps(dir: &OutputDir, meta: &SweepMeta, rows: &[JobResult]) -> Result<Vec<String>> {
+    let mut files = Vec::new();
+    if meta.axes.len() != 2 {
+        return Ok(files);
+    }
+    let (ax, ay) = (&meta.axes[0], &meta.axes[1]);
+    for c in &meta.controllers {
+        let values: Vec<Vec<f64>> = ay
+            .values
+            .iter()
+            .map(|&vy| {
+                ax.values
+                    .iter()
+                    .map(|&vx| {
+                        let label = format!("{}={vx};{}={vy}", ax.name, ay.name);
+                        mean_std(
+                            rows.iter()
+                                .filter(|r| {
+                                    &r.controller == c && r.params == label && r.completed()
+                                })
+                                .filter_map(|r| r.metric(&meta.metric)),
+                        )
+                        .0
+                    })
+                    .collect()
+            })
+            .collect();
+        let map = HeatMap {
+            title: format!(
+                "{c}: {} (mean over repetitions; grey = no completed run)",
+                meta.metric
+            ),
+            x_label: ax.name.clone(),
+            y_label: ay.name.clone(),
+            x: ax.values.clone(),
+            y: ay.values.clone(),
+            values,
+            log_color: true,
+        };
+        let safe: String = c
+            .chars()
+            .map(|ch| if ch.is_ascii_alphanumeric() { ch } else { '_' })
+            .collect();
+        render_heatmap_png(&map, &dir.file(&format!("heatmap_{safe}.png")), 900, 700)?;
+        render_heatmap_svg(&map, &dir.file(&format!("heatmap_{safe}.svg")), 900, 700)?;
+        files.push(format!("heatmap_{safe}.png"));
+    }
+    Ok(files)
+}
+
+/// `dcarc sweep STUDY --out DIR [--shard I/N]`.
+pub fn sweep(
+    study_path: &Path,
+    out: &Path,
+    force: bool,
+    shard: Option<(usize, usize)>,
+    threads: Option<usize>,
+    quiet: bool,
+) -> Result<()> {
+    let study = Study::from_file(study_path)?;
+    let Some(sw) = study.spec.sweep.clone() else {
+        bail!("{}: the study has no [sweep] table", study_path.display())
+    };
+    let dir = OutputDir::create(out, force)?;
+    let jobs = study.sweep_jobs(shard);
+    let total = study.sweep_jobs(None).len();
+    let progress = Progress::new(jobs.len(), quiet);
+    let results =
+        pool(threads)?.install(|| run_jobs(&study, &jobs, true, false, &|| progress.tick()));
+    progress.finish();
+    let rows: Vec<JobResult> = results.into_iter().map(|r| r.0).collect();
+    write_csv(&dir.file("results.csv"), &rows)?;
+    let meta = SweepMeta {
+        study: study.spec.name.clone(),
+        controllers: study
+            .spec
+            .controllers
+            .iter()
+            .map(|c| c.name.clone())
+            .collect(),
+        axes: sw.axes.clone(),
+        metric: sw.metric.clone(),
+        seeds: study.spec.seeds,
+        total_jobs: total,
+        shard,
+    };
+    write_atomic(
+        &dir.file("meta.json"),
+        serde_json::to_string_pretty(&meta)?.as_bytes(),
+    )?;
+    if shard.is_none() {
+        write_csv(&dir.file("summary.csv"), &summarize(&rows))?;
+        heatmaps(&dir, &meta, &rows)?;
+    }
+    let target = dir.commit()?;
+    if !quiet {
+        println!("{} of {total} runs; wrote {}", rows.len(), target.display());
+    }
+    Ok(())
+}
+
+/// `dcarc merge DIR... --out DIR`: combines shard outputs into the result of
+/// the unsharded sweep (same rows, same order, same summary and heat maps).
+pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<()> {
+    if dirs.is_empty() {
+        bail!("merge: give at least one shard directory");
+    }
+    let mut meta: Option<SweepMeta> = None;
+    let mut rows: Vec<JobResult> = Vec::new();
+    for d in dirs {
+        let m: SweepMeta = serde_json::from_str(
+            &std::fs::read_to_string(d.join("meta.json"))
+                .with_context(|| format!("{}: no meta.json (not a sweep output)", d.display()))?,
+        )
+        .with_context(|| format!("{}/meta.json is malformed", d.display()))?;
+        if let Some(prev) = &meta {
+            if prev.study != m.study
+                || prev.axes != m.axes
+                || prev.controllers != m.controllers
+                || prev.seeds != m.seeds
+            {
+                bail!(
+                    "{}: belongs to a different sweep than {}",
+                    d.display(),
+                    dirs[0].display()
+                );
+            }
+        }
+        rows.extend(read_results(&d.join("results.csv"))?);
+        meta = Some(m);
+    }
+    let mut meta = meta.expect("at least one directory");
+    rows.sort_by_key(|r| r.index);
+    for w in rows.windows(2) {
+        if w[0].index == w[1].index {
+            bail!("merge: run {} appears in more than one shard", w[0].index);
+        }
+    }
+    if rows.len() != meta.total_jobs {
+        bail!(
+            "merge: {} of {} runs present — a shard is missing",
+            rows.len(),
+            meta.total_jobs
+        );
+    }
+    meta.shard = None;
+    let dir = OutputDir::create(out, force)?;
+    write_csv(&dir.file("results.csv"), &rows)?;
+    write_csv(&dir.file("summary.csv"), &summarize(&rows))?;
+    write_atomic(
+        &dir.file("meta.json"),
+        serde_json::to_string_pretty(&meta)?.as_bytes(),
+    )?;
+    heatmaps(&dir, &meta, &rows)?;
+    dir.commit()?;
+    Ok(())
+}

@@ -1,0 +1,1092 @@
+//! Comparative studies and parameter sweeps (spec §7): one base scenario, a
+//! list of controllers, a list of conditions, seeded Monte Carlo
+//! repetitions, and verdicts on the paper's claims computed from the numbers.
+//!
+//! A study file is TOML:
+//!
+//! ```toml
+//! name = "claim3_noise"
+//! base = "../first_order_dcarc_sampled.toml"   # relative to the study file
+//! seeds = 4                                    # Monte Carlo repetitions
+//!
+//! [[controllers]]
+//! name = "DCARC"
+//! set = { law = "dcarc" }                      # overrides of [controller] keys
+//!
+//! [[conditions]]
+//! name = "noise x10"
+//! set = { noise_scale = 10.0, "simulation.t_end" = 5.0 }
+//! ```
+//!
+//! Condition keys are dotted paths into the scenario (`"sensor.quantum"`,
+//! `"plant.disturbance"`, …) or one of the study parameters:
+//! `gamma_scale` (multiplies every Γ_i), `noise_scale` (multiplies every
+//! sensor noise σ_i), `quantum_scale`, and `disturbance_off = true` (the
+//! plant's Δ is set to zero while the controller keeps the designed bound δ).
+//! Repetition `s` adds `s` to the sensor seed and to the seed of a
+//! `random_smooth` Δ.
+//!
+//! Results are deterministic: every job is a pure function of the study and
+//! its index, and jobs are collected in index order whatever the number of
+//! worker threads. The only non-deterministic figure, the on-line time per
+//! controller step, is kept out of the results and measured separately.
+
+use crate::error::FieldError;
+use crate::metrics::Metrics;
+use crate::scenario::{parse_toml, Scenario, ScenarioError};
+use crate::sim::{simulate, NullObserver, Observer, Recording, Row, Setup, SimError};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+fn one() -> u32 {
+    1
+}
+
+/// A named set of overrides.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    /// Name in tables and plots.
+    pub name: String,
+    /// Overrides.
+    #[serde(default)]
+    pub set: toml::Table,
+}
+
+/// A sweep axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// A study parameter or dotted scenario path.
+    pub name: String,
+    /// Grid values.
+    pub values: Vec<f64>,
+}
+
+/// The grid of `dcarc sweep`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// The metric the heat maps show (a column of results.csv).
+    #[serde(default = "default_metric")]
+    pub metric: String,
+    /// One or two axes (two give heat maps).
+    pub axes: Vec<Axis>,
+}
+
+fn default_metric() -> String {
+    "rms_e_final".into()
+}
+
+/// Which of the paper's claims a study tests (spec §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClaimKind {
+    /// (1) on-line computation per step: DCARC with tabulated φ_d vs ARC.
+    Computation,
+    /// (2) separation: final accuracy follows the predicted bound across Γ.
+    Separation,
+    /// (3) noise: steady-state error of DCARC vs ARC as noise grows.
+    Noise,
+    /// (4) fast adaptation: range of Γ multipliers tolerated, transient speed.
+    FastAdaptation,
+}
+
+/// The claim a study evaluates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClaimSpec {
+    /// Which claim.
+    pub kind: ClaimKind,
+    /// Name of the DCARC controller in `[[controllers]]` (default "DCARC").
+    #[serde(default)]
+    pub dcarc: Option<String>,
+    /// Name of the ARC controller (default "ARC").
+    #[serde(default)]
+    pub arc: Option<String>,
+    /// Fast adaptation: a run is tolerated when its final-window max |e|
+    /// is at most this (required for `fast_adaptation`).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+}
+
+/// A study file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Name.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Base scenario, relative to the study file.
+    pub base: String,
+    /// Monte Carlo repetitions (≥ 1).
+    #[serde(default = "one")]
+    pub seeds: u32,
+    /// Controllers.
+    pub controllers: Vec<Variant>,
+    /// Conditions (default: one, "nominal", with no override).
+    #[serde(default)]
+    pub conditions: Vec<Variant>,
+    /// Grid for `dcarc sweep`.
+    #[serde(default)]
+    pub sweep: Option<SweepSpec>,
+    /// The claim evaluated.
+    #[serde(default)]
+    pub claim: Option<ClaimSpec>,
+}
+
+/// A loaded study: the spec and its base scenario document.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The spec.
+    pub spec: StudySpec,
+    /// The base scenario as a TOML table.
+    pub base: toml::Table,
+    /// Where the study file lives.
+    pub path: PathBuf,
+}
+
+/// One simulation of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    /// Index (the order of results).
+    pub index: usize,
+    /// Controller index.
+    pub controller: usize,
+    /// Condition index (or grid point for a sweep).
+    pub condition: usize,
+    /// Repetition.
+    pub seed: u32,
+}
+
+/// The result of one job, as a row of results.csv.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobResult {
+    /// Job index.
+    pub index: usize,
+    /// Controller name.
+    pub controller: String,
+    /// Condition name.
+    pub condition: String,
+    /// Repetition.
+    pub seed: u32,
+    /// Sweep parameter values (`name=value;…`), empty for compare.
+    pub params: String,
+    /// "completed", "diverged" or "failed: …".
+    pub status: String,
+    /// RMS |e_1| over the run.
+    pub rms_e: f64,
+    /// Max |e_1| over the run.
+    pub max_e: f64,
+    /// RMS |e_1| over the final window.
+    pub rms_e_final: f64,
+    /// Max |e_1| over the final window.
+    pub max_e_final: f64,
+    /// Max |u|.
+    pub max_u: f64,
+    /// RMS u.
+    pub rms_u: f64,
+    /// Mean |Δu| between samples.
+    pub chattering: f64,
+    /// Settling time, s.
+    pub settling_time: f64,
+    /// Largest V − envelope (NaN without a guarantee).
+    pub envelope_max_excess: f64,
+    /// `‖(θ̂_final − θ)/θ_M‖_∞` (NaN for PID).
+    pub theta_error_final: f64,
+    /// Predicted final |e_1| bound (NaN without a guarantee).
+    pub predicted_final_e1: f64,
+    /// Faulted steps.
+    pub faults: u64,
+    /// Saturated steps.
+    pub saturated: u64,
+}
+
+/// Names of the numeric metric columns of [`JobResult`], in order.
+pub const METRICS: [&str; 13] = [
+    "rms_e",
+    "max_e",
+    "rms_e_final",
+    "max_e_final",
+    "max_u",
+    "rms_u",
+    "chattering",
+    "settling_time",
+    "envelope_max_excess",
+    "theta_error_final",
+    "predicted_final_e1",
+    "faults",
+    "saturated",
+];
+
+impl JobResult {
+    /// The value of metric column `name`.
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "rms_e" => self.rms_e,
+            "max_e" => self.max_e,
+            "rms_e_final" => self.rms_e_final,
+            "max_e_final" => self.max_e_final,
+            "max_u" => self.max_u,
+            "rms_u" => self.rms_u,
+            "chattering" => self.chattering,
+            "settling_time" => self.settling_time,
+            "envelope_max_excess" => self.envelope_max_excess,
+            "theta_error_final" => self.theta_error_final,
+            "predicted_final_e1" => self.predicted_final_e1,
+            "faults" => self.faults as f64,
+            "saturated" => self.saturated as f64,
+            _ => return None,
+        })
+    }
+
+    /// `true` if the run completed.
+    pub fn completed(&self) -> bool {
+        self.status == "completed"
+    }
+}
+
+fn field(path: &str, value: impl std::fmt::Display, rule: impl Into<String>) -> ScenarioError {
+    ScenarioError::Field(FieldError::new(path, value, rule))
+}
+
+impl Study {
+    /// Reads a study file and its base scenario; checks names and sizes.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Io(format!("{}: {e}", path.display())))?;
+        let spec: StudySpec = parse_toml(&text)?;
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
+        let base_text = std::fs::read_to_string(&base_path).map_err(|e| {
+            ScenarioError::Io(format!(
+                "base = {:?}: {}: {e}",
+                spec.base,
+                base_path.display()
+            ))
+        })?;
+        let base: toml::Table = parse_toml(&base_text)?;
+        Self::new(spec, base, path.to_path_buf())
+    }
+
+    /// Validates a study against its base scenario (every variant must build).
+    pub fn new(
+        mut spec: StudySpec,
+        base: toml::Table,
+        path: PathBuf,
+    ) -> Result<Self, ScenarioError> {
+        if spec.controllers.is_empty() {
+            return Err(field(
+                "controllers",
+                "[]",
+                "a study needs at least one controller",
+            ));
+        }
+        if spec.seeds == 0 || spec.seeds > 10_000 {
+            return Err(field("seeds", spec.seeds, "must be in 1..=10000"));
+        }
+        if spec.conditions.is_empty() {
+            spec.conditions.push(Variant {
+                name: "nominal".into(),
+                set: toml::Table::new(),
+            });
+        }
+        for (what, list) in [
+            ("controllers", &spec.controllers),
+            ("conditions", &spec.conditions),
+        ] {
+            for (i, v) in list.iter().enumerate() {
+                if list.iter().take(i).any(|w| w.name == v.name) {
+                    return Err(field(
+                        &format!("{what}[{i}].name"),
+                        &v.name,
+                        "names must be unique",
+                    ));
+                }
+            }
+        }
+        if let Some(sw) = &spec.sweep {
+            if sw.axes.is_empty() || sw.axes.len() > 2 {
+                return Err(field(
+                    "sweep.axes",
+                    sw.axes.len(),
+                    "a sweep has one or two axes",
+                ));
+            }
+            for (i, a) in sw.axes.iter().enumerate() {
+                if a.values.is_empty() || a.values.iter().any(|v| !v.is_finite()) {
+                    return Err(field(
+                        &format!("sweep.axes[{i}].values"),
+                        format!("{:?}", a.values),
+                        "needs finite values",
+                    ));
+                }
+            }
+        }
+        if let Some(c) = &spec.claim {
+            if c.kind == ClaimKind::FastAdaptation
+                && !c.tolerance.is_some_and(|t| t > 0.0 && t.is_finite())
+            {
+                return Err(field(
+                    "claim.tolerance",
+                    format!("{:?}", c.tolerance),
+                    "fast_adaptation needs a finite tolerance > 0",
+                ));
+            }
+        }
+        let study = Self { spec, base, path };
+        // Every controller × condition must give a valid scenario.
+        for ci in 0..study.spec.controllers.len() {
+            for ki in 0..study.spec.conditions.len() {
+                study
+                    .scenario(ci, &study.spec.conditions[ki].set, 0)
+                    .map_err(|e| {
+                        let who = format!(
+                            "{} / {}",
+                            study.spec.controllers[ci].name, study.spec.conditions[ki].name
+                        );
+                        match e {
+                            ScenarioError::Field(f) => {
+                                field(&f.path, &f.value, format!("{} (in {who})", f.rule))
+                            }
+                            other => ScenarioError::Parse {
+                                path: who,
+                                message: other.to_string(),
+                            },
+                        }
+                    })?;
+            }
+        }
+        Ok(study)
+    }
+
+    /// The scenario of controller `ci` under the overrides `cond` and repetition `seed`.
+    pub fn scenario(
+        &self,
+        ci: usize,
+        cond: &toml::Table,
+        seed: u32,
+    ) -> Result<Scenario, ScenarioError> {
+        let mut doc = self.base.clone();
+        let ctrl = &self.spec.controllers[ci];
+        {
+            let c = doc
+                .entry("controller")
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            let toml::Value::Table(ct) = c else {
+                return Err(field("controller", "(not a table)", "must be a table"));
+            };
+            for (k, v) in &ctrl.set {
+                set_path(ct, k, v.clone());
+            }
+            // A law without Γ/k/ε (PID) must not inherit them from the base.
+            if ct.get("law").and_then(|v| v.as_str()) == Some("pid") {
+                for k in [
+                    "k",
+                    "epsilon",
+                    "gamma",
+                    "k_s1",
+                    "delta_phi",
+                    "delta_phi_value",
+                    "phi_d",
+                    "theta_hat0",
+                ] {
+                    if !ctrl.set.contains_key(k) {
+                        ct.remove(k);
+                    }
+                }
+            }
+        }
+        let original_delta = Scenario::from_toml_str(&toml::to_string(&doc).unwrap_or_default())
+            .ok()
+            .map(|s| s.delta());
+        for (k, v) in cond {
+            apply_parameter(&mut doc, k, v, original_delta)?;
+        }
+        if seed > 0 {
+            bump_seeds(&mut doc, seed);
+        }
+        let name = format!("{}/{}", self.spec.name, ctrl.name);
+        doc.insert("name".into(), toml::Value::String(name));
+        let text =
+            toml::to_string(&doc).map_err(|e| field("study", "(document)", e.to_string()))?;
+        Scenario::from_toml_str(&text)
+    }
+
+    /// The jobs of `dcarc compare`: controllers × conditions × seeds.
+    pub fn compare_jobs(&self) -> Vec<Job> {
+        let mut jobs = Vec::new();
+        for controller in 0..self.spec.controllers.len() {
+            for condition in 0..self.spec.conditions.len() {
+                for seed in 0..self.spec.seeds {
+                    jobs.push(Job {
+                        index: jobs.len(),
+                        controller,
+                        condition,
+                        seed,
+                    });
+                }
+            }
+        }
+        jobs
+    }
+
+    /// The grid points of the sweep (each a set of overrides with its label),
+    /// row-major over the axes; empty without `[sweep]`.
+    pub fn grid(&self) -> Vec<(String, toml::Table)> {
+        let Some(sw) = &self.spec.sweep else {
+            return Vec::new();
+        };
+        let mut points = vec![(String::new(), toml::Table::new())];
+        for a in &sw.axes {
+            let mut next = Vec::new();
+            for (label, set) in &points {
+                for &v in &a.values {
+                    let mut s = set.clone();
+                    s.insert(a.name.clone(), toml::Value::Float(v));
+                    let l = if label.is_empty() {
+                        format!("{}={v}", a.name)
+                    } else {
+                        format!("{label};{}={v}", a.name)
+                    };
+                    next.push((l, s));
+                }
+            }
+            points = next;
+        }
+        points
+    }
+
+    /// The jobs of `dcarc sweep`: controllers × grid points × seeds; with a
+    /// shard `(i, n)` only the jobs whose index is `i` modulo `n`.
+    pub fn sweep_jobs(&self, shard: Option<(usize, usize)>) -> Vec<Job> {
+        let mut jobs = Vec::new();
+        let points = self.grid().len();
+        let mut index = 0;
+        for controller in 0..self.spec.controllers.len() {
+            for condition in 0..points {
+                for seed in 0..self.spec.seeds {
+                    if shard.is_none_or(|(i, n)| index % n == i) {
+                        jobs.push(Job {
+                            index,
+                            controller,
+                            condition,
+                            seed,
+                        });
+                    }
+                    index += 1;
+                }
+            }
+        }
+        jobs
+    }
+}
+
+/// Sets `table[a][b]… = value` for the dotted path `key`.
+fn set_path(table: &mut toml::Table, key: &str, value: toml::Value) {
+    let mut parts = key.split('.').peekable();
+    let mut t = table;
+    while let Some(p) = parts.next() {
+        if parts.peek().is_none() {
+            t.insert(p.to_string(), value);
+            return;
+        }
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        if !entry.is_table() {
+            *entry = toml::Value::Table(toml::Table::new());
+        }
+        let toml::Value::Table(inner) = entry else {
+            return;
+        };
+        t = inner;
+    }
+}
+
+fn get_path<'a>(table: &'a mut toml::Table, key: &str) -> Option<&'a mut toml::Value> {
+    let mut parts = key.split('.');
+    let first = parts.next()?;
+    let mut v = table.get_mut(first)?;
+    for p in parts {
+        v = v.as_table_mut()?.get_mut(p)?;
+    }
+    Some(v)
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+fn scale_array(doc: &mut toml::Table, path: &str, factor: f64) {
+    if let Some(toml::Value::Array(a)) = get_path(doc, path) {
+        for x in a.iter_mut() {
+            if let Some(f) = number(x) {
+                *x = toml::Value::Float(f * factor);
+            }
+        }
+    }
+}
+
+/// Applies one study parameter or dotted-path override to a scenario document.
+fn apply_parameter(
+    doc: &mut toml::Table,
+    key: &str,
+    v: &toml::Value,
+    original_delta: Option<f64>,
+) -> Result<(), ScenarioError> {
+    let num = || number(v).ok_or_else(|| field(key, v, "must be a number"));
+    match key {
+        "gamma_scale" => {
+            let f = num()?;
+            if !(f.is_finite() && f >= 0.0) {
+                return Err(field(key, f, "must be finite and >= 0"));
+            }
+            scale_array(doc, "controller.gamma", f)
+        }
+        "noise_scale" => scale_array(doc, "sensor.noise_std", num()?),
+        "quantum_scale" => scale_array(doc, "sensor.quantum", num()?),
+        "disturbance_off" => {
+            let off = v.as_bool().ok_or_else(|| field(key, v, "must be true or false"))?;
+            if off {
+                // The controller keeps the bound it was designed with.
+                if let Some(d) = original_delta {
+                    set_path(doc, "plant.delta", toml::Value::Float(d));
+                }
+                let mut zero = toml::Table::new();
+                zero.insert("kind".into(), toml::Value::String("zero".into()));
+                set_path(doc, "plant.disturbance", toml::Value::Table(zero));
+            }
+        }
+        _ if key.contains('.') => set_path(doc, key, v.clone()),
+        _ => {
+            return Err(field(
+                key,
+                v,
+                "unknown study parameter: use gamma_scale, noise_scale, quantum_scale, disturbance_off or a dotted scenario path",
+            ))
+        }
+    }
+    Ok(())
+}
+
+fn bump_seeds(doc: &mut toml::Table, seed: u32) {
+    let s = seed as i64;
+    let sensor = doc
+        .entry("sensor")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let toml::Value::Table(t) = sensor {
+        let base = t.get("seed").and_then(|v| v.as_integer()).unwrap_or(0);
+        t.insert("seed".into(), toml::Value::Integer(base.wrapping_add(s)));
+    }
+    if let Some(toml::Value::Table(d)) = get_path(doc, "plant.disturbance") {
+        if d.get("kind").and_then(|k| k.as_str()) == Some("random_smooth") {
+            let base = d.get("seed").and_then(|v| v.as_integer()).unwrap_or(0);
+            d.insert("seed".into(), toml::Value::Integer(base.wrapping_add(s)));
+        }
+    }
+}
+
+/// Keeps every `stride`-th row (for overlay plots).
+struct Thin {
+    rec: Recording,
+    stride: u64,
+    seen: u64,
+}
+
+impl Observer for Thin {
+    fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
+        let keep = self.seen.is_multiple_of(self.stride);
+        self.seen += 1;
+        if keep {
+            self.rec.record(r)?;
+        }
+        Ok(())
+    }
+}
+
+fn nan_result(
+    index: usize,
+    controller: String,
+    condition: String,
+    seed: u32,
+    params: String,
+    status: String,
+) -> JobResult {
+    JobResult {
+        index,
+        controller,
+        condition,
+        seed,
+        params,
+        status,
+        rms_e: f64::NAN,
+        max_e: f64::NAN,
+        rms_e_final: f64::NAN,
+        max_e_final: f64::NAN,
+        max_u: f64::NAN,
+        rms_u: f64::NAN,
+        chattering: f64::NAN,
+        settling_time: f64::NAN,
+        envelope_max_excess: f64::NAN,
+        theta_error_final: f64::NAN,
+        predicted_final_e1: f64::NAN,
+        faults: 0,
+        saturated: 0,
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn result_from(
+    index: usize,
+    c: String,
+    k: String,
+    seed: u32,
+    params: String,
+    setup: &Setup,
+    m: &Metrics,
+    th_err: f64,
+) -> JobResult {
+    JobResult {
+        index,
+        controller: c,
+        condition: k,
+        seed,
+        params,
+        status: "completed".into(),
+        rms_e: m.rms_e,
+        max_e: m.max_e,
+        rms_e_final: m.rms_e_final,
+        max_e_final: m.max_e_final,
+        max_u: m.max_u,
+        rms_u: m.rms_u,
+        chattering: m.chattering,
+        settling_time: m.settling_time,
+        envelope_max_excess: m.envelope_max_excess,
+        theta_error_final: th_err,
+        predicted_final_e1: if setup.has_guarantee() {
+            setup.report.predicted_final_e1
+        } else {
+            f64::NAN
+        },
+        faults: m.faults,
+        saturated: m.saturated,
+    }
+}
+
+/// Runs one job; with `record`, also returns a thinned recording (≤ ~4000 rows).
+pub fn run_job(
+    study: &Study,
+    job: &Job,
+    sweep: bool,
+    record: bool,
+) -> (JobResult, Option<Recording>) {
+    let (cond_name, cond_set) = if sweep {
+        study.grid().swap_remove(job.condition)
+    } else {
+        let c = &study.spec.conditions[job.condition];
+        (c.name.clone(), c.set.clone())
+    };
+    let params = if sweep {
+        cond_name.clone()
+    } else {
+        String::new()
+    };
+    let cname = study.spec.controllers[job.controller].name.clone();
+    let fail = |status: String| {
+        nan_result(
+            job.index,
+            cname.clone(),
+            cond_name.clone(),
+            job.seed,
+            params.clone(),
+            status,
+        )
+    };
+    let scn = match study.scenario(job.controller, &cond_set, job.seed) {
+        Ok(s) => s,
+        Err(e) => return (fail(format!("failed: {e}")), None),
+    };
+    let setup = match Setup::new(&scn) {
+        Ok(s) => s,
+        Err(e) => return (fail(format!("failed: {e}")), None),
+    };
+    let rows =
+        (scn.simulation.t_end / scn.simulation.output_interval.unwrap_or(1e-3)).max(1.0) as u64;
+    let mut thin = Thin {
+        rec: Recording::default(),
+        stride: (rows / 4000).max(1),
+        seen: 0,
+    };
+    let res = if record {
+        simulate(&setup, &mut thin)
+    } else {
+        simulate(&setup, &mut NullObserver)
+    };
+    let rec = record.then_some(thin.rec);
+    match res {
+        Ok(s) => (
+            result_from(
+                job.index,
+                cname.clone(),
+                cond_name.clone(),
+                job.seed,
+                params.clone(),
+                &setup,
+                &s.metrics,
+                s.theta_error_final,
+            ),
+            rec,
+        ),
+        Err(SimError::Diverged { .. }) => (fail("diverged".into()), rec),
+        Err(e) => (fail(format!("failed: {e}")), rec),
+    }
+}
+
+/// Runs jobs in parallel on the current rayon pool, calling `progress` after
+/// each; results come back in job order (deterministic for any thread count).
+/// Recordings are kept for seed 0 when `record_seed0`.
+pub fn run_jobs(
+    study: &Study,
+    jobs: &[Job],
+    sweep: bool,
+    record_seed0: bool,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<(JobResult, Option<Recording>)> {
+    jobs.par_iter()
+        .map(|j| {
+            let r = run_job(study, j, sweep, record_seed0 && j.seed == 0);
+            progress();
+            r
+        })
+        .collect()
+}
+
+/// Mean and sample standard deviation of the finite values (NaN if none).
+pub fn mean_std(v: impl Iterator<Item = f64>) -> (f64, f64, usize) {
+    let xs: Vec<f64> = v.filter(|x| x.is_finite()).collect();
+    let n = xs.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN, 0);
+    }
+    let m = xs.iter().sum::<f64>() / n as f64;
+    let s = if n > 1 {
+        (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64).sqrt()
+    } else {
+        0.0
+    };
+    (m, s, n)
+}
+
+/// One line of summary.csv: a metric's mean and spread for a controller × condition.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SummaryRow {
+    /// Controller.
+    pub controller: String,
+    /// Condition.
+    pub condition: String,
+    /// Repetitions that completed / all.
+    pub completed: String,
+    /// Metric name.
+    pub metric: String,
+    /// Mean over completed repetitions.
+    pub mean: f64,
+    /// Sample standard deviation.
+    pub std: f64,
+}
+
+/// Aggregates results per controller × condition (in first-appearance order).
+pub fn summarize(results: &[JobResult]) -> Vec<SummaryRow> {
+    let mut keys: Vec<(String, String)> = Vec::new();
+    for r in results {
+        let k = (r.controller.clone(), r.condition.clone());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    let mut out = Vec::new();
+    for (c, k) in keys {
+        let group: Vec<&JobResult> = results
+            .iter()
+            .filter(|r| r.controller == c && r.condition == k)
+            .collect();
+        let done = group.iter().filter(|r| r.completed()).count();
+        for m in METRICS {
+            let (mean, std, _) = mean_std(
+                group
+                    .iter()
+                    .filter(|r| r.completed())
+                    .filter_map(|r| r.metric(m)),
+            );
+            out.push(SummaryRow {
+                controller: c.clone(),
+                condition: k.clone(),
+                completed: format!("{done}/{}", group.len()),
+                metric: m.into(),
+                mean,
+                std,
+            });
+        }
+    }
+    out
+}
+
+/// Looks up the mean of `metric` for a controller × condition.
+pub fn summary_mean(rows: &[SummaryRow], controller: &str, condition: &str, metric: &str) -> f64 {
+    rows.iter()
+        .find(|r| r.controller == controller && r.condition == condition && r.metric == metric)
+        .map_or(f64::NAN, |r| r.mean)
+}
+
+/// Median on-line time of one controller step (ns), from `batches` batches of
+/// `steps` evaluations at inputs along the reference, in the scenario's mode
+/// (a table of φ_d when the scenario asks for one). A quick in-process figure;
+/// the rigorous ones come from `cargo bench`. Returns (median, first quartile,
+/// third quartile) over the batches: quartiles, not extremes, because a shared
+/// machine preempts the odd batch.
+pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64, f64, f64) {
+    use dcarc::StepInput;
+    let n = setup.scenario.plant.order;
+    let ts = setup.scenario.simulation.sample_period.unwrap_or(1e-3);
+    let m = 512;
+    let mut yd = vec![0.0; m * (n + 1)];
+    let mut xs = vec![0.0; m * n];
+    for k in 0..m {
+        let t = k as f64 * ts;
+        setup
+            .reference
+            .eval(t, &mut yd[k * (n + 1)..(k + 1) * (n + 1)]);
+        for j in 0..n {
+            // a small, varying tracking error
+            xs[k * n + j] = yd[k * (n + 1) + j] + 1e-3 * ((k + j) as f64).sin();
+        }
+    }
+    let mut samples = Vec::with_capacity(batches);
+    match &setup.controller {
+        crate::sim::LoopController::Law(ctrl) => {
+            let p = ctrl.num_params();
+            let use_table = setup.scenario.controller.phi_d == crate::scenario::PhiDSource::Table;
+            let mut table = vec![0.0; m * p];
+            for k in 0..m {
+                ctrl.desired_regressor(
+                    &yd[k * (n + 1)..(k + 1) * (n + 1)],
+                    &mut table[k * p..(k + 1) * p],
+                );
+            }
+            let th0 = if setup.theta_hat0.is_empty() {
+                vec![0.0; p]
+            } else {
+                setup.theta_hat0.clone()
+            };
+            let mut st = match ctrl.initial_state(&th0, &xs[..n], &yd[..n]) {
+                Ok(s) => s,
+                Err(_) => return (f64::NAN, f64::NAN, f64::NAN),
+            };
+            let mut out = ctrl.new_output();
+            for _ in 0..batches {
+                let start = std::time::Instant::now();
+                for i in 0..steps {
+                    let k = i % m;
+                    let input = StepInput {
+                        t: k as f64 * ts,
+                        x: &xs[k * n..(k + 1) * n],
+                        y_d: &yd[k * (n + 1)..(k + 1) * (n + 1)],
+                        phi_d: use_table.then(|| &table[k * p..(k + 1) * p]),
+                    };
+                    ctrl.step(&mut st, std::hint::black_box(&input), ts, &mut out);
+                }
+                samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
+            }
+        }
+        crate::sim::LoopController::Pid(pid) => {
+            let mut st = pid.initial_state(xs[0]);
+            for _ in 0..batches {
+                let start = std::time::Instant::now();
+                for i in 0..steps {
+                    let k = i % m;
+                    std::hint::black_box(pid.step(&mut st, xs[k * n], yd[k * (n + 1)], ts));
+                }
+                samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
+            }
+        }
+    }
+    samples.sort_by(f64::total_cmp);
+    let q = |f: f64| samples[((samples.len() - 1) as f64 * f).round() as usize];
+    (q(0.5), q(0.25), q(0.75))
+}
+
+/// PASS, FAIL or MIXED with the evidence.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verdict {
+    /// The claim.
+    pub claim: ClaimKind,
+    /// What the claim says.
+    pub statement: String,
+    /// The criterion applied to the numbers.
+    pub criterion: String,
+    /// "PASS", "FAIL" or "MIXED".
+    pub verdict: String,
+    /// Lines of evidence with the numbers.
+    pub evidence: Vec<String>,
+}
+
+/// Per-controller step timing (ns): (name, median, first quartile, third quartile).
+pub type Timing = Vec<(String, f64, f64, f64)>;
+
+/// Evaluates the study's claim from its results and timing.
+pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timing) -> Option<Verdict> {
+    let claim = study.spec.claim.as_ref()?;
+    let dc = claim.dcarc.clone().unwrap_or_else(|| "DCARC".into());
+    let arc = claim.arc.clone().unwrap_or_else(|| "ARC".into());
+    let summary = summarize(results);
+    let conds: Vec<String> = study
+        .spec
+        .conditions
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    let tri = |good: usize, total: usize| {
+        if total > 0 && good == total {
+            "PASS"
+        } else if good == 0 {
+            "FAIL"
+        } else {
+            "MIXED"
+        }
+    };
+    let v = match claim.kind {
+        ClaimKind::Computation => {
+            let get = |name: &str| timing.iter().find(|t| t.0 == name).map(|t| (t.1, t.2, t.3));
+            let mut evidence = Vec::new();
+            for t in timing {
+                evidence.push(format!(
+                    "{}: median {:.1} ns/step (quartiles {:.1} – {:.1})",
+                    t.0, t.1, t.2, t.3
+                ));
+            }
+            let verdict = match (get(&dc), get(&arc)) {
+                (Some(d), Some(a)) => {
+                    let ratio = d.0 / a.0;
+                    evidence.push(format!("ratio {dc}/{arc} = {ratio:.3}"));
+                    // Inter-quartile ranges apart: a clear verdict; overlapping: MIXED.
+                    if d.2 < a.1 {
+                        "PASS"
+                    } else if d.1 > a.2 {
+                        "FAIL"
+                    } else {
+                        "MIXED"
+                    }
+                }
+                _ => "MIXED",
+            };
+            Verdict {
+                claim: claim.kind,
+                statement: "(1) φ_d can be computed off-line, so DCARC needs less on-line computation per step than ARC".into(),
+                criterion: format!("PASS if the inter-quartile range of {dc}'s per-step time (tabulated φ_d) lies below {arc}'s (φ(x) on-line), FAIL if above, MIXED if they overlap"),
+                verdict: verdict.into(),
+                evidence,
+            }
+        }
+        ClaimKind::Separation => {
+            let mut good = 0;
+            let mut evidence = Vec::new();
+            for k in &conds {
+                let e = summary_mean(&summary, &dc, k, "max_e_final");
+                let b = summary_mean(&summary, &dc, k, "predicted_final_e1");
+                let held = e <= b;
+                good += held as usize;
+                evidence.push(format!(
+                    "{dc} under {k}: final max |e| = {e:.3e} vs predicted {b:.3e} ({})",
+                    if held { "within" } else { "EXCEEDED" }
+                ));
+                let ea = summary_mean(&summary, &arc, k, "max_e_final");
+                if ea.is_finite() {
+                    let ba = summary_mean(&summary, &arc, k, "predicted_final_e1");
+                    evidence.push(format!(
+                        "{arc} under {k}: final max |e| = {ea:.3e} vs predicted {ba:.3e}"
+                    ));
+                }
+            }
+            Verdict {
+                claim: claim.kind,
+                statement: "(2) the robust law and the adaptation barely interact: the final accuracy follows the predicted bound whatever Γ, including Γ = 0".into(),
+                criterion: format!("PASS if {dc}'s mean final-window max |e| is within its predicted bound in every condition (every Γ), FAIL if in none, MIXED otherwise"),
+                verdict: tri(good, conds.len()).into(),
+                evidence,
+            }
+        }
+        ClaimKind::Noise => {
+            let mut good = 0;
+            let mut evidence = Vec::new();
+            for k in &conds {
+                let d = summary_mean(&summary, &dc, k, "rms_e_final");
+                let a = summary_mean(&summary, &arc, k, "rms_e_final");
+                let ratio = d / a;
+                good += (ratio < 1.0) as usize;
+                evidence.push(format!(
+                    "{k}: steady-state RMS |e| {dc} = {d:.3e}, {arc} = {a:.3e}, ratio = {ratio:.3}"
+                ));
+            }
+            Verdict {
+                claim: claim.kind,
+                statement: "(3) measurement noise hurts DCARC less than ARC, because φ_d sees no noise".into(),
+                criterion: format!("PASS if {dc}'s mean steady-state RMS error is below {arc}'s at every noise level, FAIL if at none, MIXED otherwise"),
+                verdict: tri(good, conds.len()).into(),
+                evidence,
+            }
+        }
+        ClaimKind::FastAdaptation => {
+            let tol = claim.tolerance.unwrap_or(f64::INFINITY);
+            let tolerated = |c: &str| -> Vec<usize> {
+                (0..conds.len())
+                    .filter(|&i| {
+                        let group: Vec<&JobResult> = results
+                            .iter()
+                            .filter(|r| r.controller == c && r.condition == conds[i])
+                            .collect();
+                        !group.is_empty()
+                            && group.iter().all(|r| r.completed() && r.max_e_final <= tol)
+                    })
+                    .collect()
+            };
+            let best_settle = |c: &str, ok: &[usize]| {
+                ok.iter()
+                    .map(|&i| summary_mean(&summary, c, &conds[i], "settling_time"))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let mut evidence = Vec::new();
+            for ctl in &study.spec.controllers {
+                let ok = tolerated(&ctl.name);
+                let names: Vec<&str> = ok.iter().map(|&i| conds[i].as_str()).collect();
+                evidence.push(format!(
+                    "{}: tolerates {}/{} conditions [{}]; fastest settling there {:.3} s",
+                    ctl.name,
+                    ok.len(),
+                    conds.len(),
+                    names.join(", "),
+                    best_settle(&ctl.name, &ok)
+                ));
+            }
+            let (od, oa) = (tolerated(&dc), tolerated(&arc));
+            let superset = oa.iter().all(|i| od.contains(i));
+            let (sd, sa) = (best_settle(&dc, &od), best_settle(&arc, &oa));
+            let verdict = if superset && od.len() > oa.len() && sd <= sa {
+                "PASS"
+            } else if od.len() < oa.len() || (superset && od.len() == oa.len() && sd > sa) {
+                "FAIL"
+            } else {
+                "MIXED"
+            };
+            Verdict {
+                claim: claim.kind,
+                statement: "(4) hence a faster adaptation rate can be used with DCARC: faster transients and better tracking".into(),
+                criterion: format!("a run is tolerated if every repetition completes with final max |e| <= {tol:e}; PASS if {dc} tolerates every Γ multiplier {arc} does and more, settling at least as fast; FAIL if it tolerates fewer; MIXED otherwise"),
+                verdict: verdict.into(),
+                evidence,
+            }
+        }
+    };
+    Some(v)
+}
