@@ -68,6 +68,15 @@ impl<W: Write> Observer for CsvObserver<W> {
             h.extend((1..=p).map(|i| format!("theta_hat{i}")));
             h.extend((1..=p).map(|i| format!("tau{i}")));
             h.extend(["v", "v_envelope", "status"].iter().map(|s| s.to_string()));
+            // Backstepping (§5): the new input v (named v_in: `v` is the
+            // Lyapunov function column) with its terms, and z_u = u − α.
+            if r.terms.backstepping.is_some() {
+                h.extend(
+                    ["v_in", "v_f", "v_s1", "v_s2", "v_s3", "z_u"]
+                        .iter()
+                        .map(|s| s.to_string()),
+                );
+            }
             self.w.write_record(&h).map_err(|e| e.to_string())?;
             self.header_done = true;
         }
@@ -97,6 +106,11 @@ impl<W: Write> Observer for CsvObserver<W> {
         self.buf.push(format!("{:e}", r.v));
         self.buf.push(format!("{:e}", r.v_envelope));
         self.buf.push(status_name(o.status).to_string());
+        if let Some(b) = &o.backstepping {
+            for v in [b.v, b.v_f, b.v_s1, b.v_s2, b.v_s3, b.z_u] {
+                self.buf.push(format!("{v:e}"));
+            }
+        }
         self.w.write_record(&self.buf).map_err(|e| e.to_string())
     }
 }
@@ -144,7 +158,8 @@ pub struct Summary<'a> {
     /// Predicted final bound on |e_1|: √(ε/k) for the first-order laws (Theorems 1/2),
     /// `c √(ε/λ_V)` for the normal form (Theorem 3, spec §4).
     pub predicted_final_bound: f64,
-    /// What `run.metrics.envelope_max_excess` measures: `"z^2"` (Theorem 1/2) or `"V_s"` (Theorem 3).
+    /// What `run.metrics.envelope_max_excess` measures: `"z^2"` (Theorem 1/2),
+    /// `"V_s"` (Theorem 3) or `"V_st"` (Theorem 4, backstepping).
     pub envelope_quantity: &'a str,
     /// Whether the final-window max |e_1| is within the predicted bound.
     pub final_error_within_bound: Option<bool>,
@@ -203,7 +218,49 @@ pub struct DesignJson {
     pub predicted_final_vs: f64,
     /// Bound on `|e_1(∞)|`.
     pub predicted_final_e1: f64,
-    /// Every condition checked, `{name, lhs, rhs, holds}`.
+    /// Every condition checked, `{name, lhs, rhs, holds}` (for backstepping:
+    /// the α layer's, then the input layer's (51), (55)).
+    pub conditions: Vec<ConditionJson>,
+    /// Backstepping (§5) only: the input layer's design and Theorem 4 bounds.
+    /// The fields above then describe the α layer (33).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub backstepping: Option<BacksteppingJson>,
+}
+
+/// The §5 design: (55), λ_V and the Theorem 4 bounds (56).
+#[derive(Debug, Serialize)]
+pub struct BacksteppingJson {
+    /// k_su used.
+    pub k_su: f64,
+    /// The smallest k_su (55) allows.
+    pub k_su_required: f64,
+    /// d_1 of (55).
+    pub d_1: f64,
+    /// d_2 of (55).
+    pub d_2: f64,
+    /// d_3 of (55).
+    pub d_3: f64,
+    /// The bound on |∂α_s/∂ξ| used in (55).
+    pub alpha_s_xi_bound: f64,
+    /// δ_φu3 of (44)–(45).
+    pub delta_phi_u3: f64,
+    /// δ_φu4 of (44)–(45).
+    pub delta_phi_u4: f64,
+    /// δ_u the controller is told.
+    pub delta_u: f64,
+    /// ε_u of (51).
+    pub epsilon_u: f64,
+    /// λ_V of (56).
+    pub lambda_v: f64,
+    /// ε_V = ε + ε_u of (56).
+    pub epsilon_v: f64,
+    /// `V_st(∞) ≤ ε_V/λ_V`.
+    pub predicted_final_vst: f64,
+    /// The bound on |e_1(∞)| it implies.
+    pub predicted_final_e1: f64,
+    /// `"closed_form"` or `"autodiff"`.
+    pub partials: &'static str,
+    /// The input layer's conditions only ((51), (55)).
     pub conditions: Vec<ConditionJson>,
 }
 
@@ -224,6 +281,15 @@ fn rows(m: &dcarc::nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| m.row(i).iter().copied().collect())
         .collect()
+}
+
+fn condition_json(c: &dcarc::Condition) -> ConditionJson {
+    ConditionJson {
+        name: c.name.to_string(),
+        lhs: c.lhs,
+        rhs: c.rhs,
+        holds: c.holds,
+    }
 }
 
 /// The design of a scenario as JSON.
@@ -266,17 +332,40 @@ pub fn design_json(setup: &Setup) -> DesignJson {
         epsilon: r.epsilon,
         predicted_final_vs: r.predicted_final_vs,
         predicted_final_e1: r.predicted_final_e1,
-        conditions: r
-            .conditions
-            .as_slice()
-            .iter()
-            .map(|c| ConditionJson {
-                name: c.name.to_string(),
-                lhs: c.lhs,
-                rhs: c.rhs,
-                holds: c.holds,
-            })
-            .collect(),
+        conditions: match &setup.backstepping {
+            Some(b) => b.report.all_conditions().map(condition_json).collect(),
+            None => r.conditions.as_slice().iter().map(condition_json).collect(),
+        },
+        backstepping: setup.backstepping.as_ref().map(|b| {
+            let br = &b.report;
+            let c = &setup.scenario.controller;
+            BacksteppingJson {
+                k_su: br.k_su,
+                k_su_required: br.k_su_required,
+                d_1: br.d_1,
+                d_2: br.d_2,
+                d_3: br.d_3,
+                alpha_s_xi_bound: br.alpha_s_xi_bound,
+                delta_phi_u3: c.delta_phi_u3.unwrap_or(0.0),
+                delta_phi_u4: c.delta_phi_u4.unwrap_or(0.0),
+                delta_u: setup.scenario.delta_u(),
+                epsilon_u: br.epsilon_u,
+                lambda_v: br.lambda_v,
+                epsilon_v: br.epsilon_v,
+                predicted_final_vst: br.predicted_final_vst,
+                predicted_final_e1: br.predicted_final_e1,
+                partials: match br.partials {
+                    dcarc::backstepping::PartialsMethod::ClosedForm => "closed_form",
+                    dcarc::backstepping::PartialsMethod::AutoDiff => "autodiff",
+                },
+                conditions: br
+                    .conditions
+                    .as_slice()
+                    .iter()
+                    .map(condition_json)
+                    .collect(),
+            }
+        }),
     }
 }
 
@@ -316,12 +405,27 @@ pub fn print_design(name: &str, d: &DesignJson) {
         "  lambda_V (38) = {:.6}; V_s(inf) <= eps/lambda_V = {:.4e}; |e_1(inf)| <= {:.4e}",
         d.lambda_v, d.predicted_final_vs, d.predicted_final_e1
     );
+    if let Some(b) = &d.backstepping {
+        println!("  backstepping (46), partials of alpha_s: {}", b.partials);
+        println!(
+            "  delta_phiu3 = {}, delta_phiu4 = {} (44)-(45); delta_u = {}; |d alpha_s/d xi| <= {:.6}",
+            b.delta_phi_u3, b.delta_phi_u4, b.delta_u, b.alpha_s_xi_bound
+        );
+        println!(
+            "  d_1 = {}, d_2 = {}, d_3 = {}; k_su = {} (required >= {} by (55))",
+            b.d_1, b.d_2, b.d_3, b.k_su, b.k_su_required
+        );
+        println!(
+            "  lambda_V (56) = {:.6}; eps_V = eps + eps_u = {}; V_st(inf) <= eps_V/lambda_V = {:.4e}; |e_1(inf)| <= {:.4e}",
+            b.lambda_v, b.epsilon_v, b.predicted_final_vst, b.predicted_final_e1
+        );
+    }
 }
 
 /// The tolerance on the envelope check: the bound is exact in continuous
 /// time; an integrator adds an error of the order of its tolerance.
 fn envelope_tolerance(setup: &Setup) -> f64 {
-    let v0 = setup.report.predicted_final_vs.max(1e-12);
+    let v0 = setup.predicted_final_v().max(1e-12);
     1e-6 * (1.0 + v0)
 }
 
@@ -345,7 +449,7 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
     drop(csv_obs);
 
     let tol = envelope_tolerance(&setup);
-    let bound = setup.report.predicted_final_e1;
+    let bound = setup.predicted_final_e1();
     let (status, error, run) = match result {
         Ok(s) => ("completed", None, Some(s)),
         Err(e @ SimError::Diverged { .. }) => ("diverged", Some(e.to_string()), None),
@@ -358,7 +462,13 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         status,
         error: error.clone(),
         predicted_final_bound: bound,
-        envelope_quantity: if setup.is_first_order() { "z^2" } else { "V_s" },
+        envelope_quantity: if setup.is_backstepping() {
+            "V_st"
+        } else if setup.is_first_order() {
+            "z^2"
+        } else {
+            "V_s"
+        },
         final_error_within_bound: run
             .as_ref()
             .filter(|_| setup.has_guarantee())
@@ -452,7 +562,7 @@ fn series(label: &str, t: &[f64], y: Vec<f64>, style: LineStyle, color: usize) -
 /// The standard figure of a run.
 pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
     let t = &r.t;
-    let bound = setup.report.predicted_final_e1;
+    let bound = setup.predicted_final_e1();
     // Theorem 1/2 envelope on |z|: sqrt(2 V_env).
     let env: Vec<f64> = r.v_envelope.iter().map(|v| (2.0 * v).sqrt()).collect();
     let mut panels = vec![
@@ -521,15 +631,37 @@ pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
         panels.insert(
             2,
             Panel {
-                title: "Lyapunov function V_s (37) against its Theorem 3 envelope (38)".into(),
-                y_label: "V_s (log)".into(),
+                title: if setup.is_backstepping() {
+                    "Lyapunov function V_st (49) against its Theorem 4 envelope (56)".into()
+                } else {
+                    "Lyapunov function V_s (37) against its Theorem 3 envelope (38)".into()
+                },
+                y_label: if setup.is_backstepping() {
+                    "V_st (log)".into()
+                } else {
+                    "V_s (log)".into()
+                },
                 series: vec![
-                    series("V_s", t, r.v.clone(), LineStyle::Solid, 0),
+                    series(
+                        if setup.is_backstepping() {
+                            "V_st"
+                        } else {
+                            "V_s"
+                        },
+                        t,
+                        r.v.clone(),
+                        LineStyle::Solid,
+                        0,
+                    ),
                     series("envelope", t, r.v_envelope.clone(), LineStyle::Dashed, 1),
                     series(
-                        "eps/lambda_V",
+                        if setup.is_backstepping() {
+                            "eps_V/lambda_V"
+                        } else {
+                            "eps/lambda_V"
+                        },
                         t,
-                        vec![setup.report.predicted_final_vs; t.len()],
+                        vec![setup.predicted_final_v(); t.len()],
                         LineStyle::Dotted,
                         2,
                     ),
@@ -537,6 +669,26 @@ pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
                 log_y: true,
             },
         );
+    }
+    if setup.is_backstepping() && r.z_u.len() == t.len() {
+        panels.push(Panel {
+            title: "Input-layer error z_u = u - alpha (44)".into(),
+            y_label: "z_u".into(),
+            series: vec![series("z_u", t, r.z_u.clone(), LineStyle::Solid, 0)],
+            log_y: false,
+        });
+        panels.push(Panel {
+            title: "New input v (46) and its terms".into(),
+            y_label: "v".into(),
+            series: vec![
+                series("v", t, r.v_in.clone(), LineStyle::Solid, 0),
+                series("v_f", t, r.v_f.clone(), LineStyle::Dashed, 1),
+                series("v_s1", t, r.v_s1.clone(), LineStyle::Dotted, 2),
+                series("v_s2", t, r.v_s2.clone(), LineStyle::Dotted, 4),
+                series("v_s3", t, r.v_s3.clone(), LineStyle::Dotted, 5),
+            ],
+            log_y: false,
+        });
     }
     // Estimates normalised to their box, (θ̂_i − θ_min,i)/(θ_max,i − θ_min,i) ∈ [0, 1],
     // so that parameters of different scales share one readable panel.

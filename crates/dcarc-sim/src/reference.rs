@@ -531,6 +531,16 @@ impl ReferenceSpec {
                 finite(path, "amplitude", *amplitude)?;
                 positive(path, "period", *period)?;
                 positive(path, "omega", *omega)?;
+                // An evaluation sums the switchings whose transients are still
+                // alive (about 700/ω s back): a period far below 1/ω would make
+                // that sum huge (and such a square wave is filtered to its mean).
+                if period * omega < 1.0 {
+                    return Err(FieldError::new(
+                        format!("{path}.period"),
+                        period,
+                        format!("must be >= 1/omega = {} (period · omega >= 1)", 1.0 / omega),
+                    ));
+                }
                 if !(1..=MAX_FILTER_ORDER).contains(order) {
                     return Err(FieldError::new(
                         format!("{path}.order"),

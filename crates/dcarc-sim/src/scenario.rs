@@ -85,6 +85,38 @@ pub struct PlantSpec {
     /// The bound δ the controller is told; default: the disturbance's own bound.
     #[serde(default)]
     pub delta: Option<f64>,
+    /// First-order input dynamics (42)–(43) (`law = "dcarc_backstepping"` only).
+    #[serde(default)]
+    pub input: Option<InputSpec>,
+}
+
+/// The input layer (43) of a plant with first-order input dynamics:
+/// `u̇ = φ_u(x,u)ᵀθ + Δ_u(x,t) + v`, with the SAME θ as the state layer.
+///
+/// ```toml
+/// [plant.input]
+/// # one term per parameter, aligned with plant.regressor / theta;
+/// # `zero` where θ_i does not enter this layer; x = "u" reads the input u
+/// regressor = [{ kind = "zero" }, { kind = "power", x = 2, k = 1 }, { kind = "power", x = "u", k = 1 }]
+/// disturbance = { kind = "sinusoid", amplitude = 0.05, frequency_hz = 2.0 }
+/// delta_u = 0.05     # optional; default: the disturbance's own bound
+/// u0 = 0.0           # optional; default: α(0), i.e. z_u(0) = 0
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSpec {
+    /// φ_u(x, u) terms, one per parameter (p entries, the same order as
+    /// `plant.regressor`); terms may use `x = "u"`.
+    pub regressor: Vec<TermSpec>,
+    /// Δ_u (default zero), from the disturbance catalogue (evaluated at x, t).
+    #[serde(default = "zero_disturbance")]
+    pub disturbance: DisturbanceSpec,
+    /// The bound δ_u the controller is told; default: the disturbance's own bound.
+    #[serde(default)]
+    pub delta_u: Option<f64>,
+    /// Initial input u(0); default: α(0) (so that z_u(0) = 0).
+    #[serde(default)]
+    pub u0: Option<f64>,
 }
 
 fn zero_disturbance() -> DisturbanceSpec {
@@ -108,13 +140,30 @@ pub enum LawKind {
     Dcac,
     /// PID on the output (derivative on measurement, filtered, anti-windup); see `[controller.pid]`.
     Pid,
+    /// DCARC backstepping for a plant with first-order input dynamics (§5,
+    /// law (46), Theorem 4); needs `[plant.input]`.
+    DcarcBackstepping,
 }
 
 impl LawKind {
-    /// `true` for the laws Theorems 1–3 speak of (ARC, DCARC, and DRC = Γ = 0).
+    /// `true` for the laws Theorems 1–4 speak of (ARC, DCARC, DRC = Γ = 0,
+    /// DCARC backstepping).
     pub fn has_guarantee(self) -> bool {
-        matches!(self, LawKind::Dcarc | LawKind::Arc | LawKind::Drc)
+        matches!(
+            self,
+            LawKind::Dcarc | LawKind::Arc | LawKind::Drc | LawKind::DcarcBackstepping
+        )
     }
+}
+
+/// How the partials of α_s in (46) are computed (backstepping).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PartialsSpec {
+    /// Constant gains (`h_bound = "given"`): constant ∂α_s/∂x_ξ, ∂α_s/∂t = 0.
+    ClosedForm,
+    /// Forward-mode automatic differentiation of the generic α_s (any h).
+    Autodiff,
 }
 
 /// PID gains: either `omega` (the pole-placement rule of `dcarc::pid`) or explicit gains.
@@ -304,6 +353,57 @@ pub struct ControllerSpec {
     /// Actuator limits `[u_min, u_max]`.
     #[serde(default)]
     pub u_limits: Option<Vec<f64>>,
+    /// Backstepping: ε_u > 0 of (51) (required).
+    #[serde(default)]
+    pub epsilon_u: Option<f64>,
+    /// Backstepping: k_su of (46) (default: the smallest (55) allows).
+    #[serde(default)]
+    pub k_su: Option<f64>,
+    /// Backstepping: d_1 > 0 of (55) (default k).
+    #[serde(default)]
+    pub d_1: Option<f64>,
+    /// Backstepping: 0 < d_2 < λ_min(Q_ξ) − k_Q of (55) (default half the limit).
+    #[serde(default)]
+    pub d_2: Option<f64>,
+    /// Backstepping: 0 < d_3 < k of (55) (default k/2).
+    #[serde(default)]
+    pub d_3: Option<f64>,
+    /// Backstepping: form of v_s2 (52) (default tanh).
+    #[serde(default)]
+    pub robust_u: Option<RobustFormSpec>,
+    /// Backstepping: how h_u of (52) is computed (default element-wise).
+    #[serde(default)]
+    pub h_u_bound: Option<HBoundSpec>,
+    /// Backstepping: h_u when `h_u_bound = "given"`.
+    #[serde(default)]
+    pub h_u_given: Option<f64>,
+    /// Backstepping: δ_φu3 ≥ 0 of (44)–(45), `|φ̃_uᵀθ| ≤ δ_φu3 ‖x_e‖ + δ_φu4 |z_u|`
+    /// (required unless every input-layer term is `zero`/`constant`).
+    #[serde(default)]
+    pub delta_phi_u3: Option<f64>,
+    /// Backstepping: δ_φu4 ≥ 0 of (44)–(45) (required like `delta_phi_u3`).
+    #[serde(default)]
+    pub delta_phi_u4: Option<f64>,
+    /// Backstepping: a bound on |∂α_s/∂ξ| over the operating region for (55)
+    /// (default: computed, which needs `h_bound = "given"`; required otherwise).
+    #[serde(default)]
+    pub alpha_s_xi_bound: Option<f64>,
+    /// Backstepping: partials of α_s (default `closed_form` when
+    /// `h_bound = "given"`, else `autodiff`).
+    #[serde(default)]
+    pub partials: Option<PartialsSpec>,
+}
+
+impl ControllerSpec {
+    /// The partials method a backstepping scenario uses (explicit or default).
+    pub fn partials_method(&self) -> PartialsSpec {
+        self.partials
+            .unwrap_or(if self.h_bound == HBoundSpec::Given {
+                PartialsSpec::ClosedForm
+            } else {
+                PartialsSpec::Autodiff
+            })
+    }
 }
 
 /// Continuous (theorem) or sampled-data (implementation) simulation.
@@ -644,16 +744,7 @@ impl Scenario {
         }
 
         self.reference.validate("reference")?;
-        if let ReferenceSpec::FilteredSquare { period, omega, .. } = &self.reference {
-            // Each evaluation sums the switchings whose transients are still alive
-            // (about 700/ω s back); a period far below 1/ω would make that sum huge.
-            if period * omega < 1.0 {
-                return Err(FieldError::new(
-                    "reference.period",
-                    period,
-                    format!("must be >= 1/omega = {} (a square wave much faster than the filter is filtered to its mean)", 1.0 / omega),
-                ));
-            }
+        if let ReferenceSpec::FilteredSquare { period, .. } = &self.reference {
             if self.simulation.t_end / (0.5 * period) > 1e9 {
                 return Err(FieldError::new(
                     "reference.period",
@@ -665,7 +756,18 @@ impl Scenario {
                 ));
             }
         }
+        let backstepping = self.controller.law == LawKind::DcarcBackstepping;
         if let ReferenceSpec::FilteredSquare { order, .. } = &self.reference {
+            if backstepping && *order < n + 2 {
+                return Err(FieldError::new(
+                    "reference.order",
+                    order,
+                    format!(
+                        "must be >= n + 2 = {} for law = \"dcarc_backstepping\", so that y_d^(n+1), which the law (46) uses, is continuous",
+                        n + 2
+                    ),
+                ));
+            }
             if *order < n + 1 {
                 return Err(FieldError::new(
                     "reference.order",
@@ -952,6 +1054,8 @@ impl Scenario {
             }
         }
 
+        self.validate_backstepping()?;
+
         let sm = &self.simulation;
         positive("simulation.t_end", sm.t_end)?;
         if let Some(s) = sm.step {
@@ -1131,6 +1235,183 @@ impl Scenario {
             each("sensor.quantum", v, non_negative)?;
         }
         Ok(())
+    }
+
+    /// The rules of the backstepping law (§5) and of `[plant.input]`.
+    fn validate_backstepping(&self) -> Result<(), FieldError> {
+        use rules::*;
+        let c = &self.controller;
+        let pl = &self.plant;
+        let n = pl.order;
+        let p = pl.regressor.len();
+        let bs = c.law == LawKind::DcarcBackstepping;
+        if !bs {
+            if pl.input.is_some() {
+                return Err(FieldError::new(
+                    "plant.input",
+                    "(given)",
+                    "input dynamics (42)-(43) are only simulated with law = \"dcarc_backstepping\"",
+                ));
+            }
+            for (f, given) in [
+                ("epsilon_u", c.epsilon_u.is_some()),
+                ("k_su", c.k_su.is_some()),
+                ("d_1", c.d_1.is_some()),
+                ("d_2", c.d_2.is_some()),
+                ("d_3", c.d_3.is_some()),
+                ("robust_u", c.robust_u.is_some()),
+                ("h_u_bound", c.h_u_bound.is_some()),
+                ("h_u_given", c.h_u_given.is_some()),
+                ("delta_phi_u3", c.delta_phi_u3.is_some()),
+                ("delta_phi_u4", c.delta_phi_u4.is_some()),
+                ("alpha_s_xi_bound", c.alpha_s_xi_bound.is_some()),
+                ("partials", c.partials.is_some()),
+            ] {
+                if given {
+                    return Err(FieldError::new(
+                        format!("controller.{f}"),
+                        "(given)",
+                        "only used by law = \"dcarc_backstepping\": remove it",
+                    ));
+                }
+            }
+            return Ok(());
+        }
+        let Some(inp) = &pl.input else {
+            return Err(FieldError::new(
+                "plant.input",
+                "(missing)",
+                "law = \"dcarc_backstepping\" needs the input dynamics (43): a [plant.input] table",
+            ));
+        };
+        if inp.regressor.len() != p {
+            return Err(FieldError::new(
+                "plant.input.regressor",
+                format!("{} terms", inp.regressor.len()),
+                format!(
+                    "must have p = {p} terms, one per parameter in the order of plant.regressor \
+                     (the same theta in both layers; use {{ kind = \"zero\" }} where theta_i does not enter)"
+                ),
+            ));
+        }
+        for (i, t) in inp.regressor.iter().enumerate() {
+            t.validate_input_layer(&format!("plant.input.regressor[{i}]"), n)?;
+        }
+        inp.disturbance.validate("plant.input.disturbance")?;
+        if let Some(d) = inp.delta_u {
+            non_negative("plant.input.delta_u", d)?;
+        }
+        if let Some(u0) = inp.u0 {
+            finite("plant.input.u0", u0)?;
+        }
+        let eps_u = c.epsilon_u.ok_or_else(|| {
+            FieldError::new(
+                "controller.epsilon_u",
+                "(missing)",
+                "required for law = \"dcarc_backstepping\" (epsilon_u > 0 of (51))",
+            )
+        })?;
+        positive("controller.epsilon_u", eps_u)?;
+        for (f, v) in [
+            ("k_su", c.k_su),
+            ("d_1", c.d_1),
+            ("d_2", c.d_2),
+            ("d_3", c.d_3),
+        ] {
+            if let Some(v) = v {
+                positive(&format!("controller.{f}"), v)?;
+            }
+        }
+        match (c.h_u_bound.unwrap_or_default(), c.h_u_given) {
+            (HBoundSpec::Given, None) => {
+                return Err(FieldError::new(
+                    "controller.h_u_given",
+                    "(missing)",
+                    "required when h_u_bound = \"given\"",
+                ))
+            }
+            (HBoundSpec::Given, Some(h)) => non_negative("controller.h_u_given", h)?,
+            (_, Some(h)) => {
+                return Err(FieldError::new(
+                    "controller.h_u_given",
+                    h,
+                    "only allowed with h_u_bound = \"given\"",
+                ))
+            }
+            _ => {}
+        }
+        let varying = inp.regressor.iter().any(|t| t.is_varying());
+        for (f, v) in [
+            ("delta_phi_u3", c.delta_phi_u3),
+            ("delta_phi_u4", c.delta_phi_u4),
+        ] {
+            match v {
+                Some(v) => non_negative(&format!("controller.{f}"), v)?,
+                None if varying => {
+                    return Err(FieldError::new(
+                        format!("controller.{f}"),
+                        "(missing)",
+                        "required when an input-layer term depends on x or u: \
+                         |phi_u~ theta| <= delta_phi_u3 ||x_e|| + delta_phi_u4 |z_u| (44)-(45)",
+                    ))
+                }
+                None => {}
+            }
+        }
+        if let Some(b) = c.alpha_s_xi_bound {
+            non_negative("controller.alpha_s_xi_bound", b)?;
+        }
+        let h_given = c.h_bound == HBoundSpec::Given;
+        match c.partials_method() {
+            PartialsSpec::ClosedForm if !h_given => {
+                return Err(FieldError::new(
+                    "controller.partials",
+                    "\"closed_form\"",
+                    "closed-form partials of alpha_s need constant gains: h_bound = \"given\" \
+                     (or use partials = \"autodiff\")",
+                ))
+            }
+            _ => {}
+        }
+        if !h_given && c.alpha_s_xi_bound.is_none() {
+            return Err(FieldError::new(
+                "controller.alpha_s_xi_bound",
+                "(missing)",
+                "required when h_bound is not \"given\": (55) needs a bound on |d alpha_s / d xi| \
+                 over the operating region",
+            ));
+        }
+        if c.delta_phi == DeltaPhiSpec::Computed {
+            return Err(FieldError::new(
+                "controller.delta_phi",
+                "\"computed\"",
+                "law = \"dcarc_backstepping\" uses the normal-form alpha layer (33): \
+                 use \"catalogue\" or \"constant\"",
+            ));
+        }
+        if c.u_limits.is_some() {
+            return Err(FieldError::new(
+                "controller.u_limits",
+                "(given)",
+                "not supported with law = \"dcarc_backstepping\" (u is a plant state; v is not limited)",
+            ));
+        }
+        if c.phi_d == PhiDSource::Table {
+            return Err(FieldError::new(
+                "controller.phi_d",
+                "\"table\"",
+                "not supported with law = \"dcarc_backstepping\" (phi_d and its rate are evaluated on-line)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The bound δ_u the controller is told (0 without `[plant.input]`).
+    pub fn delta_u(&self) -> f64 {
+        self.plant
+            .input
+            .as_ref()
+            .map_or(0.0, |i| i.delta_u.unwrap_or_else(|| i.disturbance.bound()))
     }
 
     /// The bound δ the controller is told.

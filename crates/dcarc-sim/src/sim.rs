@@ -29,16 +29,34 @@
 //! 7. **divergence check** of the plant state.
 //!
 //! A final row at `t_K = t_end` is logged after the last interval.
+//!
+//! # Plants with first-order input dynamics (§5, `law = "dcarc_backstepping"`)
+//! The plant state becomes `[x (n) | u]` with `u̇ = φ_u(x,u)ᵀθ + Δ_u(x,t) + v`;
+//! the law (46) outputs `v`. Continuous mode: the ODE state is
+//! `[x | u | θ̂ | x_c]`, the continuous law (v_s3 of (54)) is evaluated in the
+//! right-hand side, θ̂ is clamped after every accepted step as above.
+//! Sampled mode: the same order of events, with these differences: the
+//! measurement of `u` is exact (sensor models act on `x` only); in step 3
+//! the core's discrete step is run on a copy of the state, so that the held
+//! `v_k` carries `v_s3 = −φ_dᵀ(θ̂_{k+1} − θ̂_k)/T_s` of the clamped update;
+//! step 4 logs with `θ̂_k`; step 5 adopts the updated copy; step 6 holds `v_k`.
+//! The logged `V` is `V_st` of (49) from the TRUE state (the law is evaluated
+//! once more at the true `x, u` to get `z_u`), against the Theorem 4 envelope (56).
 
 use crate::error::FieldError;
 use crate::integrate::{DormandPrince54, DpOptions, OdeSystem, Rk4};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::noise::{quantize, Disturbance, GaussianNoise};
 use crate::reference::Reference;
-use crate::regressor::Catalogue;
+use crate::regressor::{Catalogue, InputCatalogue, TermSpec};
 use crate::scenario::{
-    DeltaPhiSpec, HBoundSpec, IntegratorKind, LawKind, Mode, PhiDSource, RobustFormSpec, Scenario,
-    ScenarioError,
+    DeltaPhiSpec, HBoundSpec, IntegratorKind, LawKind, Mode, PartialsSpec, PhiDSource,
+    RobustFormSpec, Scenario, ScenarioError,
+};
+use dcarc::autodiff::{backstepping_ad, AutoDiff};
+use dcarc::backstepping::{
+    backstepping, Backstepping, BacksteppingInput, BacksteppingOutput, BacksteppingReport,
+    BacksteppingSpec, BacksteppingState, ClosedForm, PartialsMethod,
 };
 use dcarc::nalgebra::{DMatrix, DVector, Dyn};
 use dcarc::pid::{Pid, PidGains, PidOutput, PidState};
@@ -57,13 +75,22 @@ pub type DynState = ControllerState<f64, Dyn, Dyn>;
 /// Its step output.
 pub type DynOutput = StepOutput<f64, Dyn, Dyn, Dyn>;
 
-/// The true plant `x⁽ⁿ⁾ = φ(x)ᵀθ + Δ(x,t) + u` in normal form (22).
+/// The true plant `x⁽ⁿ⁾ = φ(x)ᵀθ + Δ(x,t) + u` in normal form (22),
+/// optionally with first-order input dynamics (43).
 #[derive(Debug, Clone)]
 pub struct Plant {
     regressor: Catalogue,
     theta: Vec<f64>,
     disturbance: Disturbance,
     phi: Vec<f64>,
+    input: Option<InputLayer>,
+}
+
+/// The true input layer (43): `u̇ = φ_u(x,u)ᵀθ + Δ_u(x,t) + v`.
+#[derive(Debug, Clone)]
+struct InputLayer {
+    terms: Vec<TermSpec>,
+    disturbance: Disturbance,
 }
 
 impl Plant {
@@ -75,7 +102,37 @@ impl Plant {
             theta,
             disturbance,
             phi: vec![0.0; p],
+            input: None,
         }
+    }
+
+    /// Adds the input dynamics (43): the plant state becomes `[x | u]` and
+    /// the input of [`Plant::state_derivative`] is `v`.
+    pub fn with_input_dynamics(mut self, terms: Vec<TermSpec>, disturbance: Disturbance) -> Self {
+        self.input = Some(InputLayer { terms, disturbance });
+        self
+    }
+
+    /// `true` when the plant has input dynamics (state `[x | u]`).
+    pub fn has_input_dynamics(&self) -> bool {
+        self.input.is_some()
+    }
+
+    /// The derivative of the whole plant state `s` under the input `w`:
+    /// `s = x`, `w = u` for (22); `s = [x | u]`, `w = v` with input dynamics (43).
+    #[inline]
+    pub fn state_derivative(&mut self, t: f64, s: &[f64], w: f64, ds: &mut [f64]) {
+        let Some(inp) = &self.input else {
+            return self.derivative(t, s, w, ds);
+        };
+        let n = s.len() - 1;
+        let (x, u) = (&s[..n], s[n]);
+        let mut u_dot = w + inp.disturbance.eval(t, x);
+        for (term, th) in inp.terms.iter().zip(&self.theta) {
+            u_dot += term.eval_xu(x, u) * th;
+        }
+        self.derivative(t, x, u, &mut ds[..n]);
+        ds[n] = u_dot;
     }
 
     /// Order n.
@@ -118,6 +175,90 @@ pub enum LoopController {
     Pid(Pid<f64>),
 }
 
+/// The backstepping controller of a scenario (§5), with the partials
+/// method it was designed with.
+#[derive(Debug, Clone)]
+pub enum BacksteppingController {
+    /// Closed-form partials of α_s (constant gains).
+    ClosedForm(Backstepping<f64, InputCatalogue, Dyn, Dyn, Dyn, ClosedForm<f64, Dyn, Dyn>>),
+    /// Partials by forward-mode automatic differentiation.
+    AutoDiff(Backstepping<f64, InputCatalogue, Dyn, Dyn, Dyn, AutoDiff>),
+}
+
+/// The backstepping law's state.
+pub type DynBacksteppingState = BacksteppingState<f64, Dyn, Dyn>;
+/// The backstepping law's output.
+pub type DynBacksteppingOutput = BacksteppingOutput<f64, Dyn, Dyn, Dyn>;
+
+macro_rules! bs_dispatch {
+    ($s:expr, $c:ident => $e:expr) => {
+        match $s {
+            BacksteppingController::ClosedForm($c) => $e,
+            BacksteppingController::AutoDiff($c) => $e,
+        }
+    };
+}
+
+impl BacksteppingController {
+    /// Initial state (θ̂(0) clamped, x_c(0) from (27)).
+    pub fn initial_state(
+        &self,
+        theta_hat0: &[f64],
+        x0: &[f64],
+        y_d0: &[f64],
+    ) -> Result<DynBacksteppingState, dcarc::DesignError> {
+        bs_dispatch!(self, c => c.initial_state(theta_hat0, x0, y_d0))
+    }
+
+    /// A zeroed output buffer.
+    pub fn new_output(&self) -> DynBacksteppingOutput {
+        bs_dispatch!(self, c => c.new_output())
+    }
+
+    /// The continuous-time law (46).
+    pub fn evaluate(
+        &self,
+        state: &DynBacksteppingState,
+        input: &BacksteppingInput<'_, f64>,
+        out: &mut DynBacksteppingOutput,
+    ) {
+        bs_dispatch!(self, c => c.evaluate(state, input, out))
+    }
+
+    /// One sampled-data step (clamped θ̂ update, consistent v_s3).
+    pub fn step(
+        &self,
+        state: &mut DynBacksteppingState,
+        input: &BacksteppingInput<'_, f64>,
+        ts: f64,
+        out: &mut DynBacksteppingOutput,
+    ) -> f64 {
+        bs_dispatch!(self, c => c.step(state, input, ts, out))
+    }
+
+    /// The parameter box.
+    pub fn theta_box(&self) -> &ParamBox<f64, Dyn> {
+        bs_dispatch!(self, c => c.alpha_layer().theta_box())
+    }
+
+    /// How the partials of α_s are computed.
+    pub fn method(&self) -> PartialsMethod {
+        match self {
+            BacksteppingController::ClosedForm(_) => PartialsMethod::ClosedForm,
+            BacksteppingController::AutoDiff(_) => PartialsMethod::AutoDiff,
+        }
+    }
+}
+
+/// The §5 part of a backstepping scenario's setup.
+#[derive(Debug, Clone)]
+pub struct BacksteppingSetup {
+    /// The designed law (46).
+    pub controller: BacksteppingController,
+    /// What Theorem 4 guarantees: (55) conditions, λ_V, ε_V, bounds.
+    pub report: BacksteppingReport,
+}
+
 impl LoopController {
     /// The ARC-family law, if this is one.
     pub fn law(&self) -> Option<&DynController> {
@@ -149,6 +290,10 @@ pub struct Setup {
     pub region: Option<Vec<f64>>,
     /// The δ_φ vector of (23) the normal-form design used (empty for n = 1).
     pub delta_phi: Vec<f64>,
+    /// `law = "dcarc_backstepping"`: the §5 law and its Theorem 4 report.
+    /// `controller` then holds the α layer (33) designed from the same spec
+    /// (what `report` describes), and `plant` has the input dynamics (43).
+    pub backstepping: Option<BacksteppingSetup>,
 }
 
 impl fmt::Debug for Setup {
@@ -165,7 +310,13 @@ fn design_error(path: &str, e: dcarc::DesignError) -> ScenarioError {
     // Name the scenario field the refused condition is about.
     let (field, value) = match &e {
         D::Condition { name, lhs, .. } => {
-            let f = if name.contains("k_s1") {
+            let f = if name.contains("k_su") {
+                "controller.k_su".to_string()
+            } else if let Some(d) = ["d_1", "d_2", "d_3", "epsilon_u"].iter().find(|d| {
+                name.starts_with(&format!("(55) {d}")) || name.contains(&format!("{d} >"))
+            }) {
+                format!("controller.{d}")
+            } else if name.contains("k_s1") {
                 "controller.k_s1".to_string()
             } else if name.contains("k_Q") {
                 "controller.k_q".to_string()
@@ -189,6 +340,58 @@ fn design_error(path: &str, e: dcarc::DesignError) -> ScenarioError {
         _ => (path.to_string(), "(design)".to_string()),
     };
     ScenarioError::Field(FieldError::new(field, value, e.to_string()))
+}
+
+fn robust_form(f: RobustFormSpec) -> RobustForm {
+    match f {
+        RobustFormSpec::Tanh => RobustForm::Tanh,
+        RobustFormSpec::Quadratic => RobustForm::Quadratic,
+    }
+}
+
+/// Designs the §5 law on top of the α-layer spec `alpha` (the same spec the
+/// §4 α-layer controller is designed from), with partials as the scenario asks.
+fn design_backstepping(
+    scenario: &Scenario,
+    model: &Catalogue,
+    alpha: NormalFormSpec<'_, f64, Dyn, Dyn, Dyn>,
+    n: usize,
+    nx: usize,
+) -> Result<BacksteppingSetup, ScenarioError> {
+    let c = &scenario.controller;
+    let inp = scenario.plant.input.as_ref().ok_or_else(|| {
+        ScenarioError::Field(FieldError::new("plant.input", "(missing)", "required"))
+    })?;
+    let spec = BacksteppingSpec {
+        alpha,
+        epsilon_u: c.epsilon_u.unwrap_or(f64::NAN),
+        k_su: c.k_su,
+        robust_u: robust_form(c.robust_u.unwrap_or_default()),
+        h_u_bound: match c.h_u_bound.unwrap_or_default() {
+            HBoundSpec::Elementwise => HBound::Elementwise,
+            HBoundSpec::Norm => HBound::Norm,
+            HBoundSpec::Given => HBound::Given(c.h_u_given.unwrap_or(0.0)),
+        },
+        delta_phi_u3: c.delta_phi_u3.unwrap_or(0.0),
+        delta_phi_u4: c.delta_phi_u4.unwrap_or(0.0),
+        d_1: c.d_1,
+        d_2: c.d_2,
+        d_3: c.d_3,
+        alpha_s_xi_bound: c.alpha_s_xi_bound,
+    };
+    let model = InputCatalogue {
+        state: model.clone(),
+        input_terms: inp.regressor.clone(),
+        delta_u: scenario.delta_u(),
+    };
+    let (controller, report) = match c.partials_method() {
+        PartialsSpec::ClosedForm => backstepping(model, spec, Dyn(n), Dyn(nx))
+            .map(|(ctrl, r, _)| (BacksteppingController::ClosedForm(ctrl), r)),
+        PartialsSpec::Autodiff => backstepping_ad(model, spec, Dyn(n), Dyn(nx))
+            .map(|(ctrl, r, _)| (BacksteppingController::AutoDiff(ctrl), r)),
+    }
+    .map_err(|e| design_error("controller", e))?;
+    Ok(BacksteppingSetup { controller, report })
 }
 
 fn empty_xi() -> XiSystem<f64, Dyn> {
@@ -238,7 +441,12 @@ impl Setup {
             .collect();
         let model = Catalogue::new(pl.regressor.clone(), theta_bar, scenario.delta());
         let reference = scenario.reference.build();
-        let plant = Plant::new(model.clone(), pl.theta.clone(), pl.disturbance.build());
+        let mut plant = Plant::new(model.clone(), pl.theta.clone(), pl.disturbance.build());
+        if let Some(inp) = &pl.input {
+            plant = plant.with_input_dynamics(inp.regressor.clone(), inp.disturbance.build());
+        }
+        let is_bs = c.law == LawKind::DcarcBackstepping;
+        let mut bs_setup = None;
         if c.law == LawKind::Pid {
             let ps = c.pid.clone().unwrap_or_default();
             let mut g = match ps.omega {
@@ -279,6 +487,7 @@ impl Setup {
                 xi: empty_xi(),
                 region: None,
                 delta_phi: Vec::new(),
+                backstepping: None,
             });
         }
         let theta_box = ParamBox::new(
@@ -323,7 +532,7 @@ impl Setup {
         };
         let nc = c.compensator.len();
         let nx = nc + n - 1;
-        let (mut controller, report, xi, region, delta_phi_used) = if n == 1 && nc == 0 {
+        let (mut controller, report, xi, region, delta_phi_used) = if n == 1 && nc == 0 && !is_bs {
             let spec = dcarc::FirstOrderSpec {
                 source,
                 theta_box,
@@ -390,6 +599,9 @@ impl Setup {
                 k_q: c.k_q,
                 delta_phi: &dphi,
             };
+            if is_bs {
+                bs_setup = Some(design_backstepping(scenario, &model, spec.clone(), n, nx)?);
+            }
             let (ctrl, report, xi) = dcarc::normal_form(model, spec, Dyn(n), Dyn(nx))
                 .map_err(|e| design_error("controller", e))?;
             (ctrl, report, xi, region, dphi)
@@ -416,7 +628,46 @@ impl Setup {
             xi,
             region,
             delta_phi: delta_phi_used,
+            backstepping: bs_setup,
         })
+    }
+
+    /// `true` for a backstepping scenario (§5).
+    pub fn is_backstepping(&self) -> bool {
+        self.backstepping.is_some()
+    }
+
+    /// The predicted final bound on |e_1|: Theorem 4 (56) for backstepping,
+    /// else the design report's (Theorems 1–3).
+    pub fn predicted_final_e1(&self) -> f64 {
+        self.backstepping
+            .as_ref()
+            .map_or(self.report.predicted_final_e1, |b| {
+                b.report.predicted_final_e1
+            })
+    }
+
+    /// The predicted final bound on the Lyapunov function: `ε_V/λ_V` (V_st,
+    /// Theorem 4) for backstepping, `ε/λ_V` (V_s) otherwise.
+    pub fn predicted_final_v(&self) -> f64 {
+        self.backstepping
+            .as_ref()
+            .map_or(self.report.predicted_final_vs, |b| {
+                b.report.predicted_final_vst
+            })
+    }
+
+    /// The Theorem 1–4 part A envelope at `t` from `V(0) = v0`.
+    pub fn envelope(&self, v0: f64, t: f64) -> f64 {
+        match &self.backstepping {
+            Some(b) => b.report.vst_envelope(v0, t),
+            None => self.report.vs_envelope(v0, t),
+        }
+    }
+
+    /// Dimension of the plant state: n, or n + 1 with input dynamics.
+    pub fn plant_state_len(&self) -> usize {
+        self.scenario.plant.order + usize::from(self.plant.has_input_dynamics())
     }
 
     /// `V_s` of (37) from the true error `e` and the compensator state
@@ -441,7 +692,9 @@ impl Setup {
     /// `true` for the first-order setting (n = 1, no compensator), whose
     /// envelope check is reported in z² units as Theorem 1/2 state it.
     pub fn is_first_order(&self) -> bool {
-        self.scenario.plant.order == 1 && self.scenario.controller.compensator.is_empty()
+        self.scenario.plant.order == 1
+            && self.scenario.controller.compensator.is_empty()
+            && self.backstepping.is_none()
     }
 
     /// `true` when Theorems 1–3 apply (ARC, DCARC, DRC); false for AC and PID.
@@ -488,6 +741,27 @@ pub struct Terms {
     pub status: Status,
     /// Adaptation function τ (empty for PID).
     pub tau: Vec<f64>,
+    /// Backstepping (§5) only: `v` and its terms, `z_u`. Then `u` is the
+    /// plant's input state and `alpha`, `alpha_f`, `alpha_s1`, `alpha_s2`
+    /// are the α layer's (the desired u).
+    pub backstepping: Option<BacksteppingTerms>,
+}
+
+/// The input-layer terms of the backstepping law (46).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BacksteppingTerms {
+    /// The new input v (what the plant receives).
+    pub v: f64,
+    /// `v_f = ∂α_f/∂t − φ_udᵀθ̂`.
+    pub v_f: f64,
+    /// `v_s1` of (46).
+    pub v_s1: f64,
+    /// `v_s2` of (52).
+    pub v_s2: f64,
+    /// `v_s3` of (54) (sampled: of the clamped update).
+    pub v_s3: f64,
+    /// `z_u = u − α`.
+    pub z_u: f64,
 }
 
 impl Terms {
@@ -565,6 +839,18 @@ pub struct Recording {
     pub v: Vec<f64>,
     /// Its envelope.
     pub v_envelope: Vec<f64>,
+    /// Backstepping: the new input v (empty otherwise).
+    pub v_in: Vec<f64>,
+    /// Backstepping: v_f.
+    pub v_f: Vec<f64>,
+    /// Backstepping: v_s1.
+    pub v_s1: Vec<f64>,
+    /// Backstepping: v_s2.
+    pub v_s2: Vec<f64>,
+    /// Backstepping: v_s3.
+    pub v_s3: Vec<f64>,
+    /// Backstepping: z_u = u − α.
+    pub z_u: Vec<f64>,
 }
 
 impl Observer for Recording {
@@ -588,6 +874,14 @@ impl Observer for Recording {
         }
         self.v.push(r.v);
         self.v_envelope.push(r.v_envelope);
+        if let Some(b) = &r.terms.backstepping {
+            self.v_in.push(b.v);
+            self.v_f.push(b.v_f);
+            self.v_s1.push(b.v_s1);
+            self.v_s2.push(b.v_s2);
+            self.v_s3.push(b.v_s3);
+            self.z_u.push(b.z_u);
+        }
         Ok(())
     }
 }
@@ -664,12 +958,25 @@ enum Running {
         state: PidState<f64>,
         out: Option<PidOutput<f64>>,
     },
+    /// §5: `next` is the state after a sampled step (adopted by `advance`),
+    /// `true_out` the law at the true state (for V_st).
+    Bs {
+        ctrl: BacksteppingController,
+        state: DynBacksteppingState,
+        out: DynBacksteppingOutput,
+        next: DynBacksteppingState,
+        true_out: DynBacksteppingOutput,
+    },
 }
 
 struct Loop<'a> {
     setup: &'a Setup,
     plant: Plant,
     n: usize,
+    /// Plant state length (n, or n + 1 with input dynamics).
+    nz: usize,
+    /// Sampled mode: the sample period for the backstepping step.
+    ts: Option<f64>,
     y_d: Vec<f64>,
     run: Running,
     terms: Terms,
@@ -682,6 +989,7 @@ impl Loop<'_> {
     fn cstate_len(&self) -> usize {
         match &self.run {
             Running::Law { state, .. } => state.theta_hat.len() + state.x_c.len(),
+            Running::Bs { state, .. } => state.theta_hat.len() + state.x_c.len(),
             Running::Pid { .. } => 2,
         }
     }
@@ -689,6 +997,11 @@ impl Loop<'_> {
     fn store(&self, z: &mut [f64]) {
         match &self.run {
             Running::Law { state, .. } => {
+                let p = state.theta_hat.len();
+                z[..p].copy_from_slice(state.theta_hat.as_slice());
+                z[p..].copy_from_slice(state.x_c.as_slice());
+            }
+            Running::Bs { state, .. } => {
                 let p = state.theta_hat.len();
                 z[..p].copy_from_slice(state.theta_hat.as_slice());
                 z[p..].copy_from_slice(state.x_c.as_slice());
@@ -707,6 +1020,11 @@ impl Loop<'_> {
                 state.theta_hat.as_mut_slice().copy_from_slice(&z[..p]);
                 state.x_c.as_mut_slice().copy_from_slice(&z[p..]);
             }
+            Running::Bs { state, .. } => {
+                let p = state.theta_hat.len();
+                state.theta_hat.as_mut_slice().copy_from_slice(&z[..p]);
+                state.x_c.as_mut_slice().copy_from_slice(&z[p..]);
+            }
             Running::Pid { state, .. } => {
                 state.integral = z[0];
                 state.x_f = z[1];
@@ -721,6 +1039,11 @@ impl Loop<'_> {
                 dz[..p].copy_from_slice(out.theta_hat_dot.as_slice());
                 dz[p..].copy_from_slice(out.x_c_dot.as_slice());
             }
+            Running::Bs { out, .. } => {
+                let p = out.theta_hat_dot.len();
+                dz[..p].copy_from_slice(out.theta_hat_dot.as_slice());
+                dz[p..].copy_from_slice(out.alpha_layer.x_c_dot.as_slice());
+            }
             Running::Pid { out, .. } => {
                 let o = out.as_ref().expect("evaluated before use");
                 dz[0] = o.integral_dot;
@@ -732,22 +1055,103 @@ impl Loop<'_> {
     fn theta_hat(&self) -> &[f64] {
         match &self.run {
             Running::Law { state, .. } => state.theta_hat.as_slice(),
+            Running::Bs { state, .. } => state.theta_hat.as_slice(),
             Running::Pid { .. } => &[],
         }
     }
 
-    fn x_c(&self) -> &[f64] {
-        match &self.run {
-            Running::Law { state, .. } => state.x_c.as_slice(),
-            Running::Pid { .. } => &[],
+    /// The input the plant receives: `u`, or `v` with input dynamics.
+    fn drive(&self) -> f64 {
+        self.terms.backstepping.map_or(self.terms.u, |b| b.v)
+    }
+
+    /// The Lyapunov function from the TRUE plant state `xs` (`e` its error):
+    /// V_s (or ½z²), or V_st = V_s + ½z_u² for backstepping, with z_u from
+    /// the law evaluated at `xs` (uses the reference held in `y_d`).
+    fn lyapunov(&mut self, t: f64, e: &[f64], xs: &[f64]) -> f64 {
+        let n = self.n;
+        match &mut self.run {
+            Running::Bs {
+                ctrl,
+                state,
+                true_out,
+                ..
+            } => {
+                let input = BacksteppingInput {
+                    t,
+                    x: &xs[..n],
+                    u: xs[n],
+                    y_d: &self.y_d,
+                    phi_d: None,
+                    phi_d_dot: None,
+                };
+                ctrl.evaluate(state, &input, true_out);
+                let z_u = if true_out.is_ok() {
+                    true_out.z_u
+                } else {
+                    f64::NAN
+                };
+                self.setup.lyapunov_value(e, state.x_c.as_slice()) + 0.5 * z_u * z_u
+            }
+            Running::Law { state, .. } => self.setup.lyapunov_value(e, state.x_c.as_slice()),
+            Running::Pid { .. } => f64::NAN,
         }
     }
 
-    /// Evaluates the controller at `(t, x)` with the state currently held.
+    /// Evaluates the controller at `(t, x)` with the state currently held
+    /// (`x` is the plant state, `[x | u]` with input dynamics).
     fn eval(&mut self, t: f64, x: &[f64], phi_d: Option<&[f64]>) {
         self.setup.reference.eval(t, &mut self.y_d);
         let tm = &mut self.terms;
+        let n = self.n;
         match &mut self.run {
+            Running::Bs {
+                ctrl,
+                state,
+                out,
+                next,
+                ..
+            } => {
+                let input = BacksteppingInput {
+                    t,
+                    x: &x[..n],
+                    u: x[n],
+                    y_d: &self.y_d,
+                    phi_d: None,
+                    phi_d_dot: None,
+                };
+                match self.ts {
+                    Some(ts) => {
+                        // The discrete step on a copy: v_s3 of the clamped update.
+                        next.theta_hat.copy_from(&state.theta_hat);
+                        next.x_c.copy_from(&state.x_c);
+                        next.last_v = state.last_v;
+                        next.faults = state.faults;
+                        ctrl.step(next, &input, ts, out);
+                    }
+                    None => ctrl.evaluate(state, &input, out),
+                }
+                let a = &out.alpha_layer;
+                tm.u = x[n];
+                tm.alpha = out.alpha;
+                tm.alpha_f = a.alpha_f;
+                tm.alpha_s1 = a.alpha_s1;
+                tm.alpha_s2 = a.alpha_s2;
+                tm.xi = out.xi;
+                tm.h = a.h;
+                tm.k_s1 = a.k_s1;
+                tm.delta_phi = a.delta_phi;
+                tm.status = out.status;
+                tm.tau.copy_from_slice(out.tau.as_slice());
+                tm.backstepping = Some(BacksteppingTerms {
+                    v: out.v,
+                    v_f: out.v_f,
+                    v_s1: out.v_s1,
+                    v_s2: out.v_s2,
+                    v_s3: out.v_s3,
+                    z_u: out.z_u,
+                });
+            }
             Running::Law { ctrl, state, out } => {
                 let input = StepInput {
                     t,
@@ -790,6 +1194,7 @@ impl Loop<'_> {
     fn advance(&mut self, ts: f64) {
         match &mut self.run {
             Running::Law { ctrl, state, out } => ctrl.advance(state, out, ts),
+            Running::Bs { state, next, .. } => std::mem::swap(state, next),
             Running::Pid { pid, state, out } => {
                 if let Some(o) = out {
                     pid.advance(state, o, ts)
@@ -801,27 +1206,29 @@ impl Loop<'_> {
 
 impl OdeSystem for Loop<'_> {
     fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
-        let n = self.n;
+        let n = self.nz;
         self.load(&z[n..]);
         self.eval(t, &z[..n], None);
-        let u = self.terms.u;
-        self.plant.derivative(t, &z[..n], u, &mut dz[..n]);
+        let w = self.drive();
+        self.plant.state_derivative(t, &z[..n], w, &mut dz[..n]);
         self.cstate_dot(&mut dz[n..]);
     }
 
     fn post_step(&mut self, _t: f64, z: &mut [f64]) -> bool {
-        let (n, p) = (self.n, self.theta_hat().len());
+        let (n, p) = (self.nz, self.theta_hat().len());
         if !self.projects || p == 0 {
             return false;
         }
-        let Running::Law { ctrl, .. } = &self.run else {
-            return false;
+        let theta_box = match &self.run {
+            Running::Law { ctrl, .. } => ctrl.theta_box(),
+            Running::Bs { ctrl, .. } => ctrl.theta_box(),
+            Running::Pid { .. } => return false,
         };
         let th = &mut z[n..n + p];
-        if ctrl.theta_box().contains(th) {
+        if theta_box.contains(th) {
             return false;
         }
-        ctrl.theta_box().clamp_in_place(th);
+        theta_box.clamp_in_place(th);
         true
     }
 }
@@ -834,7 +1241,8 @@ struct HeldPlant<'a> {
 
 impl OdeSystem for HeldPlant<'_> {
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.plant.derivative(t, x, self.u, dx);
+        // `u` is the held input of the plant: u, or v with input dynamics.
+        self.plant.state_derivative(t, x, self.u, dx);
     }
 }
 
@@ -876,24 +1284,59 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
         (0.02 * peak).max(1e-9)
     });
     let mut acc = MetricsAccumulator::new(t_end - final_window, settle_band);
-    let run = match &setup.controller {
-        LoopController::Law(ctrl) => {
-            let state = ctrl
-                .initial_state(&setup.theta_hat0, &x, &y_d0[..n])
-                .map_err(|e| SimError::Output(e.to_string()))?;
-            Running::Law {
-                ctrl: ctrl.clone(),
-                state,
-                out: ctrl.new_output(),
+    let nz = setup.plant_state_len();
+    let run = if let Some(bs) = &setup.backstepping {
+        let ctrl = bs.controller.clone();
+        let state = ctrl
+            .initial_state(&setup.theta_hat0, &x, &y_d0[..n])
+            .map_err(|e| SimError::Output(e.to_string()))?;
+        let mut out = ctrl.new_output();
+        // u(0): given, or α(0) (z_u(0) = 0).
+        let u0 = match scn.plant.input.as_ref().and_then(|i| i.u0) {
+            Some(u0) => u0,
+            None => {
+                let mut yd = vec![0.0; n + 2];
+                setup.reference.eval(0.0, &mut yd);
+                let input = BacksteppingInput {
+                    t: 0.0,
+                    x: &x,
+                    u: 0.0,
+                    y_d: &yd,
+                    phi_d: None,
+                    phi_d_dot: None,
+                };
+                ctrl.evaluate(&state, &input, &mut out);
+                out.alpha
             }
+        };
+        x.push(u0);
+        Running::Bs {
+            next: state.clone(),
+            true_out: ctrl.new_output(),
+            ctrl,
+            state,
+            out,
         }
-        LoopController::Pid(pid) => Running::Pid {
-            pid: *pid,
-            state: pid.initial_state(x[0]),
-            out: None,
-        },
+    } else {
+        match &setup.controller {
+            LoopController::Law(ctrl) => {
+                let state = ctrl
+                    .initial_state(&setup.theta_hat0, &x, &y_d0[..n])
+                    .map_err(|e| SimError::Output(e.to_string()))?;
+                Running::Law {
+                    ctrl: ctrl.clone(),
+                    state,
+                    out: ctrl.new_output(),
+                }
+            }
+            LoopController::Pid(pid) => Running::Pid {
+                pid: *pid,
+                state: pid.initial_state(x[0]),
+                out: None,
+            },
+        }
     };
-    let tau_len = if matches!(run, Running::Law { .. }) {
+    let tau_len = if matches!(run, Running::Law { .. } | Running::Bs { .. }) {
         p
     } else {
         0
@@ -902,7 +1345,16 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
         setup,
         plant: setup.plant.clone(),
         n,
-        y_d: vec![0.0; n + 1],
+        nz,
+        ts: None,
+        y_d: vec![
+            0.0;
+            if setup.is_backstepping() {
+                n + 2
+            } else {
+                n + 1
+            }
+        ],
         run,
         terms: Terms {
             u: 0.0,
@@ -916,6 +1368,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
             delta_phi: 0.0,
             status: Status::Ok,
             tau: vec![0.0; tau_len],
+            backstepping: None,
         },
         projects: setup.projects(),
         evals: 0,
@@ -923,13 +1376,14 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
     let guarantee = setup.has_guarantee();
     let e0: Vec<f64> = (0..n).map(|i| x[i] - y_d0[i]).collect();
     let v0 = if guarantee {
-        setup.lyapunov_value(&e0, lp.x_c())
+        setup.reference.eval(0.0, &mut lp.y_d);
+        let x0 = x.clone();
+        lp.lyapunov(0.0, &e0, &x0)
     } else {
         f64::NAN
     };
     // First-order: report the envelope check in z² units (Theorem 1's statement).
     let excess_scale = if setup.is_first_order() { 2.0 } else { 1.0 };
-    let report = setup.report;
     let mut e_buf = vec![0.0; n];
     let mut region_held = true;
     let mut rows = 0u64;
@@ -948,10 +1402,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
             }
             let e1 = e_buf[0];
             let (v, env) = if guarantee {
-                (
-                    setup.lyapunov_value(&e_buf, lp.x_c()),
-                    report.vs_envelope(v0, t),
-                )
+                (lp.lyapunov(t, &e_buf, xs), setup.envelope(v0, t))
             } else {
                 (f64::NAN, f64::NAN)
             };
@@ -972,8 +1423,8 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                 let row = Row {
                     t,
                     y_d: &lp.y_d,
-                    x: xs,
-                    y_meas: $y_meas,
+                    x: &xs[..n],
+                    y_meas: &$y_meas[..n],
                     theta_hat: th,
                     terms: &lp.terms,
                     v,
@@ -987,9 +1438,9 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
 
     match sm.mode {
         Mode::Continuous => {
-            let mut z = vec![0.0; n + lp.cstate_len()];
-            z[..n].copy_from_slice(&x);
-            lp.store(&mut z[n..]);
+            let mut z = vec![0.0; nz + lp.cstate_len()];
+            z[..nz].copy_from_slice(&x);
+            lp.store(&mut z[nz..]);
             let steps = ((t_end / out_dt).round() as u64).max(1);
             let mut rk4 = Rk4::new(z.len());
             let mut dp = match sm.integrator {
@@ -1008,7 +1459,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
             };
             let h = sm.step.unwrap_or(1e-4);
             let mut t = 0.0;
-            let mut xs = vec![0.0; n];
+            let mut xs = vec![0.0; nz];
             for j in 0..=steps {
                 let tj = if j == steps { t_end } else { j as f64 * out_dt };
                 if j > 0 {
@@ -1020,14 +1471,14 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                     }
                     t = tj;
                 }
-                check_divergence(t, &z[..n], bound)?;
-                lp.load(&z[n..]);
-                xs.copy_from_slice(&z[..n]);
+                check_divergence(t, &z[..nz], bound)?;
+                lp.load(&z[nz..]);
+                xs.copy_from_slice(&z[..nz]);
                 lp.eval(t, &xs, None);
                 log_point!(t, &xs[..], &xs[..], true);
             }
             rhs_evals = dp.as_ref().map_or(rk4.rhs_evals(), |d| d.rhs_evals());
-            x.copy_from_slice(&z[..n]);
+            x.copy_from_slice(&z[..nz]);
         }
         Mode::Sampled => {
             let ts = sm.sample_period.unwrap_or(1e-3);
@@ -1069,8 +1520,9 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                 }
                 _ => None,
             };
-            let mut rk4 = Rk4::new(n);
-            let mut y_meas = vec![0.0; n];
+            let mut rk4 = Rk4::new(nz);
+            // With input dynamics the measured u (last entry) is exact.
+            let mut y_meas = x.clone();
             // Differencing: history of the measured x_1 (and of its differences).
             let mut prev = vec![f64::NAN; n];
             let mut t = 0.0;
@@ -1085,6 +1537,7 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                     };
                     y_meas[i] = quantize(noisy, quantum[i]);
                 }
+                y_meas[n..nz].copy_from_slice(&x[n..nz]);
                 if differentiate {
                     // x_{j+1} ≈ (d_j,k − d_j,k−1)/T_s, d_0 = measured x_1; at k = 0 the
                     // true initial derivatives are used (the axis starts from a known state).
@@ -1100,13 +1553,14 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                 let row = table
                     .as_ref()
                     .map(|d| &d[k as usize * p..(k as usize + 1) * p]);
+                lp.ts = Some(ts);
                 lp.eval(tk, &y_meas, row);
                 // 4. log and metrics
                 log_point!(tk, &x[..], &y_meas[..], k.is_multiple_of(decim));
                 // 5. discrete update
                 lp.advance(ts);
-                // 6. hold u_k and integrate the plant over [t_k, t_{k+1}]
-                let u = lp.terms.u;
+                // 6. hold u_k (v_k with input dynamics) and integrate the plant over [t_k, t_{k+1}]
+                let u = lp.drive();
                 let mut held = HeldPlant {
                     plant: &mut lp.plant,
                     u,
@@ -1122,6 +1576,10 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                 check_divergence(t, &x, bound)?;
             }
             // Final row at t_end, with the law evaluated (not applied) there.
+            lp.ts = None;
+            if nz > n {
+                y_meas[n] = x[n];
+            }
             let xs = x.clone();
             lp.eval(t, &xs, None);
             log_point!(t, &xs[..], &xs[..], true);

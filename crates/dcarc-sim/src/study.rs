@@ -18,7 +18,7 @@
 //! set = { noise_scale = 10.0, "simulation.t_end" = 5.0 }
 //! ```
 //!
-//! Condition keys are dotted paths into the scenario (`"sensor.quantum"`,
+//! A top-level `set` applies to every run. Condition keys are dotted paths into the scenario (`"sensor.quantum"`,
 //! `"plant.disturbance"`, …) or one of the study parameters:
 //! `gamma_scale` (multiplies every Γ_i), `noise_scale` (multiplies every
 //! sensor noise σ_i), `quantum_scale`, and `disturbance_off = true` (the
@@ -125,6 +125,10 @@ pub struct StudySpec {
     /// Monte Carlo repetitions (≥ 1).
     #[serde(default = "one")]
     pub seeds: u32,
+    /// Overrides applied to every run, before those of the condition
+    /// (same keys as a condition's `set`).
+    #[serde(default)]
+    pub set: toml::Table,
     /// Controllers.
     pub controllers: Vec<Variant>,
     /// Conditions (default: one, "nominal", with no override).
@@ -402,7 +406,7 @@ impl Study {
         let original_delta = Scenario::from_toml_str(&toml::to_string(&doc).unwrap_or_default())
             .ok()
             .map(|s| s.delta());
-        for (k, v) in cond {
+        for (k, v) in self.spec.set.iter().chain(cond) {
             apply_parameter(&mut doc, k, v, original_delta)?;
         }
         if seed > 0 {

@@ -5,8 +5,8 @@
 //! from `Setup::new`, then a short (budgeted) simulation.
 //!
 //! The coverage-guided counterpart is the cargo-fuzz target in `fuzz/`
-//! (docs/RELIABILITY.md). Known input classes that hang or panic are listed
-//! in `avoid_known_bugs` and in `known_bug_*` tests (ignored until fixed).
+//! (docs/RELIABILITY.md). Input classes that once hung or panicked have
+//! regression tests below.
 
 use dcarc_sim::sim::{simulate, Recording, Setup};
 use dcarc_sim::{Scenario, ScenarioError};
@@ -626,21 +626,11 @@ fn text_mutate(text: &str, edits: &[TextEdit]) -> String {
 // The property
 // ---------------------------------------------------------------------------
 
-/// Inputs that hit the open bugs listed in docs/RELIABILITY.md ("Bugs found")
-/// are skipped here so that this test stays green; each has its own ignored
-/// `known_bug_*` test below. Remove a clause once its bug is fixed.
-fn avoid_known_bugs(s: &Scenario) -> bool {
-    use dcarc_sim::reference::ReferenceSpec;
-    // Known bug 1: a filtered square wave with very many switchings per
-    // filter time constant (or t_end / (period/2) beyond 2^64) makes one
-    // evaluation walk every past switching — effectively an endless loop.
-    if let ReferenceSpec::FilteredSquare { period, omega, .. } = &s.reference {
-        let switches = 2.0 * s.simulation.t_end / period;
-        let per_time_constant = 2.0 / (period * omega);
-        if switches > 1e6 || per_time_constant > 1e3 {
-            return true;
-        }
-    }
+/// Inputs that hit an open bug listed in docs/RELIABILITY.md would be
+/// skipped here (each with its own `known_bug_*` test). There is none open:
+/// bug 1 (tiny square-wave periods) is now refused by validation and is
+/// covered by a regression test below.
+fn avoid_known_bugs(_s: &Scenario) -> bool {
     false
 }
 
@@ -753,7 +743,7 @@ fn examples_pass_the_pipeline() {
 }
 
 // ---------------------------------------------------------------------------
-// Known bugs found by fuzzing (ignored until fixed; see docs/RELIABILITY.md)
+// Bugs found by fuzzing, now fixed: regression tests (docs/RELIABILITY.md)
 // ---------------------------------------------------------------------------
 
 fn first_order_doc(regressor: &str, reference: &str, delta_phi: &str) -> String {
@@ -798,41 +788,39 @@ t_end = 0.01
 /// A fix: refuse `t_end / (period/2)` and `1/(period·omega)` above a limit in
 /// `ReferenceSpec::validate`, or sum the settled transients in closed form
 /// (a geometric series in `e^{−ω P/2}`).
+/// Regression (was known bug 1): such periods are now refused by validation
+/// (`period · omega >= 1` in `ReferenceSpec::validate`, at most 1e9 switchings
+/// per run in `Scenario::validate`), and evaluation at the smallest accepted
+/// period is fast.
 #[test]
-#[ignore = "known bug 1: FilteredSquare::eval loops (hangs) for tiny periods (docs/RELIABILITY.md)"]
-fn known_bug_filtered_square_tiny_period_is_fast_and_does_not_panic() {
+fn filtered_square_tiny_period_is_refused_and_the_smallest_accepted_is_fast() {
     use dcarc_sim::reference::ReferenceSpec;
-    let eval = |period: f64, omega: f64| {
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            let r = std::panic::catch_unwind(|| {
-                let r = ReferenceSpec::FilteredSquare {
-                    offset: 0.0,
-                    amplitude: 1.0,
-                    period,
-                    omega,
-                    order: 3,
-                };
-                r.validate("reference").expect("valid");
-                let mut out = [0.0; 3];
-                r.build().eval(1.0, &mut out);
-                out
-            });
-            let _ = tx.send(r.is_ok());
-        });
-        rx.recv_timeout(std::time::Duration::from_secs(2))
+    let spec = |period: f64, omega: f64| ReferenceSpec::FilteredSquare {
+        offset: 0.0,
+        amplitude: 1.0,
+        period,
+        omega,
+        order: 3,
     };
-    let overflow = eval(1e-20, 1.0);
-    let slow = eval(1e-9, 1.0);
-    assert_eq!(
-        overflow,
-        Ok(true),
-        "period 1e-20: panicked (Ok(false)) or hung"
-    );
-    assert_eq!(
-        slow,
-        Ok(true),
-        "period 1e-9: panicked (Ok(false)) or took over 2 s"
+    for (period, omega) in [(1e-20, 1.0), (1e-9, 1.0)] {
+        let e = spec(period, omega).validate("reference").unwrap_err();
+        assert_eq!(e.path, "reference.period", "{e}");
+        assert!(e.rule.contains("period · omega >= 1"), "{e}");
+    }
+    let r = spec(1.0, 1.0);
+    r.validate("reference")
+        .expect("period · omega = 1 is accepted");
+    let start = std::time::Instant::now();
+    let mut out = [0.0; 3];
+    let built = r.build();
+    for k in 0..1000 {
+        built.eval(1e6 + k as f64, &mut out);
+        assert!(out.iter().all(|v| v.is_finite()));
+    }
+    assert!(
+        start.elapsed().as_secs_f64() < 5.0,
+        "1000 evaluations took {:?}",
+        start.elapsed()
     );
 }
 

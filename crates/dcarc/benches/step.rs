@@ -320,6 +320,11 @@ where
                 .ctrl
                 .step(&mut self.state, black_box(&input), ts, &mut self.out);
         }
+        assert_eq!(
+            self.state.faults, 0,
+            "a benchmarked step faulted: {:?}",
+            self.out.status
+        );
         acc
     }
 }

@@ -966,7 +966,7 @@ where
         }
 
         // The α layer (33): e, ξ, φ_d, α_f, α_s1, α_s2, h, ẋ_c.
-        self.alpha.evaluate_parts(
+        self.alpha.evaluate_parts::<true>(
             &state.theta_hat,
             &state.x_c,
             T::zero(),

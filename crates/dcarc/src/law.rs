@@ -616,13 +616,15 @@ where
         input: &StepInput<'_, T>,
         out: &mut StepOutput<T, N, P, NC>,
     ) {
-        self.evaluate_parts(&state.theta_hat, &state.x_c, state.last_u, input, out)
+        self.evaluate_parts::<true>(&state.theta_hat, &state.x_c, state.last_u, input, out)
     }
 
     /// [`Self::evaluate`] on the parts of the state (θ̂, `x_c`, last `u`), so
     /// that the backstepping law of §5 can evaluate its α layer without
-    /// copying its own state.
-    pub(crate) fn evaluate_parts(
+    /// copying its own state. With `CONTINUOUS = false` (the sampled-data
+    /// [`Self::step`]) the continuous-time rate `Proj(Γτ)` is not computed:
+    /// the step applies the discrete law instead.
+    pub(crate) fn evaluate_parts<const CONTINUOUS: bool>(
         &self,
         theta_hat_v: &OVector<T, P>,
         x_c_v: &OVector<T, NC>,
@@ -731,12 +733,14 @@ where
         for i in 0..p {
             let t = phi[i] * xi;
             out.tau[i] = t;
-            let g = gamma[i] * t;
-            out.theta_hat_dot[i] = if prm.projection {
-                prm.theta_box.proj_element(i, theta_hat[i], g)
-            } else {
-                g
-            };
+            if CONTINUOUS {
+                let g = gamma[i] * t;
+                out.theta_hat_dot[i] = if prm.projection {
+                    prm.theta_box.proj_element(i, theta_hat[i], g)
+                } else {
+                    g
+                };
+            }
         }
         // Compensator dynamics (24).
         for j in 0..x_c.len() {
@@ -746,7 +750,7 @@ where
             }
             out.x_c_dot[j] = acc;
         }
-        if !out.theta_hat_dot.iter().all(|v| v.is_finite())
+        if (CONTINUOUS && !out.theta_hat_dot.iter().all(|v| v.is_finite()))
             || !out.x_c_dot.iter().all(|v| v.is_finite())
         {
             return self.fault(last_u, out, Fault::NonFiniteOutput);
@@ -792,8 +796,12 @@ where
         state.last_u = out.u;
     }
 
-    /// One sampled-data step: [`Self::evaluate`] then [`Self::advance`].
-    /// Returns `out.u`. Allocation-free.
+    /// One sampled-data step: the law of [`Self::evaluate`] followed by the
+    /// discrete updates of [`Self::advance`], fused: the continuous-time
+    /// rate `Proj(Γτ)` is not computed, and `out.theta_hat_dot` reports the
+    /// realised discrete rate `(θ̂_{k+1} − θ̂_k)/T_s` instead (the quantity the
+    /// backstepping law's discrete `v_s3` uses). Returns `out.u`.
+    /// Allocation-free; the same state trajectory as `evaluate` + `advance`.
     #[inline]
     pub fn step(
         &self,
@@ -802,8 +810,30 @@ where
         ts: T,
         out: &mut StepOutput<T, N, P, NC>,
     ) -> T {
-        self.evaluate(state, input, out);
-        self.advance(state, out, ts);
+        self.evaluate_parts::<false>(&state.theta_hat, &state.x_c, state.last_u, input, out);
+        if !out.is_ok() {
+            state.faults += 1;
+            return out.u;
+        }
+        let prm = &self.params;
+        let gamma = prm.gamma.diagonal();
+        let inv_ts = T::one() / ts;
+        for i in 0..state.theta_hat.len() {
+            let old = state.theta_hat[i];
+            let mut new = old + ts * gamma[i] * out.tau[i];
+            if prm.projection {
+                // θ̂_{k+1} = clamp(θ̂_k + T_s Γ τ_k, θ_min, θ_max)  (spec §1)
+                new = new
+                    .max(prm.theta_box.theta_min()[i])
+                    .min(prm.theta_box.theta_max()[i]);
+            }
+            out.theta_hat_dot[i] = (new - old) * inv_ts;
+            state.theta_hat[i] = new;
+        }
+        for j in 0..state.x_c.len() {
+            state.x_c[j] += ts * out.x_c_dot[j];
+        }
+        state.last_u = out.u;
         out.u
     }
 

@@ -331,3 +331,60 @@ fn report_predicts_theorem_bounds() {
     assert!((z2 - ((-0.8f64).exp() + 0.0025 * (1.0 - (-0.8f64).exp()))).abs() < 1e-15);
     assert!(r.conditions.all_hold());
 }
+
+#[test]
+fn plain_adaptive_control_baseline() {
+    // AC: certainty equivalence with the state regressor, no u_s2, no projection.
+    let c = ctrl(
+        RegressorSource::Measured,
+        DeltaPhi::Constant(0.5),
+        RobustForm::Off,
+    )
+    .without_projection();
+    let mut st = c.initial_state(&[1.0, -1.0], &X, &YD).unwrap();
+    let mut out = c.new_output();
+    c.evaluate(&st, &input(), &mut out);
+    // φ(x) = [1, 0.5]; α_f = 1 − (1 − 0.5) = 0.5; α_s1 = −k z = −0.6; α_s2 = 0 ⇒ u = −0.1
+    assert!((out.alpha_f - 0.5).abs() < 1e-12);
+    assert_eq!(out.alpha_s2, 0.0);
+    assert!((out.u + 0.1).abs() < 1e-12);
+    // Without projection θ̂_1 leaves the box: 1 + 0.01·10·0.3 = 1.03 > θ_max,1 = 1.
+    assert_eq!(out.theta_hat_dot[0], 3.0);
+    c.advance(&mut st, &out, 0.01);
+    assert!((st.theta_hat[0] - 1.03).abs() < 1e-12);
+    assert!(!c.theta_box().contains(st.theta_hat.as_slice()));
+}
+
+#[test]
+fn fused_step_equals_evaluate_then_advance() {
+    // The same state trajectory computed two ways; θ̂ is driven onto a face
+    // of the box so that the clamp is exercised.
+    let c = ctrl(
+        RegressorSource::Desired,
+        DeltaPhi::Computed,
+        RobustForm::Tanh,
+    );
+    let mut a = c.initial_state(&[0.9, 1.9], &X, &YD).unwrap();
+    let mut b = a.clone();
+    let (mut oa, mut ob) = (c.new_output(), c.new_output());
+    let mut x = 0.5;
+    for k in 0..2000 {
+        let t = k as f64 * 1e-3;
+        let yd = [0.2 * t.sin(), 0.2 * t.cos()];
+        let inp = StepInput {
+            t,
+            x: &[x],
+            y_d: &yd,
+            phi_d: None,
+        };
+        let ua = c.step(&mut a, &inp, 1e-3, &mut oa);
+        c.evaluate(&b, &inp, &mut ob);
+        c.advance(&mut b, &ob, 1e-3);
+        assert_eq!(ua, ob.u, "step {k}");
+        assert_eq!(a.theta_hat, b.theta_hat, "step {k}");
+        // The fused step reports the realised discrete rate.
+        // A constant load of 3 lies outside the box (θ_max,1 = 1): θ̂_1 is pinned at its face.
+        x += 1e-3 * (3.0 + 0.8 * x + ua);
+    }
+    assert_eq!(a.theta_hat[0], 1.0, "the clamp was exercised");
+}

@@ -1,0 +1,93 @@
+//! `dcarc design --json` and `dcarc run` on the backstepping example (§5).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn example() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/motor_backstepping.toml")
+}
+
+#[test]
+fn design_json_lists_condition_55_and_theorem4_bounds() {
+    let out = Command::new(env!("CARGO_BIN_EXE_dcarc"))
+        .args(["design", "--json"])
+        .arg(example())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let conds = j["conditions"].as_array().unwrap();
+    let c55 = conds
+        .iter()
+        .find(|c| c["name"].as_str().unwrap().starts_with("(55) k_su"))
+        .expect("the (55) k_su condition is listed");
+    assert_eq!(c55["holds"], true);
+    assert!(c55["lhs"].as_f64().unwrap() >= c55["rhs"].as_f64().unwrap());
+    // The α layer's (34) is listed too, before the input layer's.
+    let pos = |p: &str| {
+        conds
+            .iter()
+            .position(|c| c["name"].as_str().unwrap().starts_with(p))
+    };
+    assert!(pos("(34) k_s1").unwrap() < pos("(55) k_su").unwrap());
+    let b = &j["backstepping"];
+    assert_eq!(b["lambda_v"].as_f64().unwrap(), 1.0);
+    assert!((b["epsilon_v"].as_f64().unwrap() - 0.4).abs() < 1e-12);
+    assert!(b["predicted_final_e1"].as_f64().unwrap() > 0.0);
+    assert_eq!(b["partials"], "closed_form");
+    assert!(b["conditions"].as_array().unwrap().len() >= 5);
+}
+
+#[test]
+fn run_writes_z_u_column_and_the_theorem4_check() {
+    let dir = std::env::temp_dir().join(format!("dcarc_bs_cli_{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_dcarc"))
+        .arg("run")
+        .arg(example())
+        .arg("--out")
+        .arg(&dir)
+        .args(["--force", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "u",
+        "u_f",
+        "v",
+        "v_envelope",
+        "v_in",
+        "v_f",
+        "v_s1",
+        "v_s2",
+        "v_s3",
+        "z_u",
+    ] {
+        assert!(header.contains(&col), "missing column {col}: {header:?}");
+    }
+    let iz = header.iter().position(|h| *h == "z_u").unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.len() > 1000);
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    // z_u is a real signal: zero at t = 0 (u(0) = α(0)), non-zero later.
+    assert_eq!(rows[0][iz].parse::<f64>().unwrap(), 0.0);
+    assert!(rows
+        .iter()
+        .any(|r| r[iz].parse::<f64>().unwrap().abs() > 1e-6));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["envelope_quantity"], "V_st");
+    assert_eq!(s["envelope_held"], true);
+    assert_eq!(s["final_error_within_bound"], true);
+    let _ = std::fs::remove_dir_all(&dir);
+}
