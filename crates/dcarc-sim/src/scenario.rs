@@ -1162,7 +1162,7 @@ impl Scenario {
                     return Err(FieldError::new(
                         "controller.phi_d",
                         "\"table\"",
-                        format!("the table would hold {entries:.3e} entries (t_end / sample_period × p); at most 1e8 (800 MB): use phi_d = \"online\" or a shorter run"),
+                        format!("the table would hold {entries:.3e} entries (t_end / sample_period × p); at most 1e8 per run: use phi_d = \"online\" or a shorter run"),
                     ));
                 }
                 for (name, given) in [

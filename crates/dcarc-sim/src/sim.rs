@@ -1504,22 +1504,16 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                     )
                 })
                 .collect();
-            let table: Option<Vec<f64>> = match (&setup.controller, scn.controller.phi_d) {
-                (LoopController::Law(ctrl), PhiDSource::Table) => {
-                    let mut data = vec![0.0; (k_total as usize) * p];
-                    let mut scratch = vec![0.0; n + 1];
-                    dcarc::table::fill_phi_table(
-                        ctrl,
-                        &mut data,
-                        0.0,
-                        ts,
-                        &mut scratch,
-                        |t, out| setup.reference.eval(t, out),
-                    );
-                    Some(data)
-                }
+            // The φ_d table (Remark 2 (i)) is filled ahead of the loop in blocks of
+            // TABLE_BLOCK samples, so memory stays bounded on long runs; each row is
+            // φ(x_d(t_k)) at exactly the t_k = k·T_s the loop uses.
+            const TABLE_BLOCK: usize = 1 << 14;
+            let table_ctrl = match (&setup.controller, scn.controller.phi_d) {
+                (LoopController::Law(ctrl), PhiDSource::Table) => Some(ctrl),
                 _ => None,
             };
+            let mut table = table_ctrl.map(|_| (vec![0.0; TABLE_BLOCK * p], usize::MAX));
+            let mut table_scratch = vec![0.0; n + 2];
             let mut rk4 = Rk4::new(nz);
             // With input dynamics the measured u (last entry) is exact.
             let mut y_meas = x.clone();
@@ -1550,9 +1544,22 @@ pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, Sim
                     }
                 }
                 // 2.–3. reference, table row, law
-                let row = table
-                    .as_ref()
-                    .map(|d| &d[k as usize * p..(k as usize + 1) * p]);
+                let row = match (&mut table, table_ctrl) {
+                    (Some((buf, start)), Some(ctrl)) => {
+                        let k = k as usize;
+                        if *start == usize::MAX || k >= *start + TABLE_BLOCK {
+                            for (j, r) in buf.chunks_exact_mut(p).enumerate() {
+                                let tj = (k + j) as f64 * ts;
+                                setup.reference.eval(tj, &mut table_scratch[..n + 1]);
+                                ctrl.desired_regressor(&table_scratch[..n + 1], r);
+                            }
+                            *start = k;
+                        }
+                        let i = k - *start;
+                        Some(&buf[i * p..(i + 1) * p])
+                    }
+                    _ => None,
+                };
                 lp.ts = Some(ts);
                 lp.eval(tk, &y_meas, row);
                 // 4. log and metrics
