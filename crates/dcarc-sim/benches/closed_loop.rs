@@ -219,12 +219,69 @@ fn components(c: &mut Criterion) {
     g.finish();
 }
 
+/// Sweep scaling: the same 24 runs of a small study on a pool of 1 and of 2
+/// worker threads, timed side by side (interleaved rounds), as `dcarc sweep`
+/// runs them. Prints the median speed-up; target ≥ 1.8× on 2 cores.
+fn sweep_scaling(_c: &mut Criterion) {
+    use dcarc_sim::study::{run_jobs, Study, StudySpec};
+    let base_text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/first_order_dcarc_sampled.toml"
+    ))
+    .expect("example");
+    let base: toml::Table = base_text.parse().expect("toml");
+    let spec: StudySpec = toml::from_str(
+        r#"
+name = "scaling"
+base = "unused"
+seeds = 2
+set = { "simulation.t_end" = 2.0 }
+controllers = [{ name = "DCARC", set = { law = "dcarc" } }, { name = "ARC", set = { law = "arc", phi_d = "online" } }]
+[sweep]
+axes = [{ name = "gamma_scale", values = [0.0, 1.0, 10.0] }, { name = "noise_scale", values = [0.0, 5.0] }]
+"#,
+    )
+    .expect("study");
+    let study = Study::new(spec, base, "scaling.toml".into()).expect("valid study");
+    let jobs = study.sweep_jobs(None);
+    let pools: Vec<rayon::ThreadPool> = [1, 2]
+        .iter()
+        .map(|&t| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .expect("pool")
+        })
+        .collect();
+    let mut times = [Vec::new(), Vec::new()];
+    for round in 0..7 {
+        for i in 0..2 {
+            let i = if round % 2 == 0 { i } else { 1 - i };
+            let start = std::time::Instant::now();
+            let r = pools[i].install(|| run_jobs(&study, &jobs, true, false, &|| ()));
+            black_box(r);
+            times[i].push(start.elapsed().as_secs_f64());
+        }
+    }
+    for t in times.iter_mut() {
+        t.sort_by(f64::total_cmp);
+    }
+    let (t1, t2) = (times[0][3], times[1][3]);
+    println!(
+        "sweep_scaling: {} runs; 1 thread {:.3} s, 2 threads {:.3} s (medians of 7 interleaved rounds); speed-up {:.2}x (target >= 1.8x)",
+        jobs.len(),
+        t1,
+        t2,
+        t1 / t2
+    );
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .sample_size(10)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    targets = closed_loop, components
+    targets = closed_loop, components, sweep_scaling
 }
 criterion_main!(benches);
