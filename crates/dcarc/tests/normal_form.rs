@@ -58,6 +58,27 @@ fn a_xi_by_hand_for_every_case() {
     // n = 3, n_c = 1.
     let (a, _) = a_xi(3, &[2.0, 3.0], &integ);
     assert_eq!(a, dmatrix![0.0, 1.0, 0.0; 0.0, 0.0, 1.0; -7.0, -2.0, -3.0]);
+    // n = 3, n_c = 2: x_ξ = [x_c1, x_c2, e_1, e_2].
+    let (a, b) = a_xi(3, &[2.0, 3.0], &two);
+    #[rustfmt::skip]
+    let want = dmatrix![
+         1.0,  2.0,  5.0,  0.0;
+         3.0,  4.0,  6.0,  0.0;
+         0.0,  0.0,  0.0,  1.0;
+        -7.0, -8.0, -2.0, -3.0
+    ];
+    assert_eq!(a, want);
+    assert_eq!(b, dvector![0.0, 0.0, 0.0, 1.0]);
+    // n = 4, n_c = 1.
+    let (a, _) = a_xi(4, &[1.0, 2.0, 3.0], &integ);
+    #[rustfmt::skip]
+    let want = dmatrix![
+         0.0,  1.0,  0.0,  0.0;
+         0.0,  0.0,  1.0,  0.0;
+         0.0,  0.0,  0.0,  1.0;
+        -7.0, -1.0, -2.0, -3.0
+    ];
+    assert_eq!(a, want);
     // n = 4, n_c = 0.
     let (a, b) = a_xi(4, &[1.0, 2.0, 3.0], &none);
     assert_eq!(a, dmatrix![0.0, 1.0, 0.0; 0.0, 0.0, 1.0; -1.0, -2.0, -3.0]);
