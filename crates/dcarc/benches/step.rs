@@ -774,6 +774,41 @@ fn limit(c: &mut Criterion) {
     g.finish();
 }
 
+/// The PID baseline (`dcarc::pid`), f64 and f32, 1024-step batches along the
+/// same reference as the other controllers.
+fn pid_bench(c: &mut Criterion) {
+    use dcarc::pid::{Pid, PidGains};
+    fn group<T: Real>(c: &mut Criterion, name: &str) {
+        let pid =
+            Pid::new(PidGains::<T>::pole_placement(2, cst(20.0)).expect("rule")).expect("valid");
+        let mut buf = [0.0; 3];
+        let (y, yd): (Vec<T>, Vec<T>) = (0..BATCH)
+            .map(|k| {
+                reference(k as f64 * TS, &mut buf);
+                (
+                    cst::<T>(buf[0] + 0.01 * (13.0 * k as f64 * TS).sin()),
+                    cst::<T>(buf[0]),
+                )
+            })
+            .unzip();
+        let mut g = c.benchmark_group(name);
+        g.throughput(Throughput::Elements(BATCH as u64));
+        g.bench_function("pid", |b| {
+            b.iter(|| {
+                let mut st = pid.initial_state(y[0]);
+                let mut acc = T::zero();
+                for k in 0..BATCH {
+                    acc += pid.step(&mut st, black_box(y[k]), yd[k], cst(TS)).u;
+                }
+                acc
+            })
+        });
+        g.finish();
+    }
+    group::<f64>(c, "pid/f64");
+    group::<f32>(c, "pid/f32");
+}
+
 fn controllers(c: &mut Criterion) {
     first_order_group!(c, "f64/const", f64, U1, U4, Const::<0>);
     first_order_group!(c, "f64/dyn", f64, Dyn(1), Dyn(4), Dyn(0));
@@ -826,6 +861,6 @@ criterion_group! {
     config = Criterion::default()
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
-    targets = limit, controllers
+    targets = limit, controllers, pid_bench
 }
 criterion_main!(benches);
