@@ -486,8 +486,10 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     let fig = figure(&scenario, &setup, &dec.rec);
-    render_png(&fig, &dir.file("plot.png"), 1200, 1400)?;
-    render_svg(&fig, &dir.file("plot.svg"), 1200, 1400)?;
+    // About 280 px per panel, so that a seven-panel backstepping figure stays readable.
+    let height = (280 * fig.panels.len() as u32 + 160).max(1000);
+    render_png(&fig, &dir.file("plot.png"), 1200, height)?;
+    render_svg(&fig, &dir.file("plot.svg"), 1200, height)?;
     let target = dir.commit()?;
     if !quiet {
         print_summary(&summary, &target);
@@ -579,7 +581,11 @@ pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
             title: if setup.is_first_order() {
                 "Tracking error |e| against the Theorem 1/2 envelope and final bound".into()
             } else {
-                "Output error |e1| against the bound implied by the Theorem 3 envelope".into()
+                if setup.is_backstepping() {
+                    "Output error |e1| against the bound implied by the Theorem 4 envelope".into()
+                } else {
+                    "Output error |e1| against the bound implied by the Theorem 3 envelope".into()
+                }
             },
             y_label: "|e| (log)".into(),
             series: vec![
@@ -715,8 +721,7 @@ pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
     est.push(series("box", t, vec![0.0; t.len()], LineStyle::Dotted, 6));
     est.push(series("", t, vec![1.0; t.len()], LineStyle::Dotted, 6));
     panels.push(Panel {
-        title: "Parameter estimates and true values, normalised to the box [theta_min, theta_max]"
-            .into(),
+        title: "Estimates and true values, normalised to the box [theta_min, theta_max]".into(),
         y_label: "(theta - theta_min)/theta_M".into(),
         series: est,
         log_y: false,
