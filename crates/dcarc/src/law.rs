@@ -115,8 +115,9 @@ pub enum Fault {
 pub enum Status {
     /// Normal step.
     Ok,
-    /// `u` was clipped to the actuator limits (adaptation still runs: the
-    /// projection keeps θ̂ in its box either way).
+    /// `u` was clipped to the actuator limits. Adaptation still runs (the
+    /// projection keeps θ̂ in its box either way); the compensator state
+    /// `x_c` is frozen (anti-windup by conditional integration).
     Saturated,
     /// A fault: `u` is the [`FaultInput`] value and the state was not updated.
     Fault(Fault),
@@ -742,13 +743,17 @@ where
                 };
             }
         }
-        // Compensator dynamics (24).
+        // Compensator dynamics (24). Anti-windup by conditional integration: while
+        // the input is saturated the loop is open, and an integrating compensator
+        // would keep accumulating e_1 and overshoot on recovery, so x_c is frozen.
+        // (The theorems assume no saturation; θ̂ stays bounded by the projection.)
+        let frozen = matches!(status, Status::Saturated);
         for j in 0..x_c.len() {
             let mut acc = prm.comp.b[j] * e[0];
             for (k, &xck) in x_c.iter().enumerate() {
                 acc += prm.comp.a[(j, k)] * xck;
             }
-            out.x_c_dot[j] = acc;
+            out.x_c_dot[j] = if frozen { T::zero() } else { acc };
         }
         if (CONTINUOUS && !out.theta_hat_dot.iter().all(|v| v.is_finite()))
             || !out.x_c_dot.iter().all(|v| v.is_finite())

@@ -397,10 +397,11 @@ fn saturation_keeps_u_in_limits_theta_hat_in_its_box_and_recovers() {
     let s = saturating_run(&c, 50.0, bound, 12_000);
     eprintln!("integrator k_i = 20, Γ = 50: {s:?}; predicted final bound {bound:.3e}");
     assert!(s.saturated[0] > 1000, "{s:?}");
-    // Windup: still saturated for most of the first seconds of phase 2
-    // (measured: recovery ~5 s after the reference becomes feasible, against
-    // ~0.85 s without the integrator), but it does recover.
-    assert!(s.saturated[1] > 2000, "{s:?}");
+    // Anti-windup by conditional integration (x_c frozen while saturated):
+    // before it, phase 2 stayed saturated for more than 2000 samples (recovery
+    // ~5.2 s after the reference became feasible, against ~0.85 s without the
+    // integrator); with it, 1052 samples and the last violation at 4.7 s.
+    assert!(s.saturated[1] < 2000, "{s:?}");
     assert!(s.last_violation_t < 10.0, "{s:?}");
     assert!(s.max_e_last_second <= bound, "{s:?}");
 }

@@ -333,3 +333,36 @@ fn first_order_law_is_the_n1_nc0_normal_form() {
         }
     }
 }
+
+#[test]
+fn integrator_is_frozen_while_saturated() {
+    // The hand-computed step above gives α = −27.7075; with |u| ≤ 5 it saturates.
+    let (c, _, _) = normal_form(Axis, spec!(Some(5.0), None, &[3.0]), U2, U2).unwrap();
+    let c = c.with_input_limits(Some((-5.0, 5.0))).unwrap();
+    let mut st = c
+        .initial_state(&[0.5, -1.0], &[0.5, 0.2], &[0.2, 1.0])
+        .unwrap();
+    st.x_c[0] = 0.1;
+    let mut out = c.new_output();
+    let inp = StepInput {
+        t: 0.0,
+        x: &[0.5, 0.2],
+        y_d: &[0.2, 1.0, -0.5],
+        phi_d: None,
+    };
+    c.step(&mut st, &inp, 1e-3, &mut out);
+    assert_eq!(out.status, dcarc::Status::Saturated);
+    assert_eq!(out.u, -5.0);
+    assert_eq!(out.x_c_dot[0], 0.0, "conditional integration: no windup");
+    assert_eq!(st.x_c[0], 0.1);
+    // θ̂ still adapts (projection keeps it bounded).
+    assert!((st.theta_hat[0] - (0.5 + 1e-3 * 10.0 * 0.3)).abs() < 1e-12);
+    // Unsaturated, the same step integrates e_1 = 0.3.
+    let free = c.clone().with_input_limits(None).unwrap();
+    let mut st2 = free
+        .initial_state(&[0.5, -1.0], &[0.5, 0.2], &[0.2, 1.0])
+        .unwrap();
+    st2.x_c[0] = 0.1;
+    free.step(&mut st2, &inp, 1e-3, &mut out);
+    assert!((st2.x_c[0] - (0.1 + 1e-3 * 0.3)).abs() < 1e-15);
+}
