@@ -5,7 +5,7 @@ use crate::output::{write_atomic, OutputDir};
 use crate::plot::{render_png, render_svg, Figure, LineStyle, Panel, Series};
 use anyhow::{Context, Result};
 use dcarc_sim::scenario::Mode;
-use dcarc_sim::sim::{simulate, Observer, Recording, Row, RunSummary, Setup, SimError};
+use dcarc_sim::sim::{simulate, Decimated, Observer, Recording, Row, RunSummary, Setup, SimError};
 use dcarc_sim::Scenario;
 use serde::Serialize;
 use std::io::Write;
@@ -112,24 +112,6 @@ impl<W: Write> Observer for CsvObserver<W> {
             }
         }
         self.w.write_record(&self.buf).map_err(|e| e.to_string())
-    }
-}
-
-/// Keeps every `stride`-th row in memory for the plots.
-struct Decimated {
-    rec: Recording,
-    stride: u64,
-    seen: u64,
-}
-
-impl Observer for Decimated {
-    fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
-        let keep = self.seen.is_multiple_of(self.stride);
-        self.seen += 1;
-        if keep {
-            self.rec.record(r)?;
-        }
-        Ok(())
     }
 }
 
@@ -438,12 +420,7 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         .context("cannot create trajectory.csv")?;
     let mut csv_obs = CsvObserver::new(std::io::BufWriter::new(file));
     let sm = &scenario.simulation;
-    let rows_expected = (sm.t_end / sm.output_interval.unwrap_or(1e-3)).max(1.0) as u64;
-    let mut dec = Decimated {
-        rec: Recording::default(),
-        stride: (rows_expected / 20_000).max(1),
-        seen: 0,
-    };
+    let mut dec = Decimated::for_scenario(&scenario, 20_000);
     let result = simulate(&setup, &mut Tee(&mut csv_obs, &mut dec));
     csv_obs.flush().context("cannot write trajectory.csv")?;
     drop(csv_obs);

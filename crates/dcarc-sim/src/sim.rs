@@ -886,6 +886,40 @@ impl Observer for Recording {
     }
 }
 
+/// Keeps every `stride`-th logged row in a [`Recording`] (for plots of long
+/// runs, whose full data goes to a stream).
+#[derive(Debug, Clone, Default)]
+pub struct Decimated {
+    /// The rows kept.
+    pub rec: Recording,
+    stride: u64,
+    seen: u64,
+}
+
+impl Decimated {
+    /// Keeps about `max_rows` of the rows `scenario` will log.
+    pub fn for_scenario(scenario: &Scenario, max_rows: u64) -> Self {
+        let sm = &scenario.simulation;
+        let rows = (sm.t_end / sm.output_interval.unwrap_or(1e-3)).max(1.0) as u64;
+        Self {
+            rec: Recording::default(),
+            stride: (rows / max_rows.max(1)).max(1),
+            seen: 0,
+        }
+    }
+}
+
+impl Observer for Decimated {
+    fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
+        let keep = self.seen.is_multiple_of(self.stride);
+        self.seen += 1;
+        if keep {
+            self.rec.record(r)?;
+        }
+        Ok(())
+    }
+}
+
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SimError {

@@ -34,7 +34,7 @@
 use crate::error::FieldError;
 use crate::metrics::Metrics;
 use crate::scenario::{parse_toml, Scenario, ScenarioError};
-use crate::sim::{simulate, NullObserver, Observer, Recording, Row, Setup, SimError};
+use crate::sim::{simulate, Decimated, NullObserver, Recording, Setup, SimError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -593,24 +593,6 @@ fn bump_seeds(doc: &mut toml::Table, seed: u32) {
     }
 }
 
-/// Keeps every `stride`-th row (for overlay plots).
-struct Thin {
-    rec: Recording,
-    stride: u64,
-    seen: u64,
-}
-
-impl Observer for Thin {
-    fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
-        let keep = self.seen.is_multiple_of(self.stride);
-        self.seen += 1;
-        if keep {
-            self.rec.record(r)?;
-        }
-        Ok(())
-    }
-}
-
 fn nan_result(
     index: usize,
     controller: String,
@@ -642,42 +624,25 @@ fn nan_result(
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn result_from(
-    index: usize,
-    c: String,
-    k: String,
-    seed: u32,
-    params: String,
-    setup: &Setup,
-    m: &Metrics,
-    th_err: f64,
-) -> JobResult {
-    JobResult {
-        index,
-        controller: c,
-        condition: k,
-        seed,
-        params,
-        status: "completed".into(),
-        rms_e: m.rms_e,
-        max_e: m.max_e,
-        rms_e_final: m.rms_e_final,
-        max_e_final: m.max_e_final,
-        max_u: m.max_u,
-        rms_u: m.rms_u,
-        chattering: m.chattering,
-        settling_time: m.settling_time,
-        envelope_max_excess: m.envelope_max_excess,
-        theta_error_final: th_err,
-        predicted_final_e1: if setup.has_guarantee() {
-            setup.report.predicted_final_e1
-        } else {
-            f64::NAN
-        },
-        faults: m.faults,
-        saturated: m.saturated,
+/// Fills a job's result row with the metrics of its completed run.
+fn completed(mut r: JobResult, setup: &Setup, m: &Metrics, theta_error_final: f64) -> JobResult {
+    r.status = "completed".into();
+    r.rms_e = m.rms_e;
+    r.max_e = m.max_e;
+    r.rms_e_final = m.rms_e_final;
+    r.max_e_final = m.max_e_final;
+    r.max_u = m.max_u;
+    r.rms_u = m.rms_u;
+    r.chattering = m.chattering;
+    r.settling_time = m.settling_time;
+    r.envelope_max_excess = m.envelope_max_excess;
+    r.theta_error_final = theta_error_final;
+    if setup.has_guarantee() {
+        r.predicted_final_e1 = setup.report.predicted_final_e1;
     }
+    r.faults = m.faults;
+    r.saturated = m.saturated;
+    r
 }
 
 /// Runs one job; with `record`, also returns a thinned recording (≤ ~4000 rows).
@@ -717,13 +682,7 @@ pub fn run_job(
         Ok(s) => s,
         Err(e) => return (fail(format!("failed: {e}")), None),
     };
-    let rows =
-        (scn.simulation.t_end / scn.simulation.output_interval.unwrap_or(1e-3)).max(1.0) as u64;
-    let mut thin = Thin {
-        rec: Recording::default(),
-        stride: (rows / 4000).max(1),
-        seen: 0,
-    };
+    let mut thin = Decimated::for_scenario(&scn, 4000);
     let res = if record {
         simulate(&setup, &mut thin)
     } else {
@@ -732,16 +691,7 @@ pub fn run_job(
     let rec = record.then_some(thin.rec);
     match res {
         Ok(s) => (
-            result_from(
-                job.index,
-                cname.clone(),
-                cond_name.clone(),
-                job.seed,
-                params.clone(),
-                &setup,
-                &s.metrics,
-                s.theta_error_final,
-            ),
+            completed(fail(String::new()), &setup, &s.metrics, s.theta_error_final),
             rec,
         ),
         Err(SimError::Diverged { .. }) => (fail("diverged".into()), rec),
