@@ -22,6 +22,16 @@
 //!   an integrator compensator (A_c = 0, B_c = 1, C_c = k_I), φ(x) =
 //!   [1, x_n, sin x_1]; in `n2/f64/const` also the bare formula.
 //!
+//! The limit is also measured as a closed loop (`paired/.../closed_loop`):
+//! the measurement of step k carries `0 · u_{k−1}` (a zero hidden from the
+//! compiler), so a step cannot start before the previous one has produced
+//! `u`. That is the sensor-to-actuator latency a real-time loop pays; the
+//! open batches measure throughput instead (independent steps overlap in the
+//! CPU, which rewards the shortest instruction stream, not the shortest
+//! path to `u`). dcarc and the bare formulas run in the same harness either
+//! way: state and output buffer local to the batch, the trajectory behind
+//! `black_box` every step.
+//!
 //! `Const` dimensions are the embedded case, `Dyn` the CLI/scenario case.
 //! Before anything is timed, [`check_bare_first_order`] and
 //! [`check_bare_n2`] assert that the bare formulas reproduce dcarc's `u` and
@@ -306,25 +316,67 @@ where
     }
 
     /// One batch of steps from the initial state; returns Σu (kept alive).
+    ///
+    /// The harness is the bare batches' own: the state and the output
+    /// buffer are locals of the batch (the bare formula's θ̂ is a local
+    /// array), and the trajectory — a separate object — goes behind
+    /// `black_box` every step, from which the step's slices are cut. (With
+    /// the state inside the same struct as the black-boxed trajectory, the
+    /// compiler must assume the state may change behind its back and reload
+    /// it every step — an artefact the bare batches do not pay.)
     #[inline]
     fn batch(&mut self, use_table: bool) -> T {
-        self.state.theta_hat.copy_from(&self.theta0);
-        self.state.x_c.copy_from(&self.x_c0);
-        let table = self.inputs.table();
-        let table = use_table.then_some(&table);
+        self.batch_mode::<false>(use_table)
+    }
+
+    /// [`Self::batch`] as a closed loop: the measurement of step k carries
+    /// `0 · u_{k−1}` (a zero the compiler cannot see), so step k cannot
+    /// start before step k − 1 has produced u — the latency a real-time loop
+    /// pays, sensor to actuator. The bare batches get the same chain.
+    #[inline]
+    fn batch_chained(&mut self, use_table: bool) -> T {
+        self.batch_mode::<true>(use_table)
+    }
+
+    #[inline(always)]
+    fn batch_mode<const CHAIN: bool>(&mut self, use_table: bool) -> T {
+        let mut state = self.state.clone();
+        let mut out = self.out.clone();
+        state.theta_hat.copy_from(&self.theta0);
+        state.x_c.copy_from(&self.x_c0);
         let ts = cst::<T>(TS);
+        let inputs = &self.inputs;
+        let (n, p) = (inputs.n, inputs.p);
         let mut acc = T::zero();
+        let zero = black_box(T::zero());
+        let mut u = T::zero();
+        let mut xb = [T::zero(); 3];
         for k in 0..BATCH {
-            let input = self.inputs.input(k, table);
-            acc += self
-                .ctrl
-                .step(&mut self.state, black_box(&input), ts, &mut self.out);
+            let inp = black_box(inputs);
+            let x = &inp.x[k * n..(k + 1) * n];
+            let x = if CHAIN {
+                xb[..n].copy_from_slice(x);
+                xb[0] += zero * u;
+                &xb[..n]
+            } else {
+                x
+            };
+            let input = StepInput {
+                t: inp.t[k],
+                x,
+                y_d: &inp.y_d[k * (n + 1)..(k + 1) * (n + 1)],
+                phi_d: use_table.then(|| &inp.phi_d[k * p..(k + 1) * p]),
+            };
+            u = self.ctrl.step(&mut state, &input, ts, &mut out);
+            acc += u;
         }
         assert_eq!(
-            self.state.faults, 0,
+            state.faults, 0,
             "a benchmarked step faulted: {:?}",
-            self.out.status
+            out.status
         );
+        self.state = state;
+        self.out = out;
         acc
     }
 }
@@ -455,28 +507,56 @@ fn bare_first_consts(k_s1: f64) -> BareFirst {
     }
 }
 
-fn bare_first_batch(c: &BareFirst, theta0: &[f64; 4], inp: &Inputs<f64>, table: bool) -> f64 {
+/// A batch of the bare first-order formula; `CHAIN` as in `Rig::batch_chained`.
+fn bare_first_batch<const CHAIN: bool>(
+    c: &BareFirst,
+    theta0: &[f64; 4],
+    inp: &Inputs<f64>,
+    table: bool,
+) -> f64 {
     let mut theta = *theta0;
     let mut acc = 0.0;
+    let zero = black_box(0.0);
+    let mut u = 0.0;
     for k in 0..BATCH {
         let inp = black_box(inp);
         let y_d = &inp.y_d[k * 2..k * 2 + 2];
         let row = table.then(|| &inp.phi_d[k * 4..k * 4 + 4]);
-        acc += bare_first(c, &mut theta, inp.x[k], y_d, row, TS);
+        let x = if CHAIN { inp.x[k] + zero * u } else { inp.x[k] };
+        u = bare_first(c, &mut theta, x, y_d, row, TS);
+        acc += u;
     }
     acc + theta[0]
 }
 
-fn bare_n2_batch(c: &BareN2, theta0: &[f64; 3], x_c0: f64, inp: &Inputs<f64>, table: bool) -> f64 {
+/// A batch of the bare n = 2 formula; `CHAIN` as in `Rig::batch_chained`.
+fn bare_n2_batch<const CHAIN: bool>(
+    c: &BareN2,
+    theta0: &[f64; 3],
+    x_c0: f64,
+    inp: &Inputs<f64>,
+    table: bool,
+) -> f64 {
     let mut theta = *theta0;
     let mut x_c = x_c0;
     let mut acc = 0.0;
+    let zero = black_box(0.0);
+    let mut u = 0.0;
+    let mut xb = [0.0; 2];
     for k in 0..BATCH {
         let inp = black_box(inp);
         let x = &inp.x[k * 2..k * 2 + 2];
+        let x = if CHAIN {
+            xb.copy_from_slice(x);
+            xb[0] += zero * u;
+            &xb[..]
+        } else {
+            x
+        };
         let y_d = &inp.y_d[k * 3..k * 3 + 3];
         let row = table.then(|| &inp.phi_d[k * 3..k * 3 + 3]);
-        acc += bare_n2(c, &mut theta, &mut x_c, x, y_d, row, TS);
+        u = bare_n2(c, &mut theta, &mut x_c, x, y_d, row, TS);
+        acc += u;
     }
     acc + theta[0] + x_c
 }
@@ -688,14 +768,28 @@ fn limit(c: &mut Criterion) {
             "first_order/f64/const",
             &mut [
                 ("bare_dcarc_online", &mut || {
-                    bare_first_batch(&bare, &theta0, &inputs, false)
+                    bare_first_batch::<false>(&bare, &theta0, &inputs, false)
                 }),
                 ("dcarc_online", &mut || online.batch(false)),
                 ("bare_dcarc_table", &mut || {
-                    bare_first_batch(&bare, &theta0, &inputs, true)
+                    bare_first_batch::<false>(&bare, &theta0, &inputs, true)
                 }),
                 ("dcarc_table", &mut || table.batch(true)),
                 ("arc", &mut || arc.batch(false)),
+            ],
+        );
+        paired(
+            "first_order/f64/const/closed_loop",
+            &mut [
+                ("bare_dcarc_online", &mut || {
+                    bare_first_batch::<true>(&bare, &theta0, &inputs, false)
+                }),
+                ("dcarc_online", &mut || online.batch_chained(false)),
+                ("bare_dcarc_table", &mut || {
+                    bare_first_batch::<true>(&bare, &theta0, &inputs, true)
+                }),
+                ("dcarc_table", &mut || table.batch_chained(true)),
+                ("arc", &mut || arc.batch_chained(false)),
             ],
         );
     }
@@ -703,10 +797,17 @@ fn limit(c: &mut Criterion) {
     let mut g = c.benchmark_group("limit_first_order/f64/const");
     g.throughput(Throughput::Elements(BATCH as u64));
     g.bench_function("bare_dcarc_online", |b| {
-        b.iter(|| black_box(bare_first_batch(&bare, &theta0, &rig.inputs, false)))
+        b.iter(|| {
+            black_box(bare_first_batch::<false>(
+                &bare,
+                &theta0,
+                &rig.inputs,
+                false,
+            ))
+        })
     });
     g.bench_function("bare_dcarc_table", |b| {
-        b.iter(|| black_box(bare_first_batch(&bare, &theta0, &rig.inputs, true)))
+        b.iter(|| black_box(bare_first_batch::<false>(&bare, &theta0, &rig.inputs, true)))
     });
     g.bench_function("dcarc_online", |b| b.iter(|| black_box(rig.batch(false))));
     g.bench_function("dcarc_table", |b| b.iter(|| black_box(rig.batch(true))));
@@ -751,23 +852,52 @@ fn limit(c: &mut Criterion) {
             "normal_form_n2/f64/const",
             &mut [
                 ("bare_dcarc_online", &mut || {
-                    bare_n2_batch(&bare, &theta0, x_c0, &inputs, false)
+                    bare_n2_batch::<false>(&bare, &theta0, x_c0, &inputs, false)
                 }),
                 ("dcarc_online", &mut || online.batch(false)),
                 ("bare_dcarc_table", &mut || {
-                    bare_n2_batch(&bare, &theta0, x_c0, &inputs, true)
+                    bare_n2_batch::<false>(&bare, &theta0, x_c0, &inputs, true)
                 }),
                 ("dcarc_table", &mut || table.batch(true)),
+            ],
+        );
+        paired(
+            "normal_form_n2/f64/const/closed_loop",
+            &mut [
+                ("bare_dcarc_online", &mut || {
+                    bare_n2_batch::<true>(&bare, &theta0, x_c0, &inputs, false)
+                }),
+                ("dcarc_online", &mut || online.batch_chained(false)),
+                ("bare_dcarc_table", &mut || {
+                    bare_n2_batch::<true>(&bare, &theta0, x_c0, &inputs, true)
+                }),
+                ("dcarc_table", &mut || table.batch_chained(true)),
             ],
         );
     }
     let mut g = c.benchmark_group("limit_normal_form_n2/f64/const");
     g.throughput(Throughput::Elements(BATCH as u64));
     g.bench_function("bare_dcarc_online", |b| {
-        b.iter(|| black_box(bare_n2_batch(&bare, &theta0, x_c0, &rig.inputs, false)))
+        b.iter(|| {
+            black_box(bare_n2_batch::<false>(
+                &bare,
+                &theta0,
+                x_c0,
+                &rig.inputs,
+                false,
+            ))
+        })
     });
     g.bench_function("bare_dcarc_table", |b| {
-        b.iter(|| black_box(bare_n2_batch(&bare, &theta0, x_c0, &rig.inputs, true)))
+        b.iter(|| {
+            black_box(bare_n2_batch::<false>(
+                &bare,
+                &theta0,
+                x_c0,
+                &rig.inputs,
+                true,
+            ))
+        })
     });
     g.bench_function("dcarc_online", |b| b.iter(|| black_box(rig.batch(false))));
     g.bench_function("dcarc_table", |b| b.iter(|| black_box(rig.batch(true))));

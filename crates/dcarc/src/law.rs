@@ -247,7 +247,7 @@ where
     /// α_s2 = −h tanh(0.2785 h ξ/ε)  or  −h² ξ/(4ε),   h from (14)/(36)
     /// ```
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub(crate) fn alpha_s<S: Real>(
         &self,
         lift: impl Fn(T) -> S,
@@ -584,6 +584,8 @@ where
         }
     }
 
+    #[cold]
+    #[inline(never)]
     fn fault(&self, last_u: T, out: &mut StepOutput<T, N, P, NC>, f: Fault) {
         let z = T::zero();
         out.u = match self.params.fault_input {
@@ -625,6 +627,7 @@ where
     /// copying its own state. With `CONTINUOUS = false` (the sampled-data
     /// [`Self::step`]) the continuous-time rate `Proj(Γτ)` is not computed:
     /// the step applies the discrete law instead.
+    #[inline(always)]
     pub(crate) fn evaluate_parts<const CONTINUOUS: bool>(
         &self,
         theta_hat_v: &OVector<T, P>,
@@ -664,17 +667,27 @@ where
         }
 
         // Regressor: φ_d (DCARC, on-line or tabulated) or φ(x) (ARC).
-        match (prm.source, input.phi_d) {
+        // A tabulated row is read in place: `out.phi` gets a copy for the
+        // diagnostics but is not read back (reloading a just-copied buffer
+        // with loads wider than the copy's stores stalls store-to-load
+        // forwarding; it cost up to 40 % of the cheap table step).
+        let phi: &[T] = match (prm.source, input.phi_d) {
             (RegressorSource::Desired, Some(table)) => {
-                out.phi.as_mut_slice().copy_from_slice(table)
+                out.phi.as_mut_slice().copy_from_slice(table);
+                table
             }
-            (RegressorSource::Desired, None) => self.model.regressor(x_d, out.phi.as_mut_slice()),
-            (RegressorSource::Measured, _) => self.model.regressor(x, out.phi.as_mut_slice()),
-        }
-        if !out.phi.iter().all(|v| v.is_finite()) {
+            (RegressorSource::Desired, None) => {
+                self.model.regressor(x_d, out.phi.as_mut_slice());
+                out.phi.as_slice()
+            }
+            (RegressorSource::Measured, _) => {
+                self.model.regressor(x, out.phi.as_mut_slice());
+                out.phi.as_slice()
+            }
+        };
+        if !phi.iter().all(|v| v.is_finite()) {
             return self.fault(last_u, out, Fault::NonFiniteRegressor);
         }
-        let phi = out.phi.as_slice();
 
         // Model compensation α_f = y_d^(n) − φᵀθ̂.
         let mut phi_theta = T::zero();
@@ -807,7 +820,7 @@ where
     /// realised discrete rate `(θ̂_{k+1} − θ̂_k)/T_s` instead (the quantity the
     /// backstepping law's discrete `v_s3` uses). Returns `out.u`.
     /// Allocation-free; the same state trajectory as `evaluate` + `advance`.
-    #[inline]
+    #[inline(always)]
     pub fn step(
         &self,
         state: &mut ControllerState<T, P, NC>,

@@ -47,7 +47,7 @@ pub enum HBound<T> {
 /// // quadratic: −h² s / (4ε) = −(2²·0.5)/(4·0.1) = −5
 /// assert!((robust_term(RobustForm::Quadratic, 2.0_f64, 0.5, 0.1) + 5.0).abs() < 1e-12);
 /// ```
-#[inline]
+#[inline(always)]
 pub fn robust_term<T: Real>(form: RobustForm, h: T, s: T, epsilon: T) -> T {
     match form {
         RobustForm::Tanh => -h * (c::<T>(TANH_KAPPA) * h * s / epsilon).tanh(),
@@ -86,7 +86,7 @@ pub fn h_value<T: Real>(bound: HBound<T>, phi: &[T], theta_m: impl Fn(usize) -> 
 
 /// [`h_value`] with the `p` regressor entries read through `phi(i)`, so that
 /// it runs in any scalar (e.g. dual numbers) without a buffer.
-#[inline]
+#[inline(always)]
 pub fn h_value_with<T: Real>(
     bound: HBound<T>,
     p: usize,
