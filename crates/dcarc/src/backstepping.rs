@@ -911,10 +911,7 @@ where
         f: Fault,
     ) {
         let z = T::zero();
-        out.v = match self.fault_input {
-            FaultInput::HoldLast => state.last_v,
-            FaultInput::Value(v) => v,
-        };
+        out.v = self.fault_input.output(state.last_v, None);
         out.v_f = z;
         out.v_s1 = z;
         out.v_s2 = z;

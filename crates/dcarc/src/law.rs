@@ -93,6 +93,26 @@ pub enum FaultInput<T> {
     Value(T),
 }
 
+impl<T: Real> FaultInput<T> {
+    /// The input to apply on a faulted step: the last valid one, or the
+    /// configured value clipped to the actuator limits (so that a safe value
+    /// configured outside `[u_min, u_max]` never reaches the actuator).
+    ///
+    /// ```
+    /// use dcarc::FaultInput;
+    /// assert_eq!(FaultInput::Value(5.0).output(1.0, Some((-2.0, 2.0))), 2.0);
+    /// assert_eq!(FaultInput::<f64>::HoldLast.output(1.0, Some((-2.0, 2.0))), 1.0);
+    /// ```
+    #[inline]
+    pub fn output(self, last: T, limits: Option<(T, T)>) -> T {
+        match (self, limits) {
+            (FaultInput::HoldLast, _) => last,
+            (FaultInput::Value(v), Some((lo, hi))) => v.max(lo).min(hi),
+            (FaultInput::Value(v), None) => v,
+        }
+    }
+}
+
 /// A fault detected by a step. The state is left untouched.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Fault {
@@ -588,10 +608,7 @@ where
     #[inline(never)]
     fn fault(&self, last_u: T, out: &mut StepOutput<T, N, P, NC>, f: Fault) {
         let z = T::zero();
-        out.u = match self.params.fault_input {
-            FaultInput::HoldLast => last_u,
-            FaultInput::Value(v) => v,
-        };
+        out.u = self.params.fault_input.output(last_u, self.params.u_limits);
         out.alpha = z;
         out.alpha_f = z;
         out.alpha_s1 = z;

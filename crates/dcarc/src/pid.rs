@@ -202,10 +202,7 @@ impl<T: Real> Pid<T> {
     pub fn evaluate(&self, state: &PidState<T>, y: T, y_d: T) -> PidOutput<T> {
         let z = T::zero();
         if !y.is_finite() || !y_d.is_finite() {
-            let u = match self.fault_input {
-                FaultInput::HoldLast => state.last_u,
-                FaultInput::Value(v) => v,
-            };
+            let u = self.fault_input.output(state.last_u, self.gains.u_limits);
             let f = if y.is_finite() {
                 Fault::NonFiniteReference
             } else {

@@ -268,6 +268,50 @@ fn a_configured_fault_input_is_output_and_the_state_kept() {
     assert_eq!(st.faults, (0..1000).filter(|k| k % 97 == 13).count() as u64);
 }
 
+#[test]
+fn a_fault_value_outside_the_input_limits_is_clipped_to_them() {
+    let (c, _) = controller();
+    // The configured "safe" value 5 lies outside [−3, 3]; a fault must not
+    // send it to the actuator.
+    let c = c
+        .with_input_limits(Some((-3.0, 3.0)))
+        .unwrap()
+        .with_fault_input(FaultInput::Value(5.0));
+    let x = [0.05, 0.0];
+    let yd = reference(0.0, 0.5, 0.5);
+    let mut st = c.initial_state(&[0.0, -1.0], &x, &yd[..2]).unwrap();
+    let mut out = c.new_output();
+    let before = st.clone();
+    let u = c.step(
+        &mut st,
+        &StepInput {
+            t: 0.0,
+            x: &[f64::INFINITY, 0.0],
+            y_d: &yd,
+            phi_d: None,
+        },
+        TS,
+        &mut out,
+    );
+    assert_eq!(u, 3.0);
+    assert_eq!(out.status, Status::Fault(Fault::NonFiniteMeasurement));
+    assert!(same_state(&st, &before));
+    // Below the range: clipped to u_min.
+    let c = c.with_fault_input(FaultInput::Value(-7.5));
+    c.evaluate(
+        &st,
+        &StepInput {
+            t: 0.0,
+            x: &x,
+            y_d: &[f64::NAN, 0.0, 0.0],
+            phi_d: None,
+        },
+        &mut out,
+    );
+    assert_eq!(out.u, -3.0);
+    assert_eq!(out.status, Status::Fault(Fault::NonFiniteReference));
+}
+
 /// What happens to the adaptation while the actuator saturates, measured.
 #[derive(Debug, Default)]
 struct SaturationStats {
