@@ -53,6 +53,8 @@ use dcarc::{
     ParamBox, Real, RegressorSource, StepInput, StepOutput,
 };
 use std::hint::black_box;
+
+mod common;
 use std::time::Duration;
 
 /// Steps per timed batch.
@@ -703,45 +705,6 @@ macro_rules! normal_form_group {
     }};
 }
 
-/// Interleaved ("paired") timing for a noisy shared machine: every round
-/// times one batch of each candidate back to back (order alternating between
-/// rounds), so a load change hits all candidates alike; prints the median
-/// time per step of each and the median [10 %, 90 %] of the per-round ratio
-/// to the first candidate. Criterion's separate runs below are the detailed
-/// figures; these ratios are the ones to quote.
-fn paired(label: &str, cands: &mut [(&str, &mut dyn FnMut() -> f64)]) {
-    const ROUNDS: usize = 301;
-    let m = cands.len();
-    let mut t = vec![vec![0.0f64; ROUNDS]; m];
-    for f in cands.iter_mut() {
-        for _ in 0..20 {
-            black_box((f.1)());
-        }
-    }
-    for r in 0..ROUNDS {
-        for j in 0..m {
-            let i = if r % 2 == 0 { j } else { m - 1 - j };
-            let start = std::time::Instant::now();
-            black_box((cands[i].1)());
-            t[i][r] = start.elapsed().as_secs_f64() * 1e9 / BATCH as f64;
-        }
-    }
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        (v[v.len() / 2], v[v.len() / 10], v[v.len() * 9 / 10])
-    };
-    println!("paired/{label} ({ROUNDS} interleaved rounds of {BATCH} steps):");
-    for i in 0..m {
-        let mut ratio: Vec<f64> = (0..ROUNDS).map(|r| t[i][r] / t[0][r]).collect();
-        let (tm, tlo, thi) = median(&mut t[i].clone());
-        let (rm, rlo, rhi) = median(&mut ratio);
-        println!(
-            "paired/{label}/{:<32} {tm:8.2} ns/step [{tlo:.2} {thi:.2}]   ratio to {}: {rm:.3} [{rlo:.3} {rhi:.3}]",
-            cands[i].0, cands[0].0
-        );
-    }
-}
-
 /// The limit: dcarc against the bare formulas, f64, Const dimensions — the
 /// first-order law on the transcendental regressor (so `arc` vs
 /// `dcarc_table` here is claim (1)) and the n = 2 normal form.
@@ -764,8 +727,9 @@ fn limit(c: &mut Criterion) {
             U4,
             Const::<0>,
         ));
-        paired(
+        common::paired(
             "first_order/f64/const",
+            BATCH,
             &mut [
                 ("bare_dcarc_online", &mut || {
                     bare_first_batch::<false>(&bare, &theta0, &inputs, false)
@@ -778,8 +742,9 @@ fn limit(c: &mut Criterion) {
                 ("arc", &mut || arc.batch(false)),
             ],
         );
-        paired(
+        common::paired(
             "first_order/f64/const/closed_loop",
+            BATCH,
             &mut [
                 ("bare_dcarc_online", &mut || {
                     bare_first_batch::<true>(&bare, &theta0, &inputs, false)
@@ -848,8 +813,9 @@ fn limit(c: &mut Criterion) {
         let inputs = Inputs::<f64>::new(&rig.ctrl);
         let mut online = Rig::new(rig.ctrl.clone());
         let mut table = Rig::new(rig.ctrl.clone());
-        paired(
+        common::paired(
             "normal_form_n2/f64/const",
+            BATCH,
             &mut [
                 ("bare_dcarc_online", &mut || {
                     bare_n2_batch::<false>(&bare, &theta0, x_c0, &inputs, false)
@@ -861,8 +827,9 @@ fn limit(c: &mut Criterion) {
                 ("dcarc_table", &mut || table.batch(true)),
             ],
         );
-        paired(
+        common::paired(
             "normal_form_n2/f64/const/closed_loop",
+            BATCH,
             &mut [
                 ("bare_dcarc_online", &mut || {
                     bare_n2_batch::<true>(&bare, &theta0, x_c0, &inputs, false)

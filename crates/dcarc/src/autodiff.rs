@@ -191,15 +191,36 @@ pub fn regressor_rate_ad<T: AdReal, M: Model<T::Dual> + ?Sized>(
         phi_d_dot.fill(T::zero() / T::zero());
         return false;
     }
+    // Small systems use small buffers: zero-filling two MAX_AD_DIM-entry
+    // dual arrays every call cost 10–14 ns per step (benches/backstepping.rs).
+    if n <= SMALL_AD_DIM && p <= SMALL_AD_DIM {
+        rate_in::<T, M, SMALL_AD_DIM>(model, x_d, x_d_dot, phi_d_dot);
+    } else {
+        rate_in::<T, M, MAX_AD_DIM>(model, x_d, x_d_dot, phi_d_dot);
+    }
+    true
+}
+
+/// Buffer capacity of the fast path of [`regressor_rate_ad`].
+const SMALL_AD_DIM: usize = 8;
+
+/// [`regressor_rate_ad`] with stack buffers of `CAP ≥ n, p` entries.
+#[inline]
+fn rate_in<T: AdReal, M: Model<T::Dual> + ?Sized, const CAP: usize>(
+    model: &M,
+    x_d: &[T],
+    x_d_dot: &[T],
+    phi_d_dot: &mut [T],
+) {
+    let (n, p) = (x_d.len(), phi_d_dot.len());
     let zero = T::dual(T::zero(), T::zero());
-    let mut x = [zero; MAX_AD_DIM];
+    let mut x = [zero; CAP];
     for i in 0..n {
         x[i] = T::dual(x_d[i], x_d_dot[i]);
     }
-    let mut phi = [zero; MAX_AD_DIM];
+    let mut phi = [zero; CAP];
     model.regressor(&x[..n], &mut phi[..p]);
     for i in 0..p {
         phi_d_dot[i] = T::eps(phi[i]);
     }
-    true
 }
