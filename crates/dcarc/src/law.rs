@@ -702,7 +702,12 @@ where
                 out.phi.as_slice()
             }
         };
-        if !phi.iter().all(|v| v.is_finite()) {
+        // φ_i − φ_i is 0 for a finite φ_i and NaN otherwise; one sum, one branch.
+        let mut nan_if_bad = T::zero();
+        for &v in phi {
+            nan_if_bad += v - v;
+        }
+        if !nan_if_bad.is_finite() {
             return self.fault(last_u, out, Fault::NonFiniteRegressor);
         }
 
