@@ -7,6 +7,11 @@ crates/dcarc-sim/examples/peer_case.rs, written
   - as a plain numpy fixed-step RK4 loop,
 and run side by side with dcarc (the example, built in release by run.sh).
 
+Output times: scipy (and python-control, which calls it) steps freely and
+interpolates at t_eval with the RK45 dense output; dcarc's dopri5 does the
+same (one `DormandPrince54::integrate_dense` call over the 10 s, the same
+Dormand-Prince continuous extension). Both RK4 sides land on the output times.
+
 Law (identical on both sides):
   z      = x - y_d
   phi_d  = [1, sin 2y_d, tanh(y_d/0.05), y_d|y_d|]

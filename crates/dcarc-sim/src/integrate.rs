@@ -5,7 +5,10 @@
 //! * [`DormandPrince54`]: the adaptive embedded 5(4) pair of Dormand and
 //!   Prince (FSAL, 7 stages, 6 new derivative evaluations per step), for the
 //!   continuous mode where controller, `θ̂` and `x_c` are integrated with the
-//!   plant.
+//!   plant. [`DormandPrince54::integrate_dense`] adds the continuous
+//!   extension of Dormand and Prince (Hairer, Nørsett & Wanner, *Solving
+//!   Ordinary Differential Equations I*, §II.6): it steps freely across
+//!   output times and reports the state there by interpolation.
 //!
 //! Both call [`OdeSystem::post_step`] after every accepted step, which is
 //! where a discontinuous projection may clamp `θ̂` into its box.
@@ -149,7 +152,9 @@ pub struct DpOptions {
     /// Largest step size `h_max > 0` (may be `∞`).
     pub h_max: f64,
     /// Largest number of attempted steps (accepted + rejected) in one
-    /// [`DormandPrince54::integrate_to`] call.
+    /// [`DormandPrince54::integrate_to`] or
+    /// [`DormandPrince54::integrate_dense`] call (the latter covers the whole
+    /// span with all its output times in one call).
     pub max_steps: u64,
 }
 
@@ -205,7 +210,8 @@ impl DpOptions {
     }
 }
 
-/// Why [`DormandPrince54::integrate_to`] stopped before `t_end`.
+/// Why [`DormandPrince54::integrate_to`] (or
+/// [`DormandPrince54::integrate_dense`]) stopped before `t_end`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum IntegrationError {
     /// The error test failed with a step size at (or below) `h_min`.
@@ -274,6 +280,17 @@ const E4: f64 = 71.0 / 1920.0;
 const E5: f64 = -17253.0 / 339200.0;
 const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
+// Dense output of Dormand & Prince (Hairer, Nørsett & Wanner, §II.6; CONTD5 of
+// Hairer's dopri5.f): the coefficients d_j of the θ⁴ term of the quartic
+// continuous extension. They are the last column of the matrix P of scipy's
+// RK45 (`_dense_output`), whose other columns the form below builds from
+// x_old, x_new, k1 and k7.
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
 
 /// Adaptive Dormand–Prince 5(4) integrator (local extrapolation: the
 /// solution advances with the fifth-order weights).
@@ -296,12 +313,26 @@ const E7: f64 = -1.0 / 40.0;
 /// of each call `k1` is evaluated afresh, because between calls the caller
 /// may change the system (a new held input) or the state. After
 /// `post_step` returns `true`, `k1` is re-evaluated at the projected state.
+///
+/// [`integrate_dense`](Self::integrate_dense) is the same stepping (same
+/// error control, same step size controller) over a whole span in one call:
+/// steps are not shortened at output times, `k1` comes from FSAL across them,
+/// and the state at each output time is read off the step's continuous
+/// extension (Hairer, Nørsett & Wanner, §II.6), a polynomial of degree 4 in
+/// `θ = (t − t_n)/h` built from the stages the step computed anyway — no
+/// extra evaluation of `f`. It is what scipy's `solve_ivp(method="RK45",
+/// t_eval=…)` and Hairer's `dopri5.f` (`IOUT = 2`) do.
 #[derive(Debug, Clone)]
 pub struct DormandPrince54 {
     opts: DpOptions,
     k: [Vec<f64>; 7],
     x_new: Vec<f64>,
     tmp: Vec<f64>,
+    /// Coefficients `r_1 … r_4` of the continuous extension of the last
+    /// accepted step (`r_0` is the state at the start of the step).
+    dense: [Vec<f64>; 4],
+    /// The interpolated state handed to the output callback.
+    x_dense: Vec<f64>,
     h: Option<f64>,
     err_prev: f64,
     rhs_evals: u64,
@@ -320,6 +351,8 @@ impl DormandPrince54 {
             k: std::array::from_fn(|_| vec![0.0; dim]),
             x_new: vec![0.0; dim],
             tmp: vec![0.0; dim],
+            dense: std::array::from_fn(|_| vec![0.0; dim]),
+            x_dense: vec![0.0; dim],
             h: opts.h_init,
             err_prev: 1e-4,
             rhs_evals: 0,
@@ -429,6 +462,104 @@ impl DormandPrince54 {
         if t_end == *t {
             return Ok(());
         }
+        // No output times: exactly the stepping of the dense driver, which
+        // then never interpolates.
+        self.drive(sys, t, x, t_end, &[], &mut |_, _| {})
+    }
+
+    /// Integrates from `*t` to `t_end` in one sweep and reports the state at
+    /// each of `out_times` through `on_output(t_out, x(t_out))`, in order,
+    /// with exactly the requested times. Steps are chosen by the error
+    /// control alone (not shortened at output times; only the last one is
+    /// shortened to land on `t_end`), and `k1` of each step is the FSAL
+    /// derivative of the previous one, so the whole span costs one fresh
+    /// evaluation of `f` (plus one for the automatic first step) plus 6 per
+    /// attempted step, instead of one extra evaluation and a shortened step
+    /// per output time as with repeated [`integrate_to`](Self::integrate_to).
+    ///
+    /// The reported state is:
+    /// * at an output time equal to the start time `*t`: `x` as given;
+    /// * at an output time equal to the end of an accepted step (in
+    ///   particular `t_end`): the stored state, after `post_step`, exactly;
+    /// * inside a step `[t_n, t_n + h]`: the continuous extension of
+    ///   Dormand & Prince (Hairer, Nørsett & Wanner, §II.6, the dense output
+    ///   of `dopri5.f`), with `θ = (t_out − t_n)/h`, `θ' = 1 − θ`,
+    ///   `Δ = x_{n+1} − x_n`, `b = h k1 − Δ`:
+    ///
+    ///   ```text
+    ///   x(t_n + θh) = x_n + θ(Δ + θ'(b + θ(Δ − h k7 − b + θ' h Σ_j d_j k_j)))
+    ///   ```
+    ///
+    ///   a polynomial of degree 4, accurate to `O(h⁵)` locally (one order
+    ///   below the step), equal to `x_n` at `θ = 0` and to `x_{n+1}` at
+    ///   `θ = 1` (both to rounding), with slopes `k1` and `k7` there. It is the
+    ///   same polynomial as scipy's `RK45._dense_output` (`x_n + h Kᵀ P
+    ///   [θ, θ², θ³, θ⁴]`).
+    ///
+    /// Projection: `sys.post_step` is called after every accepted step as in
+    /// [`integrate_to`](Self::integrate_to), and when it returns `true`, `k1`
+    /// is re-evaluated at the projected state. Output times strictly inside a
+    /// step are read off that step's polynomial, built from the unprojected
+    /// `x_{n+1}`: the projection acts on the step ends only, so an
+    /// interpolated value may lie outside the set `post_step` projects onto
+    /// by at most what the step overshot. (Repeated `integrate_to` projects
+    /// at every output time instead, because every output time is a step
+    /// end; with an inactive projection the two differ only by the step
+    /// placement.)
+    ///
+    /// `max_steps` bounds the attempted steps of the whole call. On error,
+    /// every output time up to the last accepted step has been reported, and
+    /// `*t` and `x` hold the last accepted state. Allocation-free.
+    ///
+    /// # Panics
+    /// If `x.len() != self.dim()`, `t_end < *t`, or `out_times` is not
+    /// non-decreasing inside `[*t, t_end]`.
+    pub fn integrate_dense(
+        &mut self,
+        sys: &mut impl OdeSystem,
+        t: &mut f64,
+        x: &mut [f64],
+        t_end: f64,
+        out_times: &[f64],
+        mut on_output: impl FnMut(f64, &[f64]),
+    ) -> Result<(), IntegrationError> {
+        assert_eq!(
+            x.len(),
+            self.dim(),
+            "DormandPrince54: state dimension mismatch"
+        );
+        assert!(t_end >= *t, "DormandPrince54: t_end = {t_end} < t = {}", *t);
+        let t0 = *t;
+        let mut prev = t0;
+        for &to in out_times {
+            assert!(
+                to >= prev && to <= t_end,
+                "DormandPrince54::integrate_dense: output time {to} out of order or outside [{t0}, {t_end}]"
+            );
+            prev = to;
+        }
+        let at_start = out_times.iter().take_while(|&&to| to == t0).count();
+        for &to in &out_times[..at_start] {
+            on_output(to, x);
+        }
+        if t_end == t0 {
+            return Ok(());
+        }
+        self.drive(sys, t, x, t_end, &out_times[at_start..], &mut on_output)
+    }
+
+    /// The stepping loop shared by [`integrate_to`](Self::integrate_to)
+    /// (no output times) and [`integrate_dense`](Self::integrate_dense):
+    /// `out_times` are all in `(*t, t_end]`, non-decreasing.
+    fn drive(
+        &mut self,
+        sys: &mut impl OdeSystem,
+        t: &mut f64,
+        x: &mut [f64],
+        t_end: f64,
+        out_times: &[f64],
+        on_output: &mut impl FnMut(f64, &[f64]),
+    ) -> Result<(), IntegrationError> {
         if x.iter().any(|v| !v.is_finite()) {
             return Err(IntegrationError::NonFinite { t: *t });
         }
@@ -444,6 +575,7 @@ impl DormandPrince54 {
         h = h.clamp(self.opts.h_min, self.opts.h_max);
         let mut attempts = 0u64;
         let mut just_rejected = false;
+        let mut next_out = 0usize;
         while *t < t_end {
             if attempts >= self.opts.max_steps {
                 self.h = Some(h);
@@ -469,6 +601,18 @@ impl DormandPrince54 {
             if err.is_finite() && err <= 1.0 {
                 // Accept.
                 self.accepted += 1;
+                // Output times inside the step: the continuous extension, built
+                // (once per step, only if needed) from x (still x_n), x_new
+                // and the stages, before the projection touches the state.
+                if next_out < out_times.len() && out_times[next_out] < t_new {
+                    self.dense_coefficients(x, h_try);
+                    while next_out < out_times.len() && out_times[next_out] < t_new {
+                        let to = out_times[next_out];
+                        self.dense_eval(x, (to - *t) / h_try);
+                        on_output(to, &self.x_dense);
+                        next_out += 1;
+                    }
+                }
                 x.copy_from_slice(&self.x_new);
                 *t = t_new;
                 // FSAL: k7 = f(t_new, x_new) becomes k1.
@@ -476,6 +620,11 @@ impl DormandPrince54 {
                 if sys.post_step(*t, x) {
                     sys.rhs(*t, x, &mut self.k[0]);
                     self.rhs_evals += 1;
+                }
+                // Output times at the step end: the stored (projected) state.
+                while next_out < out_times.len() && out_times[next_out] <= t_new {
+                    on_output(out_times[next_out], x);
+                    next_out += 1;
                 }
                 let err_c = err.max(1e-4);
                 let mut fac = 0.9 * err_c.powf(-0.17) * self.err_prev.powf(0.04);
@@ -511,11 +660,51 @@ impl DormandPrince54 {
         Ok(())
     }
 
+    /// Coefficients of the continuous extension of the step `x → x_new` of
+    /// size `h` just computed by [`stages`](Self::stages) (k1…k7 in place):
+    /// `r_1 = Δ`, `r_2 = h k1 − Δ`, `r_3 = Δ − h k7 − r_2`,
+    /// `r_4 = h Σ_j d_j k_j` (Hairer, Nørsett & Wanner, §II.6; `dopri5.f`).
+    fn dense_coefficients(&mut self, x: &[f64], h: f64) {
+        let [k1, _, k3, k4, k5, k6, k7] = &self.k;
+        let [r1, r2, r3, r4] = &mut self.dense;
+        for i in 0..x.len() {
+            let diff = self.x_new[i] - x[i];
+            let bspl = h * k1[i] - diff;
+            r1[i] = diff;
+            r2[i] = bspl;
+            r3[i] = diff - h * k7[i] - bspl;
+            r4[i] =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+        }
+    }
+
+    /// `x_dense = x_n + θ(r_1 + θ'(r_2 + θ(r_3 + θ' r_4)))`, `θ' = 1 − θ`,
+    /// with `x = x_n` and the coefficients of [`dense_coefficients`](Self::dense_coefficients).
+    fn dense_eval(&mut self, x: &[f64], theta: f64) {
+        let theta1 = 1.0 - theta;
+        let [r1, r2, r3, r4] = &self.dense;
+        for i in 0..x.len() {
+            self.x_dense[i] =
+                x[i] + theta * (r1[i] + theta1 * (r2[i] + theta * (r3[i] + theta1 * r4[i])));
+        }
+    }
+
     /// Computes stages k2…k7 and the fifth-order solution into `x_new`.
     fn stages(&mut self, sys: &mut impl OdeSystem, t: f64, x: &[f64], h: f64) {
         let n = x.len();
         let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
-        let tmp = &mut self.tmp;
+        // Re-sliced to n so that the loops below carry no bounds checks.
+        let (k1, k2, k3, k4, k5, k6, k7) = (
+            &mut k1[..n],
+            &mut k2[..n],
+            &mut k3[..n],
+            &mut k4[..n],
+            &mut k5[..n],
+            &mut k6[..n],
+            &mut k7[..n],
+        );
+        let tmp = &mut self.tmp[..n];
+        let x_new = &mut self.x_new[..n];
         for i in 0..n {
             tmp[i] = x[i] + h * A21 * k1[i];
         }
@@ -538,10 +727,9 @@ impl DormandPrince54 {
         }
         sys.rhs(t + h, tmp, k6);
         for i in 0..n {
-            self.x_new[i] =
-                x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
+            x_new[i] = x[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
         }
-        sys.rhs(t + h, &self.x_new, k7);
+        sys.rhs(t + h, x_new, k7);
         self.rhs_evals += 6;
     }
 
@@ -805,6 +993,383 @@ mod tests {
         let (mut t, mut x) = (0.0, [f64::NAN]);
         let e = dp
             .integrate_to(&mut Decay { lambda: 1.0 }, &mut t, &mut x, 1.0)
+            .unwrap_err();
+        assert_eq!(e, IntegrationError::NonFinite { t: 0.0 });
+    }
+
+    /// Uniform output grid `[t0, t0 + dt, …, t_end]` with the last entry exactly `t_end`.
+    fn grid(t_end: f64, n: usize) -> Vec<f64> {
+        (0..=n)
+            .map(|j| {
+                if j == n {
+                    t_end
+                } else {
+                    j as f64 * t_end / n as f64
+                }
+            })
+            .collect()
+    }
+
+    /// One Dormand–Prince step by hand (k1, stages, dense coefficients).
+    fn one_step(dp: &mut DormandPrince54, sys: &mut impl OdeSystem, t: f64, x: &[f64], h: f64) {
+        sys.rhs(t, x, &mut dp.k[0]);
+        dp.stages(sys, t, x, h);
+        dp.dense_coefficients(x, h);
+    }
+
+    #[test]
+    fn dense_interpolant_hits_both_step_endpoints() {
+        let mut dp = DormandPrince54::new(2, DpOptions::default()).unwrap();
+        let mut sys = Oscillator { omega: 2.0 };
+        let (t, x, h) = (0.3, [0.7, -1.1], 0.25);
+        one_step(&mut dp, &mut sys, t, &x, h);
+        dp.dense_eval(&x, 0.0);
+        assert_eq!(dp.x_dense, x);
+        dp.dense_eval(&x, 1.0);
+        for i in 0..2 {
+            // x_n + (x_{n+1} − x_n): one rounding away from x_{n+1}.
+            assert_relative_eq!(
+                dp.x_dense[i],
+                dp.x_new[i],
+                max_relative = 4.0 * f64::EPSILON
+            );
+        }
+        // Slopes k1 at θ = 0 and k7 at θ = 1 (central differences in θ).
+        let d = 1e-6;
+        for (theta, k) in [(0.0, 0), (1.0, 6)] {
+            dp.dense_eval(&x, theta + d);
+            let plus = dp.x_dense.clone();
+            dp.dense_eval(&x, theta - d);
+            for i in 0..2 {
+                let slope = (plus[i] - dp.x_dense[i]) / (2.0 * d * h);
+                assert_relative_eq!(slope, dp.k[k][i], max_relative = 1e-8);
+            }
+        }
+    }
+
+    #[test]
+    fn dense_interpolant_is_scipys_p_matrix_polynomial() {
+        // scipy.integrate._ivp.rk.RK45.P: x(t_n + θh) = x_n + h Kᵀ P [θ, θ², θ³, θ⁴].
+        const P: [[f64; 4]; 7] = [
+            [
+                1.0,
+                -8048581381.0 / 2820520608.0,
+                8663915743.0 / 2820520608.0,
+                -12715105075.0 / 11282082432.0,
+            ],
+            [0.0; 4],
+            [
+                0.0,
+                131558114200.0 / 32700410799.0,
+                -68118460800.0 / 10900136933.0,
+                87487479700.0 / 32700410799.0,
+            ],
+            [
+                0.0,
+                -1754552775.0 / 470086768.0,
+                14199869525.0 / 1410260304.0,
+                -10690763975.0 / 1880347072.0,
+            ],
+            [
+                0.0,
+                127303824393.0 / 49829197408.0,
+                -318862633887.0 / 49829197408.0,
+                701980252875.0 / 199316789632.0,
+            ],
+            [
+                0.0,
+                -282668133.0 / 205662961.0,
+                2019193451.0 / 616988883.0,
+                -1453857185.0 / 822651844.0,
+            ],
+            [
+                0.0,
+                40617522.0 / 29380423.0,
+                -110615467.0 / 29380423.0,
+                69997945.0 / 29380423.0,
+            ],
+        ];
+        let mut dp = DormandPrince54::new(1, DpOptions::default()).unwrap();
+        let (t, x, h) = (0.2, [0.4], 0.3);
+        one_step(&mut dp, &mut Forced, t, &x, h);
+        for j in 0..=10 {
+            let theta = j as f64 / 10.0;
+            let pw = [theta, theta.powi(2), theta.powi(3), theta.powi(4)];
+            let mut q = 0.0;
+            for (s, row) in P.iter().enumerate() {
+                let c: f64 = row.iter().zip(&pw).map(|(p, w)| p * w).sum();
+                q += dp.k[s][0] * c;
+            }
+            dp.dense_eval(&x, theta);
+            assert_relative_eq!(dp.x_dense[0], x[0] + h * q, epsilon = 1e-14);
+        }
+    }
+
+    /// A system that records, in `post_step`, the worst error of the
+    /// accepted steps against the exact solution.
+    struct StepError<S> {
+        sys: S,
+        exact: fn(f64, &[f64]) -> f64,
+        worst: f64,
+    }
+    impl<S: OdeSystem> OdeSystem for StepError<S> {
+        fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+            self.sys.rhs(t, x, dx)
+        }
+        fn post_step(&mut self, t: f64, x: &mut [f64]) -> bool {
+            self.worst = self.worst.max((self.exact)(t, x));
+            false
+        }
+    }
+
+    #[test]
+    fn dense_output_meets_tolerance_like_the_steps() {
+        // Harmonic oscillator ω = 2, ~3 periods: 1001 output times plus irregular ones.
+        fn osc_err(t: f64, x: &[f64]) -> f64 {
+            (x[0] - (2.0 * t).cos())
+                .abs()
+                .max((x[1] + 2.0 * (2.0 * t).sin()).abs())
+        }
+        let mut times = grid(10.0, 1000);
+        times.extend([0.0123, 3.3333, 7.777, 9.999_999]);
+        times.sort_by(f64::total_cmp);
+        for &tol in &[1e-5, 1e-6, 1e-8] {
+            let opts = DpOptions {
+                rtol: tol,
+                atol: tol,
+                ..Default::default()
+            };
+            let mut dp = DormandPrince54::new(2, opts).unwrap();
+            let mut sys = StepError {
+                sys: Oscillator { omega: 2.0 },
+                exact: osc_err,
+                worst: 0.0,
+            };
+            let (mut t, mut x) = (0.0, [1.0, 0.0]);
+            let mut worst = 0.0f64;
+            let mut n = 0;
+            dp.integrate_dense(&mut sys, &mut t, &mut x, 10.0, &times, |to, xo| {
+                worst = worst.max(osc_err(to, xo));
+                n += 1;
+            })
+            .unwrap();
+            assert_eq!((n, t), (times.len(), 10.0));
+            // The interpolated values are as accurate as the steps themselves
+            // (the interpolant adds a local O(h⁵) error of the order of tol to
+            // the global error the steps carry) ...
+            assert!(
+                worst <= sys.worst + tol,
+                "tol {tol}: interpolated {worst:e}, steps {:e}",
+                sys.worst
+            );
+            // ... and the steps meet the tolerance: global error over ~3
+            // periods of unshortened steps within 20 × tol.
+            assert!(sys.worst < 20.0 * tol, "tol {tol}: steps {:e}", sys.worst);
+            // Far fewer steps than output times: most outputs were interpolated.
+            assert!(dp.accepted() < times.len() as u64 / 2, "{}", dp.accepted());
+        }
+        // Exponential decay over 11 decades, pure relative control.
+        fn decay_err(t: f64, x: &[f64]) -> f64 {
+            let exact = (-0.5 * t).exp();
+            (x[0] - exact).abs() / exact
+        }
+        let tol = 1e-8;
+        let opts = DpOptions {
+            rtol: tol,
+            atol: 0.0,
+            ..Default::default()
+        };
+        let mut dp = DormandPrince54::new(1, opts).unwrap();
+        let mut sys = StepError {
+            sys: Decay { lambda: 0.5 },
+            exact: decay_err,
+            worst: 0.0,
+        };
+        let times = grid(50.0, 997);
+        let (mut t, mut x) = (0.0, [1.0]);
+        let mut worst = 0.0f64;
+        dp.integrate_dense(&mut sys, &mut t, &mut x, 50.0, &times, |to, xo| {
+            worst = worst.max(decay_err(to, xo));
+        })
+        .unwrap();
+        assert!(
+            worst <= sys.worst + tol,
+            "interpolated {worst:e}, steps {:e}",
+            sys.worst
+        );
+        assert!(sys.worst < 10.0 * tol, "steps {:e}", sys.worst);
+    }
+
+    #[test]
+    fn dense_output_needs_fewer_rhs_evaluations_than_integrate_to() {
+        let times = grid(10.0, 1000);
+        let mut sys = Oscillator { omega: 2.0 };
+        let mut dp = DormandPrince54::new(2, DpOptions::default()).unwrap();
+        let (mut t, mut x) = (0.0, [1.0, 0.0]);
+        let mut dense = Vec::new();
+        dp.integrate_dense(&mut sys, &mut t, &mut x, 10.0, &times, |_, xo| {
+            dense.push(xo[0])
+        })
+        .unwrap();
+        // 1 fresh k1 + 1 for the first-step heuristic + 6 per attempted step.
+        assert_eq!(dp.rhs_evals(), 2 + 6 * (dp.accepted() + dp.rejected()));
+        let mut stop = DormandPrince54::new(2, DpOptions::default()).unwrap();
+        let (mut t, mut x) = (0.0, [1.0, 0.0]);
+        let mut stopped = vec![x[0]];
+        for &tj in &times[1..] {
+            stop.integrate_to(&mut sys, &mut t, &mut x, tj).unwrap();
+            stopped.push(x[0]);
+        }
+        assert!(
+            2 * dp.rhs_evals() < stop.rhs_evals(),
+            "dense {} vs stopping {}",
+            dp.rhs_evals(),
+            stop.rhs_evals()
+        );
+        // Both are within the tolerance of the exact solution, hence of each other.
+        for (a, b) in dense.iter().zip(&stopped) {
+            assert!((a - b).abs() < 1e-4, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn dense_output_reports_exactly_the_requested_times_in_order() {
+        let times = [0.0, 0.0, 1e-9, 0.1, 0.1, 0.25, 1.0 / 3.0, 2.0, 2.5, 2.5];
+        let mut dp = DormandPrince54::new(1, DpOptions::default()).unwrap();
+        let (mut t, mut x) = (0.0, [0.3]);
+        let mut seen: Vec<(f64, f64)> = Vec::new();
+        dp.integrate_dense(&mut Forced, &mut t, &mut x, 2.5, &times, |to, xo| {
+            seen.push((to, xo[0]))
+        })
+        .unwrap();
+        let got: Vec<f64> = seen.iter().map(|s| s.0).collect();
+        assert_eq!(got, times);
+        // The start time reports the initial state, t_end the stored final state.
+        assert_eq!(seen[0].1, 0.3);
+        assert_eq!(seen[1].1, 0.3);
+        assert_eq!((t, seen[8].1, seen[9].1), (2.5, x[0], x[0]));
+        for &(to, xo) in &seen {
+            assert!((xo - forced_exact(0.3, to)).abs() < 1e-6, "t {to}");
+        }
+        // A zero-length span reports its (start = end) output times and does nothing.
+        let (evals, x_end) = (dp.rhs_evals(), x[0]);
+        let mut n = 0;
+        dp.integrate_dense(&mut Forced, &mut t, &mut x, 2.5, &[2.5, 2.5], |to, xo| {
+            assert_eq!((to, xo[0]), (2.5, x_end));
+            n += 1;
+        })
+        .unwrap();
+        assert_eq!((n, dp.rhs_evals()), (2, evals));
+        // No output times at all: just the integration.
+        dp.integrate_dense(&mut Forced, &mut t, &mut x, 3.0, &[], |_, _| unreachable!())
+            .unwrap();
+        assert_eq!(t, 3.0);
+    }
+
+    #[test]
+    #[should_panic(expected = "out of order")]
+    fn dense_output_refuses_unsorted_times() {
+        let mut dp = DormandPrince54::new(1, DpOptions::default()).unwrap();
+        let (mut t, mut x) = (0.0, [0.3]);
+        let _ = dp.integrate_dense(&mut Forced, &mut t, &mut x, 1.0, &[0.5, 0.2], |_, _| {});
+    }
+
+    #[test]
+    fn dense_output_respects_post_step() {
+        // ẋ_0 = 1 clamped at 0.5, ẋ_1 = 2: the clamp fires at the first step end past 0.5.
+        let mut sys = Clamped { clamps: 0 };
+        let mut dp = DormandPrince54::new(2, DpOptions::default()).unwrap();
+        let times = grid(3.0, 300);
+        let (mut t, mut x) = (0.0, [0.0, 0.0]);
+        let mut seen = Vec::new();
+        dp.integrate_dense(&mut sys, &mut t, &mut x, 3.0, &times, |to, xo| {
+            seen.push((to, xo[0], xo[1]))
+        })
+        .unwrap();
+        assert_eq!(seen.len(), times.len());
+        assert!(sys.clamps > 0);
+        // Every clamp re-evaluates k1.
+        assert_eq!(
+            dp.rhs_evals(),
+            2 + 6 * (dp.accepted() + dp.rejected()) + u64::from(sys.clamps)
+        );
+        assert_eq!(x[0], 0.5);
+        let last = seen.last().unwrap();
+        assert_eq!((last.0, last.1), (3.0, 0.5));
+        for &(to, x0, x1) in &seen {
+            assert_relative_eq!(x1, 2.0 * to, epsilon = 1e-9);
+            // Below the clamp the interpolant is exact; past it, the interior
+            // values follow the step's unclamped polynomial (documented), at
+            // most one step above the box.
+            if to <= 0.5 {
+                assert_relative_eq!(x0, to, epsilon = 1e-9);
+            } else {
+                assert!((0.5..=0.5 + to).contains(&x0), "t {to}: {x0}");
+            }
+        }
+    }
+
+    #[test]
+    fn dense_output_errors_are_returned() {
+        struct Blowup;
+        impl OdeSystem for Blowup {
+            fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+                dx[0] = x[0] * x[0];
+            }
+        }
+        // ẋ = x², x(0) = 1 blows up at t = 1; outputs before it are reported.
+        let mut dp = DormandPrince54::new(1, DpOptions::default()).unwrap();
+        let (mut t, mut x) = (0.0, [1.0]);
+        let times = grid(2.0, 200);
+        let mut last = 0.0;
+        let e = dp
+            .integrate_dense(&mut Blowup, &mut t, &mut x, 2.0, &times, |to, xo| {
+                if to < 0.9 {
+                    assert_relative_eq!(xo[0], 1.0 / (1.0 - to), max_relative = 1e-4);
+                }
+                last = to;
+            })
+            .unwrap_err();
+        assert!(matches!(
+            e,
+            IntegrationError::StepTooSmall { .. } | IntegrationError::NonFinite { .. }
+        ));
+        assert!(t < 1.01 && t > 0.99, "{t}");
+        assert!(last > 0.95 && last <= t, "{last}");
+
+        let opts = DpOptions {
+            max_steps: 3,
+            h_max: 0.01,
+            ..Default::default()
+        };
+        let mut dp = DormandPrince54::new(1, opts).unwrap();
+        let (mut t, mut x) = (0.0, [1.0]);
+        let mut n = 0;
+        let e = dp
+            .integrate_dense(
+                &mut Decay { lambda: 1.0 },
+                &mut t,
+                &mut x,
+                1.0,
+                &times[..101],
+                |_, _| n += 1,
+            )
+            .unwrap_err();
+        assert!(matches!(e, IntegrationError::TooManySteps { .. }));
+        // Three steps of 0.01 reach t = 0.03: outputs 0, 0.01, 0.02, 0.03.
+        assert_eq!(n, 4);
+
+        let mut dp = DormandPrince54::new(1, DpOptions::default()).unwrap();
+        let (mut t, mut x) = (0.0, [f64::NAN]);
+        let e = dp
+            .integrate_dense(
+                &mut Decay { lambda: 1.0 },
+                &mut t,
+                &mut x,
+                1.0,
+                &[0.5],
+                |_, _| unreachable!(),
+            )
             .unwrap_err();
         assert_eq!(e, IntegrationError::NonFinite { t: 0.0 });
     }

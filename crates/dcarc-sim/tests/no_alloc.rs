@@ -14,7 +14,9 @@
 //!   noise) and for N and 2N integrator steps (continuous RK4 and
 //!   Dormand–Prince), so nothing inside the per-sample / per-step loop
 //!   allocates (the run's set-up allocates a fixed number of buffers; the
-//!   φ_d table is one buffer whose *size* grows with N).
+//!   φ_d table is one buffer whose *size* grows with N);
+//! - `DormandPrince54::integrate_dense` (free stepping with interpolated
+//!   output times, with an active projection) allocates nothing at all.
 
 use dcarc::nalgebra::{
     allocator::Allocator, Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1, U2, U3, U4,
@@ -534,4 +536,59 @@ fn continuous_loop_allocations_do_not_grow_with_integrator_steps() {
     let mut long = short.clone();
     long.simulation.t_end = 2.0;
     assert_independent_of_length("continuous dopri5", &short, &long);
+}
+
+/// A harmonic oscillator with a clamp, for the integrator alone.
+struct Oscillator;
+
+impl dcarc_sim::integrate::OdeSystem for Oscillator {
+    fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        dx[0] = x[1];
+        dx[1] = -4.0 * x[0];
+    }
+
+    fn post_step(&mut self, _t: f64, x: &mut [f64]) -> bool {
+        // Active now and then (|x_0| reaches 1): exercises the k1 re-evaluation.
+        let clamped = x[0].clamp(-0.9, 0.9);
+        let changed = clamped != x[0];
+        x[0] = clamped;
+        changed
+    }
+}
+
+#[test]
+fn dense_output_integration_allocates_nothing() {
+    use dcarc_sim::integrate::{DormandPrince54, DpOptions};
+    let mut dp = DormandPrince54::new(
+        2,
+        DpOptions {
+            rtol: 1e-8,
+            atol: 1e-10,
+            ..DpOptions::default()
+        },
+    )
+    .expect("options");
+    let out_times: Vec<f64> = (0..=2000).map(|k| k as f64 * 5e-3).collect();
+    let mut x = [1.0, 0.0];
+    let mut t = 0.0;
+    let mut seen = 0usize;
+    let mut last = f64::NEG_INFINITY;
+    let (res, allocs) = count(|| {
+        dp.integrate_dense(
+            &mut Oscillator,
+            &mut t,
+            &mut x,
+            10.0,
+            &out_times,
+            |tk, xk| {
+                assert!(tk >= last && xk.iter().all(|v| v.is_finite()));
+                last = tk;
+                seen += 1;
+            },
+        )
+    });
+    res.expect("integrates");
+    assert_eq!(allocs, 0, "integrate_dense: {allocs} allocations");
+    assert_eq!(seen, out_times.len());
+    assert!(dp.accepted() > 100, "a real run: {} steps", dp.accepted());
 }

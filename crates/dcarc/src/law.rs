@@ -705,7 +705,10 @@ where
         // φ_i − φ_i is 0 for a finite φ_i and NaN otherwise; one sum, one branch.
         let mut nan_if_bad = T::zero();
         for &v in phi {
-            nan_if_bad += v - v;
+            #[allow(clippy::eq_op)] // v − v is the point: NaN iff v is not finite
+            {
+                nan_if_bad += v - v;
+            }
         }
         if !nan_if_bad.is_finite() {
             return self.fault(last_u, out, Fault::NonFiniteRegressor);
