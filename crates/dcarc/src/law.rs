@@ -285,7 +285,9 @@ where
         for j in 0..nc {
             comp_rate += lift(self.ca[j]) * x_c(j);
         }
-        comp_rate += lift(self.cb) * e(0);
+        if nc > 0 {
+            comp_rate += lift(self.cb) * e(0);
+        }
         // L̄ᵀ[e_2 … e_n]
         let mut lbar_de = S::zero();
         for i in 0..n - 1 {
@@ -296,7 +298,8 @@ where
         for j in 0..nc {
             cross += lift(self.pb_c[j]) * x_c(j);
         }
-        for i in 0..n {
+        // (pb_e[n − 1] is the zero padding: x_ξ = [x_c, ē], ē = e_1..e_{n−1}.)
+        for i in 0..n - 1 {
             cross += lift(self.pb_e[i]) * e(i);
         }
         let alpha_s1 = -lift(self.k_s1) * xi - comp_rate - lbar_de - cross + extra;
@@ -662,13 +665,15 @@ where
         {
             return self.fault(last_u, out, Fault::BadInputLength);
         }
-        if !input.x.iter().all(|v| v.is_finite()) {
+        // Slices cut to the checked lengths, so that loops over them have a
+        // length known at compile time for `Const` dimensions.
+        let x = &input.x[..n];
+        if !x.iter().all(|v| v.is_finite()) {
             return self.fault(last_u, out, Fault::NonFiniteMeasurement);
         }
         if !input.t.is_finite() || !input.y_d[..=n].iter().all(|v| v.is_finite()) {
             return self.fault(last_u, out, Fault::NonFiniteReference);
         }
-        let x = input.x;
         let x_d = &input.y_d[..n];
         let theta_hat = theta_hat_v.as_slice();
         let x_c = x_c_v.as_slice();
@@ -690,6 +695,7 @@ where
         // forwarding; it cost up to 40 % of the cheap table step).
         let phi: &[T] = match (prm.source, input.phi_d) {
             (RegressorSource::Desired, Some(table)) => {
+                let table = &table[..p];
                 out.phi.as_mut_slice().copy_from_slice(table);
                 table
             }
@@ -861,15 +867,17 @@ where
         let prm = &self.params;
         let gamma = prm.gamma.diagonal();
         let inv_ts = T::one() / ts;
+        let (lo, hi) = (prm.theta_box.theta_min(), prm.theta_box.theta_max());
+        let projection = prm.projection;
         for i in 0..state.theta_hat.len() {
             let old = state.theta_hat[i];
-            let mut new = old + ts * gamma[i] * out.tau[i];
-            if prm.projection {
-                // θ̂_{k+1} = clamp(θ̂_k + T_s Γ τ_k, θ_min, θ_max)  (spec §1)
-                new = new
-                    .max(prm.theta_box.theta_min()[i])
-                    .min(prm.theta_box.theta_max()[i]);
-            }
+            let euler = old + ts * gamma[i] * out.tau[i];
+            // θ̂_{k+1} = clamp(θ̂_k + T_s Γ τ_k, θ_min, θ_max)  (spec §1)
+            let new = if projection {
+                euler.max(lo[i]).min(hi[i])
+            } else {
+                euler
+            };
             out.theta_hat_dot[i] = (new - old) * inv_ts;
             state.theta_hat[i] = new;
         }

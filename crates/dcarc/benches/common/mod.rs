@@ -2,6 +2,9 @@
 
 use std::hint::black_box;
 
+/// Batches run for one candidate under `DCARC_BENCH_ONLY`.
+pub const ONLY_BATCHES: usize = 1000;
+
 /// Interleaved ("paired") timing for a noisy shared machine: every round
 /// times one batch of each candidate back to back (order alternating between
 /// rounds), so a load change hits all candidates alike; prints the median
@@ -9,7 +12,22 @@ use std::hint::black_box;
 /// to the first candidate. Criterion's separate runs are the detailed
 /// figures; these ratios are the ones to quote. `batch` is the number of
 /// steps one call of a candidate performs.
+///
+/// With `DCARC_BENCH_ONLY=<label>/<candidate>` in the environment, runs
+/// that one candidate for [`ONLY_BATCHES`] batches instead and prints
+/// nothing: the hook `bench/instructions.sh` uses to count instructions per
+/// step under callgrind (deterministic, unlike time on a shared machine).
 pub fn paired(label: &str, batch: usize, cands: &mut [(&str, &mut dyn FnMut() -> f64)]) {
+    if let Ok(only) = std::env::var("DCARC_BENCH_ONLY") {
+        for c in cands.iter_mut() {
+            if format!("{label}/{}", c.0) == only {
+                for _ in 0..ONLY_BATCHES {
+                    black_box((c.1)());
+                }
+            }
+        }
+        return;
+    }
     const ROUNDS: usize = 301;
     let m = cands.len();
     let mut t = vec![vec![0.0f64; ROUNDS]; m];
