@@ -592,3 +592,23 @@ fn dense_output_integration_allocates_nothing() {
     assert_eq!(seen, out_times.len());
     assert!(dp.accepted() > 100, "a real run: {} steps", dp.accepted());
 }
+
+#[test]
+fn backstepping_loops_allocations_do_not_grow() {
+    // The §5 law (motor with input dynamics), continuous as shipped …
+    let mut short = scenario(include_str!("../../../examples/motor_backstepping.toml"));
+    short.simulation.t_end = 1.0;
+    short.simulation.output_interval = Some(1e-2);
+    let mut long = short.clone();
+    long.simulation.t_end = 2.0;
+    assert_independent_of_length("backstepping, continuous dopri5", &short, &long);
+    // … and sampled.
+    let mut short = short.clone();
+    short.simulation.mode = dcarc_sim::scenario::Mode::Sampled;
+    short.simulation.sample_period = Some(1e-3);
+    short.simulation.rtol = None;
+    short.simulation.atol = None;
+    let mut long = short.clone();
+    long.simulation.t_end = 2.0;
+    assert_independent_of_length("backstepping, sampled", &short, &long);
+}
