@@ -756,6 +756,14 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
+    /// `ẋ = x²`: from x(0) = 1 it blows up at t = 1.
+    struct Blowup;
+    impl OdeSystem for Blowup {
+        fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
+            dx[0] = x[0] * x[0];
+        }
+    }
+
     /// ẋ = −x + sin t; exact x(t) = (x0 + 1/2) e^{−t} + (sin t − cos t)/2.
     struct Forced;
     impl OdeSystem for Forced {
@@ -958,12 +966,6 @@ mod tests {
 
     #[test]
     fn dp54_errors() {
-        struct Blowup;
-        impl OdeSystem for Blowup {
-            fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
-                dx[0] = x[0] * x[0];
-            }
-        }
         // ẋ = x², x(0) = 1 blows up at t = 1.
         let mut dp = DormandPrince54::new(1, DpOptions::default()).unwrap();
         let (mut t, mut x) = (0.0, [1.0]);
@@ -1311,12 +1313,6 @@ mod tests {
 
     #[test]
     fn dense_output_errors_are_returned() {
-        struct Blowup;
-        impl OdeSystem for Blowup {
-            fn rhs(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) {
-                dx[0] = x[0] * x[0];
-            }
-        }
         // ẋ = x², x(0) = 1 blows up at t = 1; outputs before it are reported.
         let mut dp = DormandPrince54::new(1, DpOptions::default()).unwrap();
         let (mut t, mut x) = (0.0, [1.0]);
