@@ -395,7 +395,8 @@ struct BareFirst {
     theta_m: [f64; 4],
     gamma: [f64; 4],
     k_s1: f64,
-    epsilon: f64,
+    /// κ/ε, computed once (as dcarc does).
+    kappa_eps: f64,
     delta: f64,
 }
 
@@ -426,7 +427,7 @@ fn bare_first(
     for i in 0..4 {
         h += phi[i].abs() * c.theta_m[i];
     }
-    let alpha_s2 = -h * (0.2785 * h * z / c.epsilon).tanh();
+    let alpha_s2 = -h * (c.kappa_eps * h * z).tanh();
     let u = alpha_f + alpha_s1 + alpha_s2;
     for i in 0..4 {
         theta[i] = (theta[i] + ts * c.gamma[i] * (phi[i] * z))
@@ -448,7 +449,8 @@ struct BareN2 {
     pb_c: f64,
     pb_e: f64,
     k_s1: f64,
-    epsilon: f64,
+    /// κ/ε, computed once (as dcarc does).
+    kappa_eps: f64,
     delta: f64,
 }
 
@@ -482,7 +484,7 @@ fn bare_n2(
     for i in 0..3 {
         h += phi[i].abs() * c.theta_m[i];
     }
-    let alpha_s2 = -h * (0.2785 * h * xi / c.epsilon).tanh();
+    let alpha_s2 = -h * (c.kappa_eps * h * xi).tanh();
     let u = alpha_f + alpha_s1 + alpha_s2;
     for i in 0..3 {
         theta[i] = (theta[i] + ts * c.gamma[i] * (phi[i] * xi))
@@ -504,7 +506,7 @@ fn bare_first_consts(k_s1: f64) -> BareFirst {
         theta_m: widths(&FO_MIN, &FO_MAX),
         gamma: FO_GAMMA,
         k_s1,
-        epsilon: FO_EPS,
+        kappa_eps: 0.2785 / FO_EPS,
         delta: DELTA,
     }
 }
@@ -802,7 +804,7 @@ fn limit(c: &mut Criterion) {
         pb_c: p_xi[(0, 1)],
         pb_e: p_xi[(1, 1)],
         k_s1: ctrl.k_s1(),
-        epsilon: NF_EPS,
+        kappa_eps: 0.2785 / NF_EPS,
         delta: DELTA,
     };
     let mut rig = Rig::new(ctrl);

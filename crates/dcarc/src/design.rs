@@ -13,7 +13,7 @@ use crate::law::{
 use crate::lyapunov::{solve_lyapunov, LyapunovError};
 use crate::model::Model;
 use crate::param::{AdaptationRate, ParamBox};
-use crate::robust::HBound;
+use crate::robust::{robust_scale, HBound};
 use crate::scalar::{to_f64, Real};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
@@ -342,6 +342,7 @@ where
         pb_c: OVector::zeros_generic(n_c, U1),
         pb_e: OVector::zeros_generic(n, U1),
         k_s1,
+        robust_scale: robust_scale(g.robust, g.epsilon),
         delta_phi,
         gains: g,
         projection: true,
@@ -767,6 +768,7 @@ where
         pb_c,
         pb_e,
         k_s1,
+        robust_scale: robust_scale(g.robust, g.epsilon),
         delta_phi: None,
         gains: g,
         projection: true,

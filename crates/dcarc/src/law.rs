@@ -41,7 +41,7 @@
 use crate::error::DesignError;
 use crate::model::Model;
 use crate::param::{AdaptationRate, ParamBox};
-use crate::robust::{h_value_with, robust_term, HBound, RobustForm};
+use crate::robust::{h_value_with, robust_term_scaled, HBound, RobustForm};
 use crate::scalar::{to_f64, Real};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
@@ -232,6 +232,8 @@ where
     /// The `ē` part of `P_ξ B_ξ`, padded with a trailing zero to length n.
     pub(crate) pb_e: OVector<T, N>,
     pub(crate) k_s1: T,
+    /// `robust_scale(gains.robust, gains.epsilon)`: the factor of `u_s2`.
+    pub(crate) robust_scale: T,
     pub(crate) delta_phi: Option<DeltaPhi<T>>,
     pub(crate) gains: Gains<T>,
     pub(crate) projection: bool,
@@ -316,7 +318,7 @@ where
             |i| lift(self.theta_box.theta_m(i)),
             delta,
         );
-        let alpha_s2 = robust_term(self.gains.robust, h, xi, lift(self.gains.epsilon));
+        let alpha_s2 = robust_term_scaled(self.gains.robust, h, xi, lift(self.robust_scale));
         AlphaS {
             alpha_s1,
             alpha_s2,

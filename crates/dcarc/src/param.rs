@@ -26,6 +26,9 @@ where
 {
     theta_min: OVector<T, P>,
     theta_max: OVector<T, P>,
+    /// θ_M = θ_max − θ_min, kept so that every step reads it instead of
+    /// recomputing it.
+    theta_m: OVector<T, P>,
 }
 
 impl<T: Real, P: Dim> ParamBox<T, P>
@@ -74,9 +77,11 @@ where
                 });
             }
         }
+        let theta_m = &theta_max - &theta_min;
         Ok(Self {
             theta_min,
             theta_max,
+            theta_m,
         })
     }
 
@@ -103,12 +108,12 @@ where
     /// Width `θ_M,i = θ_max,i − θ_min,i` of eq. (14).
     #[inline]
     pub fn theta_m(&self, i: usize) -> T {
-        self.theta_max[i] - self.theta_min[i]
+        self.theta_m[i]
     }
 
     /// Width vector θ_M (allocates for dynamic sizes: design time only).
     pub fn theta_m_vector(&self) -> OVector<T, P> {
-        &self.theta_max - &self.theta_min
+        self.theta_m.clone()
     }
 
     /// `θ̄_i = max(|θ_min,i|, |θ_max,i|)`, the largest magnitude of θ_i in the box.

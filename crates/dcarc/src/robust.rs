@@ -49,9 +49,38 @@ pub enum HBound<T> {
 /// ```
 #[inline(always)]
 pub fn robust_term<T: Real>(form: RobustForm, h: T, s: T, epsilon: T) -> T {
+    robust_term_scaled(form, h, s, robust_scale(form, epsilon))
+}
+
+/// The constant factor of `u_s2` for `ε`: `κ/ε` (tanh form, eq. (15)),
+/// `1/(4ε)` (quadratic, eq. (16)), 0 (off). The laws compute it once at
+/// design time, so that a step multiplies instead of dividing (a divide
+/// sits on the path from the measurement to `u`).
+#[inline]
+pub fn robust_scale<T: Real>(form: RobustForm, epsilon: T) -> T {
     match form {
-        RobustForm::Tanh => -h * (c::<T>(TANH_KAPPA) * h * s / epsilon).tanh(),
-        RobustForm::Quadratic => -h * h * s / (c::<T>(4.0) * epsilon),
+        RobustForm::Tanh => c::<T>(TANH_KAPPA) / epsilon,
+        RobustForm::Quadratic => T::one() / (c::<T>(4.0) * epsilon),
+        RobustForm::Off => T::zero(),
+    }
+}
+
+/// [`robust_term`] with its factor from [`robust_scale`]:
+/// `−h tanh(scale·h s)` (tanh) or `−h² s·scale` (quadratic).
+///
+/// ```
+/// use dcarc::robust::{robust_scale, robust_term, robust_term_scaled, RobustForm};
+/// let (h, s, eps) = (2.0_f64, 0.03, 0.05);
+/// for form in [RobustForm::Tanh, RobustForm::Quadratic] {
+///     let a = robust_term_scaled(form, h, s, robust_scale(form, eps));
+///     assert!((a - robust_term(form, h, s, eps)).abs() < 1e-15);
+/// }
+/// ```
+#[inline(always)]
+pub fn robust_term_scaled<T: Real>(form: RobustForm, h: T, s: T, scale: T) -> T {
+    match form {
+        RobustForm::Tanh => -h * (scale * h * s).tanh(),
+        RobustForm::Quadratic => -h * h * s * scale,
         RobustForm::Off => T::zero(),
     }
 }
