@@ -45,6 +45,22 @@ use crate::robust::{h_value_with, robust_term_scaled, HBound, RobustForm};
 use crate::scalar::{to_f64, Real};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
+/// Reads one regressor entry with a load of exactly its own width.
+///
+/// The model writes φ entry by entry just before the law first reads it (the
+/// finiteness check); left to itself, the compiler may merge two adjacent
+/// reads into one 16-byte load, which cannot be forwarded from two 8-byte
+/// stores still in the store buffer (a store-to-load-forwarding stall).
+/// Whether it did depended on the code around the inlined step: the same
+/// n = 2 on-line step took 39 ns in one benchmark harness and 59 ns in
+/// another. A volatile read is never merged; the later reads are far enough
+/// from the stores not to need it.
+#[inline(always)]
+fn load<T: Copy>(v: &T) -> T {
+    // SAFETY: `v` is a valid, aligned, initialised reference.
+    unsafe { core::ptr::read_volatile(v) }
+}
+
 /// The allocator bounds every law needs, in one name.
 pub trait LawDims<N: Dim, P: Dim, NC: Dim>:
     Allocator<N> + Allocator<P> + Allocator<NC> + Allocator<NC, NC>
@@ -712,7 +728,8 @@ where
         };
         // φ_i − φ_i is 0 for a finite φ_i and NaN otherwise; one sum, one branch.
         let mut nan_if_bad = T::zero();
-        for &v in phi {
+        for v in phi {
+            let v = load(v);
             #[allow(clippy::eq_op)] // v − v is the point: NaN iff v is not finite
             {
                 nan_if_bad += v - v;
