@@ -31,8 +31,11 @@ pub fn paired(label: &str, batch: usize, cands: &mut [(&str, &mut dyn FnMut() ->
     const ROUNDS: usize = 301;
     let m = cands.len();
     let mut t = vec![vec![0.0f64; ROUNDS]; m];
-    for f in cands.iter_mut() {
-        for _ in 0..20 {
+    // Warm-up by time, not by count: on this VM the first ~0.1–0.5 s of a
+    // process sometimes ran ≈ 1.6× slower for every candidate alike.
+    let warm = std::time::Instant::now();
+    while warm.elapsed() < std::time::Duration::from_millis(500) {
+        for f in cands.iter_mut() {
             black_box((f.1)());
         }
     }
