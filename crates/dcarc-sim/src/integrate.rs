@@ -440,6 +440,17 @@ impl DormandPrince54 {
         (100.0 * h0).min(h1)
     }
 
+    /// The preconditions of both drivers: a state of this integrator's
+    /// dimension and `t_end ≥ t`.
+    fn check_span(&self, x: &[f64], t: f64, t_end: f64) {
+        assert_eq!(
+            x.len(),
+            self.dim(),
+            "DormandPrince54: state dimension mismatch"
+        );
+        assert!(t_end >= t, "DormandPrince54: t_end = {t_end} < t = {t}");
+    }
+
     /// Integrates from `*t` to `t_end` (which it reaches exactly), updating
     /// `*t` and `x` after every accepted step. On error, `*t` and `x` hold the
     /// last accepted state.
@@ -453,12 +464,7 @@ impl DormandPrince54 {
         x: &mut [f64],
         t_end: f64,
     ) -> Result<(), IntegrationError> {
-        assert_eq!(
-            x.len(),
-            self.dim(),
-            "DormandPrince54: state dimension mismatch"
-        );
-        assert!(t_end >= *t, "DormandPrince54: t_end = {t_end} < t = {}", *t);
+        self.check_span(x, *t, t_end);
         if t_end == *t {
             return Ok(());
         }
@@ -523,12 +529,7 @@ impl DormandPrince54 {
         out_times: &[f64],
         mut on_output: impl FnMut(f64, &[f64]),
     ) -> Result<(), IntegrationError> {
-        assert_eq!(
-            x.len(),
-            self.dim(),
-            "DormandPrince54: state dimension mismatch"
-        );
-        assert!(t_end >= *t, "DormandPrince54: t_end = {t_end} < t = {}", *t);
+        self.check_span(x, *t, t_end);
         let t0 = *t;
         let mut prev = t0;
         for &to in out_times {
