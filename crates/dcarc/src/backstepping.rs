@@ -110,7 +110,9 @@ use crate::law::{
     Status, StepInput, StepOutput,
 };
 use crate::model::Model;
-use crate::robust::{h_value, robust_term, robust_term_slope, HBound, RobustForm, TANH_KAPPA};
+use crate::robust::{
+    h_value, robust_scale, robust_term_scaled, robust_term_slope, HBound, RobustForm, TANH_KAPPA,
+};
 use crate::scalar::{c, to_f64, Real};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OVector, U1};
 
@@ -484,6 +486,8 @@ where
     k_su: T,
     epsilon_u: T,
     robust_u: RobustForm,
+    /// `robust_scale(robust_u, epsilon_u)`: the factor of `v_s2`.
+    robust_u_scale: T,
     h_u_bound: HBound<T>,
     fault_input: FaultInput<T>,
 }
@@ -782,6 +786,7 @@ where
         k_su,
         epsilon_u: eps_u,
         robust_u: spec.robust_u,
+        robust_u_scale: robust_scale(spec.robust_u, eps_u),
         h_u_bound: spec.h_u_bound,
         fault_input: FaultInput::HoldLast,
     };
@@ -1067,7 +1072,7 @@ where
             |i| prm.theta_box.theta_m(i),
             delta_u + d_xi.abs() * delta,
         );
-        let v_s2 = robust_term(self.robust_u, h_u, z_u, self.epsilon_u);
+        let v_s2 = robust_term_scaled(self.robust_u, h_u, z_u, self.robust_u_scale);
 
         // τ = φ_d ξ + ϕ_u z_u (53), dθ̂/dt = Proj(Γτ), v_s3 = −φ_dᵀ Proj(Γτ) (54).
         let gamma = prm.gamma.diagonal();
