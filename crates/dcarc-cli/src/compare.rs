@@ -11,8 +11,8 @@ use anyhow::{bail, Context, Result};
 use base64::Engine;
 use dcarc_sim::sim::{Recording, Setup};
 use dcarc_sim::study::{
-    evaluate_claim, mean_std, run_jobs, summarize, time_controller_step, Axis, JobResult, Study,
-    SummaryRow, Timing, Verdict,
+    evaluate_claim, mean_std, run_jobs, summarize, time_controller_step, Axis, JobResult,
+    StepTiming, Study, SummaryRow, Timings, Verdict,
 };
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -98,22 +98,18 @@ fn read_results(path: &Path) -> Result<Vec<JobResult>> {
     Ok(out)
 }
 
-/// One line of timing.csv.
-#[derive(Debug, Serialize)]
-struct TimingRow {
-    controller: String,
-    ns_per_step_median: f64,
-    ns_per_step_q1: f64,
-    ns_per_step_q3: f64,
-}
-
-fn measure_timing(study: &Study) -> Result<Timing> {
+fn measure_timing(study: &Study) -> Result<Timings> {
     let mut t = Vec::new();
     for (ci, c) in study.spec.controllers.iter().enumerate() {
         let scn = study.scenario(ci, &study.spec.conditions[0].set, 0)?;
         let setup = Setup::new(&scn)?;
         let (m, lo, hi) = time_controller_step(&setup, 20_000, 9);
-        t.push((c.name.clone(), m, lo, hi));
+        t.push(StepTiming {
+            controller: c.name.clone(),
+            ns_per_step_median: m,
+            ns_per_step_q1: lo,
+            ns_per_step_q3: hi,
+        });
     }
     Ok(t)
 }
@@ -216,7 +212,7 @@ fn html_escape(s: &str) -> String {
 }
 
 /// Markdown table of the main metrics (means ± std over repetitions).
-fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timing) -> Vec<Vec<String>> {
+fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timings) -> Vec<Vec<String>> {
     let metrics = [
         "rms_e_final",
         "max_e_final",
@@ -259,8 +255,8 @@ fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timing) -> Vec<V
             row.push(
                 timing
                     .iter()
-                    .find(|t| t.0 == c.name)
-                    .map_or("–".into(), |t| format!("{:.0}", t.1)),
+                    .find(|t| t.controller == c.name)
+                    .map_or("–".into(), |t| format!("{:.0}", t.ns_per_step_median)),
             );
             rows.push(row);
         }
@@ -312,16 +308,7 @@ pub fn compare(
     let summary = summarize(&rows);
     write_csv(&dir.file("results.csv"), &rows)?;
     write_csv(&dir.file("summary.csv"), &summary)?;
-    let trows: Vec<TimingRow> = timing
-        .iter()
-        .map(|t| TimingRow {
-            controller: t.0.clone(),
-            ns_per_step_median: t.1,
-            ns_per_step_q1: t.2,
-            ns_per_step_q3: t.3,
-        })
-        .collect();
-    write_csv(&dir.file("timing.csv"), &trows)?;
+    write_csv(&dir.file("timing.csv"), &timing)?;
 
     // Overlay plots, one per condition, of repetition 0.
     let mut figures = Vec::new();

@@ -128,13 +128,12 @@ fn main() -> ExitCode {
 }
 
 fn design(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
-    let scenario = dcarc_sim::Scenario::from_file(path)?;
-    let setup = dcarc_sim::Setup::new(&scenario)?;
+    let setup = dcarc_sim::Setup::from_plan(dcarc_sim::Plan::from_file(path)?)?;
     let d = run::design_json(&setup);
     if json {
         println!("{}", serde_json::to_string_pretty(&d)?);
     } else {
-        run::print_design(&scenario.name, &d);
+        run::print_design(&setup.plan.name, &d);
     }
     Ok(())
 }

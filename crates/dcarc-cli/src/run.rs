@@ -4,9 +4,9 @@
 use crate::output::{write_atomic, OutputDir};
 use crate::plot::{render_png, render_svg, Figure, LineStyle, Panel, Series};
 use anyhow::{Context, Result};
+use dcarc_sim::plan::{ControllerPlan, Plan};
 use dcarc_sim::scenario::Mode;
 use dcarc_sim::sim::{simulate, Decimated, Observer, Recording, Row, RunSummary, Setup, SimError};
-use dcarc_sim::Scenario;
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
@@ -320,7 +320,10 @@ pub fn design_json(setup: &Setup) -> DesignJson {
         },
         backstepping: setup.backstepping.as_ref().map(|b| {
             let br = &b.report;
-            let c = &setup.scenario.controller;
+            let (delta_phi_u3, delta_phi_u4) = match &setup.plan.controller {
+                ControllerPlan::Backstepping(c) => (c.delta_phi_u3, c.delta_phi_u4),
+                _ => (0.0, 0.0),
+            };
             BacksteppingJson {
                 k_su: br.k_su,
                 k_su_required: br.k_su_required,
@@ -328,9 +331,9 @@ pub fn design_json(setup: &Setup) -> DesignJson {
                 d_2: br.d_2,
                 d_3: br.d_3,
                 alpha_s_xi_bound: br.alpha_s_xi_bound,
-                delta_phi_u3: c.delta_phi_u3.unwrap_or(0.0),
-                delta_phi_u4: c.delta_phi_u4.unwrap_or(0.0),
-                delta_u: setup.scenario.delta_u(),
+                delta_phi_u3,
+                delta_phi_u4,
+                delta_u: setup.plan.plant.input.as_ref().map_or(0.0, |i| i.delta_u),
                 epsilon_u: br.epsilon_u,
                 lambda_v: br.lambda_v,
                 epsilon_v: br.epsilon_v,
@@ -413,14 +416,13 @@ fn envelope_tolerance(setup: &Setup) -> f64 {
 
 /// Runs `scenario_path` and writes `out/{trajectory.csv, summary.json, plot.png, plot.svg}`.
 pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result<bool> {
-    let scenario = Scenario::from_file(scenario_path)?;
-    let setup = Setup::new(&scenario)?;
+    let setup = Setup::from_plan(Plan::from_file(scenario_path)?)?;
+    let plan = &setup.plan;
     let dir = OutputDir::create(out, force)?;
     let file = std::fs::File::create(dir.file("trajectory.csv"))
         .context("cannot create trajectory.csv")?;
     let mut csv_obs = CsvObserver::new(std::io::BufWriter::new(file));
-    let sm = &scenario.simulation;
-    let mut dec = Decimated::for_scenario(&scenario, 20_000);
+    let mut dec = Decimated::for_horizon(&plan.horizon, 20_000);
     let result = simulate(&setup, &mut Tee(&mut csv_obs, &mut dec));
     csv_obs.flush().context("cannot write trajectory.csv")?;
     drop(csv_obs);
@@ -433,9 +435,9 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         Err(e) => return Err(e.into()),
     };
     let summary = Summary {
-        scenario: &scenario.name,
-        controller: scenario.controller.law,
-        mode: sm.mode,
+        scenario: &plan.name,
+        controller: plan.controller.kind(),
+        mode: plan.mode(),
         status,
         error: error.clone(),
         predicted_final_bound: bound,
@@ -462,7 +464,7 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         &dir.file("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    let fig = figure(&scenario, &setup, &dec.rec);
+    let fig = figure(&setup, &dec.rec);
     // About 280 px per panel, so that a seven-panel backstepping figure stays readable.
     let height = (280 * fig.panels.len() as u32 + 160).max(1000);
     render_png(&fig, &dir.file("plot.png"), 1200, height)?;
@@ -539,7 +541,8 @@ fn series(label: &str, t: &[f64], y: Vec<f64>, style: LineStyle, color: usize) -
 }
 
 /// The standard figure of a run.
-pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
+pub fn figure(setup: &Setup, r: &Recording) -> Figure {
+    let scn = &setup.plan;
     let t = &r.t;
     let bound = setup.predicted_final_e1();
     // Theorem 1/2 envelope on |z|: sqrt(2 V_env).
@@ -706,7 +709,9 @@ pub fn figure(scn: &Scenario, setup: &Setup, r: &Recording) -> Figure {
     Figure {
         title: format!(
             "{} — {:?}, {:?} mode",
-            scn.name, scn.controller.law, scn.simulation.mode
+            scn.name,
+            scn.controller.kind(),
+            scn.mode()
         ),
         x_label: "t [s]".into(),
         panels,

@@ -131,7 +131,7 @@ fn components(c: &mut Criterion) {
     let ctrl = s.controller.law().expect("an ARC-family law");
     let mut y_d = vec![0.0; 2];
     s.reference.eval(0.0, &mut y_d);
-    let x0 = s.scenario.plant.x0.clone();
+    let x0 = s.plan.plant.x0.clone();
     let mut state = ctrl.initial_state(&s.theta_hat0, &x0, &y_d[..1]).unwrap();
     let theta0 = state.theta_hat.clone();
     let mut out = ctrl.new_output();

@@ -386,12 +386,6 @@ impl DormandPrince54 {
         self.rejected
     }
 
-    /// The step size the next step will try (`None` before the first step
-    /// when `h_init` is `None`).
-    pub fn step_size(&self) -> Option<f64> {
-        self.h
-    }
-
     /// Forgets the step size history (back to `h_init`), keeping the statistics.
     pub fn reset(&mut self) {
         self.h = self.opts.h_init;

@@ -13,6 +13,7 @@ pub mod error;
 pub mod integrate;
 pub mod metrics;
 pub mod noise;
+pub mod plan;
 pub mod reference;
 pub mod regressor;
 pub mod scenario;
@@ -20,5 +21,6 @@ pub mod sim;
 pub mod study;
 
 pub use error::FieldError;
+pub use plan::Plan;
 pub use scenario::{Scenario, ScenarioError};
 pub use sim::{simulate, Observer, Recording, RunSummary, Setup, SimError};

@@ -33,7 +33,8 @@
 
 use crate::error::FieldError;
 use crate::metrics::Metrics;
-use crate::scenario::{parse_toml, Scenario, ScenarioError};
+use crate::plan::Timing;
+use crate::scenario::{parse_toml, PhiDSource, Scenario, ScenarioError};
 use crate::sim::{simulate, Decimated, NullObserver, Recording, Setup, SimError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -638,7 +639,7 @@ fn completed(mut r: JobResult, setup: &Setup, m: &Metrics, theta_error_final: f6
     r.envelope_max_excess = m.envelope_max_excess;
     r.theta_error_final = theta_error_final;
     if setup.has_guarantee() {
-        r.predicted_final_e1 = setup.report.predicted_final_e1;
+        r.predicted_final_e1 = setup.predicted_final_e1();
     }
     r.faults = m.faults;
     r.saturated = m.saturated;
@@ -682,7 +683,7 @@ pub fn run_job(
         Ok(s) => s,
         Err(e) => return (fail(format!("failed: {e}")), None),
     };
-    let mut thin = Decimated::for_scenario(&scn, 4000);
+    let mut thin = Decimated::for_horizon(&setup.plan.horizon, 4000);
     let res = if record {
         simulate(&setup, &mut thin)
     } else {
@@ -794,21 +795,27 @@ pub fn summary_mean(rows: &[SummaryRow], controller: &str, condition: &str, metr
         .map_or(f64::NAN, |r| r.mean)
 }
 
-/// Median on-line time of one controller step (ns), from `batches` batches of
-/// `steps` evaluations at inputs along the reference, in the scenario's mode
-/// (a table of φ_d when the scenario asks for one). A quick in-process figure;
-/// the rigorous ones come from `cargo bench`. Returns (median, first quartile,
-/// third quartile) over the batches: quartiles, not extremes, because a shared
+/// Median on-line time of one controller call (ns), from `batches` batches
+/// of `steps` calls at inputs along the reference, in the scenario's timing:
+/// sampled scenarios time the core's `step` (law and discrete update, with a
+/// table of φ_d when the scenario asks for one) at their `T_s`; continuous
+/// scenarios time one evaluation of the continuous-time law (`evaluate`), the
+/// work of one right-hand-side call. A quick in-process figure; the rigorous
+/// ones come from `cargo bench`. Returns (median, first quartile, third
+/// quartile) over the batches: quartiles, not extremes, because a shared
 /// machine preempts the odd batch.
 pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64, f64, f64) {
     use dcarc::StepInput;
-    let n = setup.scenario.plant.order;
-    let ts = setup.scenario.simulation.sample_period.unwrap_or(1e-3);
+    let n = setup.plan.order();
+    let sampled = setup.plan.sample_period();
+    // Inputs are spaced by T_s (sampled) or 1 ms (continuous: only the points
+    // along the reference matter, no update is applied).
+    let dt = sampled.unwrap_or(1e-3);
     let m = 512;
     let mut yd = vec![0.0; m * (n + 1)];
     let mut xs = vec![0.0; m * n];
     for k in 0..m {
-        let t = k as f64 * ts;
+        let t = k as f64 * dt;
         setup
             .reference
             .eval(t, &mut yd[k * (n + 1)..(k + 1) * (n + 1)]);
@@ -817,11 +824,47 @@ pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64
             xs[k * n + j] = yd[k * (n + 1) + j] + 1e-3 * ((k + j) as f64).sin();
         }
     }
+    fn input_at<'a>(
+        xs: &'a [f64],
+        yd: &'a [f64],
+        n: usize,
+        t: f64,
+        k: usize,
+        phi_d: Option<&'a [f64]>,
+    ) -> StepInput<'a, f64> {
+        StepInput {
+            t,
+            x: &xs[k * n..(k + 1) * n],
+            y_d: &yd[k * (n + 1)..(k + 1) * (n + 1)],
+            phi_d,
+        }
+    }
+    let input = |k: usize, phi_d| input_at(&xs, &yd, n, k as f64 * dt, k, phi_d);
     let mut samples = Vec::with_capacity(batches);
+    let mut time_batches = |call: &mut dyn FnMut(&mut Vec<f64>)| call(&mut samples);
+    // One batch loop per controller kind, monomorphised (no indirect call per step).
+    fn batches_of(
+        samples: &mut Vec<f64>,
+        batches: usize,
+        steps: usize,
+        m: usize,
+        mut call: impl FnMut(usize),
+    ) {
+        for _ in 0..batches {
+            let start = std::time::Instant::now();
+            for i in 0..steps {
+                call(i % m);
+            }
+            samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
+        }
+    }
     match &setup.controller {
         crate::sim::LoopController::Law(ctrl) => {
             let p = ctrl.num_params();
-            let use_table = setup.scenario.controller.phi_d == crate::scenario::PhiDSource::Table;
+            let use_table = matches!(
+                &setup.plan.timing,
+                Timing::Sampled(s) if s.phi_d == PhiDSource::Table
+            );
             let mut table = vec![0.0; m * p];
             for k in 0..m {
                 ctrl.desired_regressor(
@@ -839,30 +882,35 @@ pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64
                 Err(_) => return (f64::NAN, f64::NAN, f64::NAN),
             };
             let mut out = ctrl.new_output();
-            for _ in 0..batches {
-                let start = std::time::Instant::now();
-                for i in 0..steps {
-                    let k = i % m;
-                    let input = StepInput {
-                        t: k as f64 * ts,
-                        x: &xs[k * n..(k + 1) * n],
-                        y_d: &yd[k * (n + 1)..(k + 1) * (n + 1)],
-                        phi_d: use_table.then(|| &table[k * p..(k + 1) * p]),
-                    };
-                    ctrl.step(&mut st, std::hint::black_box(&input), ts, &mut out);
-                }
-                samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
+            let table = &table;
+            match sampled {
+                Some(ts) => time_batches(&mut |smp| {
+                    batches_of(smp, batches, steps, m, |k| {
+                        let inp = input(k, use_table.then(|| &table[k * p..(k + 1) * p]));
+                        ctrl.step(&mut st, std::hint::black_box(&inp), ts, &mut out);
+                    })
+                }),
+                None => time_batches(&mut |smp| {
+                    batches_of(smp, batches, steps, m, |k| {
+                        let inp = input(k, None);
+                        ctrl.evaluate(&st, std::hint::black_box(&inp), &mut out);
+                    })
+                }),
             }
         }
         crate::sim::LoopController::Pid(pid) => {
             let mut st = pid.initial_state(xs[0]);
-            for _ in 0..batches {
-                let start = std::time::Instant::now();
-                for i in 0..steps {
-                    let k = i % m;
-                    std::hint::black_box(pid.step(&mut st, xs[k * n], yd[k * (n + 1)], ts));
-                }
-                samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
+            match sampled {
+                Some(ts) => time_batches(&mut |smp| {
+                    batches_of(smp, batches, steps, m, |k| {
+                        std::hint::black_box(pid.step(&mut st, xs[k * n], yd[k * (n + 1)], ts));
+                    })
+                }),
+                None => time_batches(&mut |smp| {
+                    batches_of(smp, batches, steps, m, |k| {
+                        std::hint::black_box(pid.evaluate(&st, xs[k * n], yd[k * (n + 1)]));
+                    })
+                }),
             }
         }
     }
@@ -880,17 +928,60 @@ pub struct Verdict {
     pub statement: String,
     /// The criterion applied to the numbers.
     pub criterion: String,
-    /// "PASS", "FAIL" or "MIXED".
-    pub verdict: String,
+    /// The outcome.
+    pub verdict: Outcome,
     /// Lines of evidence with the numbers.
     pub evidence: Vec<String>,
 }
 
-/// Per-controller step timing (ns): (name, median, first quartile, third quartile).
-pub type Timing = Vec<(String, f64, f64, f64)>;
+/// A claim's outcome.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "UPPERCASE")]
+#[non_exhaustive]
+pub enum Outcome {
+    /// The criterion holds everywhere it is evaluated.
+    Pass,
+    /// It holds nowhere.
+    Fail,
+    /// It holds somewhere, or the numbers do not separate.
+    Mixed,
+}
+
+impl Outcome {
+    /// `PASS`, `FAIL` or `MIXED`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Pass => "PASS",
+            Outcome::Fail => "FAIL",
+            Outcome::Mixed => "MIXED",
+        }
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// One controller's on-line time per call, ns (a row of `timing.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepTiming {
+    /// The controller's name in the study.
+    pub controller: String,
+    /// Median over the batches.
+    pub ns_per_step_median: f64,
+    /// First quartile.
+    pub ns_per_step_q1: f64,
+    /// Third quartile.
+    pub ns_per_step_q3: f64,
+}
+
+/// Per-controller step timing.
+pub type Timings = Vec<StepTiming>;
 
 /// Evaluates the study's claim from its results and timing.
-pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timing) -> Option<Verdict> {
+pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) -> Option<Verdict> {
     let claim = study.spec.claim.as_ref()?;
     let dc = claim.dcarc.clone().unwrap_or_else(|| "DCARC".into());
     let arc = claim.arc.clone().unwrap_or_else(|| "ARC".into());
@@ -903,21 +994,26 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timing) -> 
         .collect();
     let tri = |good: usize, total: usize| {
         if total > 0 && good == total {
-            "PASS"
+            Outcome::Pass
         } else if good == 0 {
-            "FAIL"
+            Outcome::Fail
         } else {
-            "MIXED"
+            Outcome::Mixed
         }
     };
     let v = match claim.kind {
         ClaimKind::Computation => {
-            let get = |name: &str| timing.iter().find(|t| t.0 == name).map(|t| (t.1, t.2, t.3));
+            let get = |name: &str| {
+                timing
+                    .iter()
+                    .find(|t| t.controller == name)
+                    .map(|t| (t.ns_per_step_median, t.ns_per_step_q1, t.ns_per_step_q3))
+            };
             let mut evidence = Vec::new();
             for t in timing {
                 evidence.push(format!(
                     "{}: median {:.1} ns/step (quartiles {:.1} – {:.1})",
-                    t.0, t.1, t.2, t.3
+                    t.controller, t.ns_per_step_median, t.ns_per_step_q1, t.ns_per_step_q3
                 ));
             }
             let verdict = match (get(&dc), get(&arc)) {
@@ -926,20 +1022,20 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timing) -> 
                     evidence.push(format!("ratio {dc}/{arc} = {ratio:.3}"));
                     // Inter-quartile ranges apart: a clear verdict; overlapping: MIXED.
                     if d.2 < a.1 {
-                        "PASS"
+                        Outcome::Pass
                     } else if d.1 > a.2 {
-                        "FAIL"
+                        Outcome::Fail
                     } else {
-                        "MIXED"
+                        Outcome::Mixed
                     }
                 }
-                _ => "MIXED",
+                _ => Outcome::Mixed,
             };
             Verdict {
                 claim: claim.kind,
                 statement: "(1) φ_d can be computed off-line, so DCARC needs less on-line computation per step than ARC".into(),
                 criterion: format!("PASS if the inter-quartile range of {dc}'s per-step time (tabulated φ_d) lies below {arc}'s (φ(x) on-line), FAIL if above, MIXED if they overlap"),
-                verdict: verdict.into(),
+                verdict,
                 evidence,
             }
         }
@@ -967,7 +1063,7 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timing) -> 
                 claim: claim.kind,
                 statement: "(2) the robust law and the adaptation barely interact: the final accuracy follows the predicted bound whatever Γ, including Γ = 0".into(),
                 criterion: format!("PASS if {dc}'s mean final-window max |e| is within its predicted bound in every condition (every Γ), FAIL if in none, MIXED otherwise"),
-                verdict: tri(good, conds.len()).into(),
+                verdict: tri(good, conds.len()),
                 evidence,
             }
         }
@@ -987,7 +1083,7 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timing) -> 
                 claim: claim.kind,
                 statement: "(3) measurement noise hurts DCARC less than ARC, because φ_d sees no noise".into(),
                 criterion: format!("PASS if {dc}'s mean steady-state RMS error is below {arc}'s at every noise level, FAIL if at none, MIXED otherwise"),
-                verdict: tri(good, conds.len()).into(),
+                verdict: tri(good, conds.len()),
                 evidence,
             }
         }
@@ -1027,17 +1123,17 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timing) -> 
             let superset = oa.iter().all(|i| od.contains(i));
             let (sd, sa) = (best_settle(&dc, &od), best_settle(&arc, &oa));
             let verdict = if superset && od.len() > oa.len() && sd <= sa {
-                "PASS"
+                Outcome::Pass
             } else if od.len() < oa.len() || (superset && od.len() == oa.len() && sd > sa) {
-                "FAIL"
+                Outcome::Fail
             } else {
-                "MIXED"
+                Outcome::Mixed
             };
             Verdict {
                 claim: claim.kind,
                 statement: "(4) hence a faster adaptation rate can be used with DCARC: faster transients and better tracking".into(),
                 criterion: format!("a run is tolerated if every repetition completes with final max |e| <= {tol:e}; PASS if {dc} tolerates every Γ multiplier {arc} does and more, settling at least as fast; FAIL if it tolerates fewer; MIXED otherwise"),
-                verdict: verdict.into(),
+                verdict,
                 evidence,
             }
         }

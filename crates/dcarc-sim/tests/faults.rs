@@ -83,11 +83,8 @@ fn a_tiny_divergence_bound_stops_the_run_with_time_and_state() {
             panic!("{name}: expected Diverged, got {r:?}");
         };
         assert_eq!(bound, 0.5);
-        assert!(
-            t > 0.0 && t < setup.scenario.simulation.t_end,
-            "{name}: t = {t}"
-        );
-        assert_eq!(state.len(), setup.scenario.plant.order);
+        assert!(t > 0.0 && t < setup.plan.horizon.t_end, "{name}: t = {t}");
+        assert_eq!(state.len(), setup.plan.plant.order);
         assert!(state.iter().all(|v| v.is_finite()));
         assert!(state.iter().any(|v| v.abs() > 0.5), "{name}: {state:?}");
         let msg = SimError::Diverged {
@@ -110,7 +107,7 @@ fn a_tiny_divergence_bound_stops_the_run_with_time_and_state() {
         );
         assert!(rec.y.iter().all(|y| y.abs() <= 0.5), "{name}");
         // The last recorded row is one output interval (or less) before t.
-        let dt = setup.scenario.simulation.output_interval.unwrap_or(1e-3);
+        let dt = setup.plan.horizon.output_interval;
         assert!(t - rec.t[rows - 1] <= dt + 1e-12, "{name}");
     }
 }

@@ -1,0 +1,240 @@
+//! `[simulation]` and `[sensor]`: continuous or sampled timing, the run's
+//! horizon and the sensor models.
+
+use super::rules::*;
+use super::{ControllerSpec, IntegratorKind, Mode, PhiDSource, SensorSpec, SimulationSpec};
+use crate::error::FieldError;
+use crate::integrate::DpOptions;
+use crate::plan::{Horizon, Integrator, PlantPlan, Sampling, Sensor, Timing};
+use crate::reference::ReferenceSpec;
+
+/// Checks `[simulation]` and `[sensor]` and returns the resolved timing and
+/// horizon. `c.phi_d` is checked here because a table is indexed by sample.
+pub(super) fn resolve_simulation(
+    sm: &SimulationSpec,
+    sensor: &SensorSpec,
+    c: &ControllerSpec,
+    pl: &PlantPlan,
+    reference: &ReferenceSpec,
+) -> Result<(Timing, Horizon), FieldError> {
+    let (n, p) = (pl.order, pl.theta.len());
+    positive("simulation.t_end", sm.t_end)?;
+    if let Some(s) = sm.step {
+        positive("simulation.step", s)?;
+        if s > sm.t_end {
+            return Err(FieldError::new(
+                "simulation.step",
+                s,
+                format!("must be <= t_end = {}", sm.t_end),
+            ));
+        }
+    }
+    if let Some(v) = sm.rtol {
+        positive("simulation.rtol", v)?;
+    }
+    if let Some(v) = sm.atol {
+        positive("simulation.atol", v)?;
+    }
+    if let Some(v) = sm.output_interval {
+        positive("simulation.output_interval", v)?;
+    }
+    let rows = sm.t_end / sm.output_interval.unwrap_or(1e-3);
+    if rows > 1e8 {
+        return Err(FieldError::new(
+            "simulation.output_interval",
+            sm.output_interval.unwrap_or(1e-3),
+            format!("t_end / output_interval = {rows:.3e} logged rows; at most 1e8"),
+        ));
+    }
+    if sm.t_end > 1e7 {
+        return Err(FieldError::new(
+            "simulation.t_end",
+            sm.t_end,
+            "must be <= 1e7 s",
+        ));
+    }
+    if let Some(v) = sm.final_window {
+        positive("simulation.final_window", v)?;
+        if v > sm.t_end {
+            return Err(FieldError::new(
+                "simulation.final_window",
+                v,
+                format!("must be <= t_end = {}", sm.t_end),
+            ));
+        }
+    }
+    if let Some(v) = sm.divergence_bound {
+        positive("simulation.divergence_bound", v)?;
+    }
+    if let Some(v) = sm.settle_band {
+        positive("simulation.settle_band", v)?;
+    }
+    if sensor.differentiate {
+        if sm.mode != Mode::Sampled {
+            return Err(FieldError::new(
+                "sensor.differentiate",
+                true,
+                "differencing acts at samples: only allowed in sampled mode",
+            ));
+        }
+        if n < 2 {
+            return Err(FieldError::new(
+                "sensor.differentiate",
+                true,
+                "needs a plant of order n >= 2 (there is no derivative to estimate for n = 1)",
+            ));
+        }
+    }
+    match sm.mode {
+        Mode::Sampled => {
+            let Some(ts) = sm.sample_period else {
+                return Err(FieldError::new(
+                    "simulation.sample_period",
+                    "(missing)",
+                    "required in sampled mode",
+                ));
+            };
+            positive("simulation.sample_period", ts)?;
+            if ts > sm.t_end {
+                return Err(FieldError::new(
+                    "simulation.sample_period",
+                    ts,
+                    format!("must be <= t_end = {}", sm.t_end),
+                ));
+            }
+            if let Some(s) = sm.substeps {
+                if s == 0 || s > 10_000 {
+                    return Err(FieldError::new(
+                        "simulation.substeps",
+                        s,
+                        "must be in 1..=10000",
+                    ));
+                }
+            }
+            if (sm.t_end / ts) > 1e10 {
+                return Err(FieldError::new(
+                    "simulation.sample_period",
+                    ts,
+                    "t_end / sample_period must be <= 1e10",
+                ));
+            }
+            let entries = sm.t_end / ts * p as f64;
+            if c.phi_d == PhiDSource::Table && entries > 1e8 {
+                return Err(FieldError::new(
+                    "controller.phi_d",
+                    "\"table\"",
+                    format!("the table would hold {entries:.3e} entries (t_end / sample_period × p); at most 1e8 per run: use phi_d = \"online\" or a shorter run"),
+                ));
+            }
+            for (name, given) in [
+                ("step", sm.step.is_some()),
+                ("rtol", sm.rtol.is_some()),
+                ("atol", sm.atol.is_some()),
+            ] {
+                if given {
+                    return Err(FieldError::new(format!("simulation.{name}"), "(given)", "a continuous-mode integrator setting: not used in sampled mode (the plant uses `substeps` RK4 steps per sample)"));
+                }
+            }
+        }
+        Mode::Continuous => {
+            if sm.sample_period.is_some() {
+                return Err(FieldError::new(
+                    "simulation.sample_period",
+                    sm.sample_period.unwrap_or_default(),
+                    "only allowed in sampled mode (mode = \"sampled\")",
+                ));
+            }
+            if let Some(s) = sm.substeps {
+                return Err(FieldError::new(
+                    "simulation.substeps",
+                    s,
+                    "only used in sampled mode (mode = \"sampled\")",
+                ));
+            }
+            if let (IntegratorKind::Rk4, step) = (sm.integrator, sm.step.unwrap_or(1e-4)) {
+                if sm.t_end / step > 1e10 {
+                    return Err(FieldError::new(
+                        "simulation.step",
+                        step,
+                        "t_end / step must be <= 1e10",
+                    ));
+                }
+            }
+            if c.phi_d == PhiDSource::Table {
+                return Err(FieldError::new(
+                    "controller.phi_d",
+                    "\"table\"",
+                    "a phi_d table is indexed by sample: only allowed in sampled mode",
+                ));
+            }
+            for (name, v) in [
+                ("noise_std", &sensor.noise_std),
+                ("quantum", &sensor.quantum),
+            ] {
+                if let Some(v) = v.as_ref().filter(|v| v.iter().any(|&x| x != 0.0)) {
+                    return Err(FieldError::new(
+                        format!("sensor.{name}"),
+                        format!("{v:?}"),
+                        "sensor models act at samples: only allowed in sampled mode",
+                    ));
+                }
+            }
+            dp_options(sm).validate("simulation")?;
+        }
+    }
+    if let Some(v) = &sensor.noise_std {
+        len("sensor.noise_std", v, n, "one per state")?;
+        each("sensor.noise_std", v, non_negative)?;
+    }
+    if let Some(v) = &sensor.quantum {
+        len("sensor.quantum", v, n, "one per state")?;
+        each("sensor.quantum", v, non_negative)?;
+    }
+    let timing = match sm.mode {
+        Mode::Sampled => Timing::Sampled(Sampling {
+            ts: sm.sample_period.unwrap_or(f64::NAN),
+            substeps: sm.substeps.unwrap_or(10),
+            phi_d: c.phi_d,
+            sensor: Sensor {
+                noise_std: sensor.noise_std.clone().unwrap_or_else(|| vec![0.0; n]),
+                quantum: sensor.quantum.clone().unwrap_or_else(|| vec![0.0; n]),
+                seed: sensor.seed,
+                differentiate: sensor.differentiate,
+            },
+        }),
+        Mode::Continuous => Timing::Continuous(match sm.integrator {
+            IntegratorKind::Rk4 => Integrator::Rk4 {
+                step: sm.step.unwrap_or(1e-4),
+            },
+            IntegratorKind::Dopri5 => Integrator::DormandPrince(dp_options(sm)),
+        }),
+    };
+    let t_end = sm.t_end;
+    let settle_band = sm.settle_band.unwrap_or_else(|| {
+        let reference = reference.build();
+        let mut peak = 0.0f64;
+        let mut yd = vec![0.0; n + 1];
+        for k in 0..=1000 {
+            reference.eval(t_end * k as f64 / 1000.0, &mut yd);
+            peak = peak.max(yd[0].abs());
+        }
+        (0.02 * peak).max(1e-9)
+    });
+    let horizon = Horizon {
+        t_end,
+        output_interval: sm.output_interval.unwrap_or(1e-3),
+        final_window: sm.final_window.unwrap_or(0.2 * t_end),
+        divergence_bound: sm.divergence_bound.unwrap_or(1e6),
+        settle_band,
+    };
+    Ok((timing, horizon))
+}
+
+/// The Dormand–Prince options of a continuous scenario.
+fn dp_options(sm: &SimulationSpec) -> DpOptions {
+    DpOptions {
+        rtol: sm.rtol.unwrap_or(1e-8),
+        atol: sm.atol.unwrap_or(1e-10),
+        ..DpOptions::default()
+    }
+}

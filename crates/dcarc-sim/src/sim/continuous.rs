@@ -1,0 +1,83 @@
+//! The continuous-time loop: the law inside the ODE right-hand side.
+
+use super::{check_divergence, Observer, Run, SimError};
+use crate::integrate::{DormandPrince54, OdeSystem, Rk4};
+use crate::plan::Integrator;
+
+/// Integrates `[x | controller states]` from 0 to `t_end`, landing on every
+/// logging instant `t_j = j·output_interval`; returns the number of
+/// right-hand-side evaluations.
+pub(super) fn run(
+    run: &mut Run<'_>,
+    integrator: &Integrator,
+    x: Vec<f64>,
+    obs: &mut dyn Observer,
+) -> Result<u64, SimError> {
+    let h = &run.setup.plan.horizon;
+    let (t_end, out_dt, bound) = (h.t_end, h.log_interval(), h.divergence_bound);
+    let nz = run.nz;
+    let mut z = vec![0.0; nz + run.ctrl.cstate_len()];
+    z[..nz].copy_from_slice(&x);
+    run.ctrl.store(&mut z[nz..]);
+    let steps = ((t_end / out_dt).round() as u64).max(1);
+    let mut rk4 = Rk4::new(z.len());
+    let mut dp = match integrator {
+        Integrator::DormandPrince(opts) => Some(
+            DormandPrince54::new(z.len(), *opts)
+                .map_err(|e| SimError::Integration(e.to_string()))?,
+        ),
+        Integrator::Rk4 { .. } => None,
+    };
+    let step = match integrator {
+        Integrator::Rk4 { step } => *step,
+        Integrator::DormandPrince(_) => 0.0,
+    };
+    let mut t = 0.0;
+    let mut xs = vec![0.0; nz];
+    for j in 0..=steps {
+        let tj = if j == steps { t_end } else { j as f64 * out_dt };
+        if j > 0 {
+            match dp.as_mut() {
+                Some(dp) => dp
+                    .integrate_to(run, &mut t, &mut z, tj)
+                    .map_err(|e| SimError::Integration(e.to_string()))?,
+                None => rk4.integrate_to(run, &mut t, &mut z, tj, step),
+            }
+            t = tj;
+        }
+        check_divergence(t, &z[..nz], bound)?;
+        run.ctrl.load(&z[nz..]);
+        xs.copy_from_slice(&z[..nz]);
+        run.evaluate_and_record(t, &xs, obs)?;
+    }
+    Ok(dp.as_ref().map_or(rk4.rhs_evals(), |d| d.rhs_evals()))
+}
+
+impl OdeSystem for Run<'_> {
+    fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
+        let n = self.nz;
+        self.ctrl.load(&z[n..]);
+        self.reference(t);
+        self.ctrl.evaluate(t, &z[..n], &self.y_d, &mut self.terms);
+        self.evals += 1;
+        let w = self.drive();
+        self.plant.state_derivative(t, &z[..n], w, &mut dz[..n]);
+        self.ctrl.cstate_dot(&mut dz[n..]);
+    }
+
+    /// Clamps θ̂ into its box after an accepted step (an RK stage can
+    /// overshoot the discontinuous projection by O(h)).
+    fn post_step(&mut self, _t: f64, z: &mut [f64]) -> bool {
+        let n = self.nz;
+        let p = self.ctrl.theta_hat().len();
+        let Some(theta_box) = self.ctrl.projection_box().filter(|_| p > 0) else {
+            return false;
+        };
+        let th = &mut z[n..n + p];
+        if theta_box.contains(th) {
+            return false;
+        }
+        theta_box.clamp_in_place(th);
+        true
+    }
+}

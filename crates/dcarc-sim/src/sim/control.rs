@@ -1,0 +1,403 @@
+//! The controller kinds behind one small trait, as the loops run them.
+//!
+//! Each kind owns the core controller, its state and its output buffer, and
+//! translates the core's output into the run's [`Terms`]. The sampled loop
+//! calls the core's `step` — the function firmware calls — and the
+//! continuous loop its `evaluate`, whose rates are integrated with the plant.
+
+use super::observe::{BacksteppingTerms, Terms};
+use super::setup::{
+    BacksteppingController, DynBacksteppingOutput, DynBacksteppingState, DynController, DynOutput,
+    DynState, LoopController, Setup,
+};
+use super::SimError;
+use dcarc::backstepping::BacksteppingInput;
+use dcarc::nalgebra::Dyn;
+use dcarc::pid::{Pid, PidOutput, PidState};
+use dcarc::{ParamBox, StepInput};
+
+/// A controller with its state, as the loops drive it.
+pub(crate) trait Control {
+    /// Number of controller states integrated with the plant in continuous mode.
+    fn cstate_len(&self) -> usize;
+    /// Writes the controller states into `z` (continuous mode).
+    fn store(&self, z: &mut [f64]);
+    /// Reads the controller states from `z` (continuous mode).
+    fn load(&mut self, z: &[f64]);
+    /// The rates of the controller states after [`Control::evaluate`].
+    fn cstate_dot(&self, dz: &mut [f64]);
+    /// The continuous-time law at the plant state `x` (`[x | u]` with input
+    /// dynamics) and reference `y_d`, state unchanged.
+    fn evaluate(&mut self, t: f64, x: &[f64], y_d: &[f64], terms: &mut Terms);
+    /// One sampled-data step: the core's `step` (law and discrete update).
+    fn step(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        y_d: &[f64],
+        phi_d: Option<&[f64]>,
+        ts: f64,
+        terms: &mut Terms,
+    );
+    /// θ̂ (empty for PID).
+    fn theta_hat(&self) -> &[f64];
+    /// The box θ̂ is projected onto, if it is.
+    fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>>;
+    /// The Lyapunov function from the TRUE plant state `xs` (`e` its error,
+    /// `y_d` the reference at `t`): V_s (½z² for n = 1), V_st = V_s + ½z_u²
+    /// for backstepping, NaN for PID.
+    fn lyapunov(&mut self, setup: &Setup, t: f64, e: &[f64], xs: &[f64], y_d: &[f64]) -> f64;
+}
+
+/// Builds the running controller of `setup` from the initial plant state
+/// (`x` gets the input state `u(0)` appended for backstepping).
+pub(crate) fn start(
+    setup: &Setup,
+    x: &mut Vec<f64>,
+    y_d0: &[f64],
+) -> Result<Box<dyn Control>, SimError> {
+    let n = setup.plan.order();
+    let init = |e: dcarc::DesignError| SimError::InitialState(e.to_string());
+    if let Some(bs) = &setup.backstepping {
+        let ctrl = bs.controller.clone();
+        let state = ctrl
+            .initial_state(&setup.theta_hat0, x, &y_d0[..n])
+            .map_err(init)?;
+        let mut out = ctrl.new_output();
+        // u(0): given, or α(0) (z_u(0) = 0).
+        let u0 = match setup.plan.plant.input.as_ref().and_then(|i| i.u0) {
+            Some(u0) => u0,
+            None => {
+                let mut yd = vec![0.0; n + 2];
+                setup.reference.eval(0.0, &mut yd);
+                let input = BacksteppingInput {
+                    t: 0.0,
+                    x,
+                    u: 0.0,
+                    y_d: &yd,
+                    phi_d: None,
+                    phi_d_dot: None,
+                };
+                ctrl.evaluate(&state, &input, &mut out);
+                out.alpha
+            }
+        };
+        x.push(u0);
+        return Ok(Box::new(BacksteppingRun {
+            true_out: ctrl.new_output(),
+            ctrl,
+            state,
+            out,
+            n,
+        }));
+    }
+    Ok(match &setup.controller {
+        LoopController::Law(ctrl) => {
+            let state = ctrl
+                .initial_state(&setup.theta_hat0, x, &y_d0[..n])
+                .map_err(init)?;
+            Box::new(LawRun {
+                out: ctrl.new_output(),
+                ctrl: ctrl.clone(),
+                state,
+                projects: setup.projects(),
+            })
+        }
+        LoopController::Pid(pid) => Box::new(PidRun {
+            pid: *pid,
+            state: pid.initial_state(x[0]),
+            out: None,
+        }),
+    })
+}
+
+/// The ARC/DCARC family.
+struct LawRun {
+    ctrl: DynController,
+    state: DynState,
+    out: DynOutput,
+    projects: bool,
+}
+
+impl LawRun {
+    fn terms(&self, tm: &mut Terms) {
+        let out = &self.out;
+        tm.u = out.u;
+        tm.alpha = out.alpha;
+        tm.alpha_f = out.alpha_f;
+        tm.alpha_s1 = out.alpha_s1;
+        tm.alpha_s2 = out.alpha_s2;
+        tm.xi = out.xi;
+        tm.h = out.h;
+        tm.k_s1 = out.k_s1;
+        tm.delta_phi = out.delta_phi;
+        tm.status = out.status;
+        tm.tau.clear();
+        tm.tau.extend_from_slice(out.tau.as_slice());
+    }
+}
+
+/// θ̂ then x_c: the controller part of the continuous-mode ODE state.
+fn store_parts(theta_hat: &[f64], x_c: &[f64], z: &mut [f64]) {
+    let p = theta_hat.len();
+    z[..p].copy_from_slice(theta_hat);
+    z[p..].copy_from_slice(x_c);
+}
+
+fn load_parts(theta_hat: &mut [f64], x_c: &mut [f64], z: &[f64]) {
+    let p = theta_hat.len();
+    theta_hat.copy_from_slice(&z[..p]);
+    x_c.copy_from_slice(&z[p..]);
+}
+
+impl Control for LawRun {
+    fn cstate_len(&self) -> usize {
+        self.state.theta_hat.len() + self.state.x_c.len()
+    }
+
+    fn store(&self, z: &mut [f64]) {
+        store_parts(
+            self.state.theta_hat.as_slice(),
+            self.state.x_c.as_slice(),
+            z,
+        );
+    }
+
+    fn load(&mut self, z: &[f64]) {
+        let s = &mut self.state;
+        load_parts(s.theta_hat.as_mut_slice(), s.x_c.as_mut_slice(), z);
+    }
+
+    fn cstate_dot(&self, dz: &mut [f64]) {
+        store_parts(
+            self.out.theta_hat_dot.as_slice(),
+            self.out.x_c_dot.as_slice(),
+            dz,
+        );
+    }
+
+    fn evaluate(&mut self, t: f64, x: &[f64], y_d: &[f64], terms: &mut Terms) {
+        let input = StepInput {
+            t,
+            x,
+            y_d,
+            phi_d: None,
+        };
+        self.ctrl.evaluate(&self.state, &input, &mut self.out);
+        self.terms(terms);
+    }
+
+    fn step(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        y_d: &[f64],
+        phi_d: Option<&[f64]>,
+        ts: f64,
+        terms: &mut Terms,
+    ) {
+        let input = StepInput { t, x, y_d, phi_d };
+        self.ctrl.step(&mut self.state, &input, ts, &mut self.out);
+        self.terms(terms);
+    }
+
+    fn theta_hat(&self) -> &[f64] {
+        self.state.theta_hat.as_slice()
+    }
+
+    fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>> {
+        self.projects.then(|| self.ctrl.theta_box())
+    }
+
+    fn lyapunov(&mut self, setup: &Setup, _t: f64, e: &[f64], _xs: &[f64], _y_d: &[f64]) -> f64 {
+        setup.lyapunov_value(e, self.state.x_c.as_slice())
+    }
+}
+
+/// The PID baseline; its integral and filter states are the continuous states.
+struct PidRun {
+    pid: Pid<f64>,
+    state: PidState<f64>,
+    out: Option<PidOutput<f64>>,
+}
+
+impl PidRun {
+    fn terms(&mut self, o: PidOutput<f64>, tm: &mut Terms) {
+        tm.u = o.u;
+        tm.alpha = o.u_unsat;
+        tm.alpha_f = 0.0;
+        tm.alpha_s1 = o.p + o.i + o.d;
+        tm.alpha_s2 = 0.0;
+        tm.xi = -o.e;
+        tm.h = 0.0;
+        tm.k_s1 = 0.0;
+        tm.delta_phi = 0.0;
+        tm.status = o.status;
+        tm.tau.clear();
+        self.out = Some(o);
+    }
+}
+
+impl Control for PidRun {
+    fn cstate_len(&self) -> usize {
+        2
+    }
+
+    fn store(&self, z: &mut [f64]) {
+        z[0] = self.state.integral;
+        z[1] = self.state.x_f;
+    }
+
+    fn load(&mut self, z: &[f64]) {
+        self.state.integral = z[0];
+        self.state.x_f = z[1];
+    }
+
+    fn cstate_dot(&self, dz: &mut [f64]) {
+        let o = self.out.as_ref().expect("evaluated before use");
+        dz[0] = o.integral_dot;
+        dz[1] = o.x_f_dot;
+    }
+
+    fn evaluate(&mut self, _t: f64, x: &[f64], y_d: &[f64], terms: &mut Terms) {
+        let o = self.pid.evaluate(&self.state, x[0], y_d[0]);
+        self.terms(o, terms);
+    }
+
+    fn step(
+        &mut self,
+        _t: f64,
+        x: &[f64],
+        y_d: &[f64],
+        _phi_d: Option<&[f64]>,
+        ts: f64,
+        terms: &mut Terms,
+    ) {
+        let o = self.pid.step(&mut self.state, x[0], y_d[0], ts);
+        self.terms(o, terms);
+    }
+
+    fn theta_hat(&self) -> &[f64] {
+        &[]
+    }
+
+    fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>> {
+        None
+    }
+
+    fn lyapunov(&mut self, _: &Setup, _: f64, _: &[f64], _: &[f64], _: &[f64]) -> f64 {
+        f64::NAN
+    }
+}
+
+/// The §5 backstepping law; `true_out` is the law at the true state (for V_st).
+struct BacksteppingRun {
+    ctrl: BacksteppingController,
+    state: DynBacksteppingState,
+    out: DynBacksteppingOutput,
+    true_out: DynBacksteppingOutput,
+    n: usize,
+}
+
+impl BacksteppingRun {
+    fn input<'a>(&self, t: f64, x: &'a [f64], y_d: &'a [f64]) -> BacksteppingInput<'a, f64> {
+        BacksteppingInput {
+            t,
+            x: &x[..self.n],
+            u: x[self.n],
+            y_d,
+            phi_d: None,
+            phi_d_dot: None,
+        }
+    }
+
+    /// `u` is the plant's input state; `alpha…` are the α layer's (the desired u).
+    fn terms(&self, u: f64, tm: &mut Terms) {
+        let out = &self.out;
+        let a = &out.alpha_layer;
+        tm.u = u;
+        tm.alpha = out.alpha;
+        tm.alpha_f = a.alpha_f;
+        tm.alpha_s1 = a.alpha_s1;
+        tm.alpha_s2 = a.alpha_s2;
+        tm.xi = out.xi;
+        tm.h = a.h;
+        tm.k_s1 = a.k_s1;
+        tm.delta_phi = a.delta_phi;
+        tm.status = out.status;
+        tm.tau.clear();
+        tm.tau.extend_from_slice(out.tau.as_slice());
+        tm.backstepping = Some(BacksteppingTerms {
+            v: out.v,
+            v_f: out.v_f,
+            v_s1: out.v_s1,
+            v_s2: out.v_s2,
+            v_s3: out.v_s3,
+            z_u: out.z_u,
+        });
+    }
+}
+
+impl Control for BacksteppingRun {
+    fn cstate_len(&self) -> usize {
+        self.state.theta_hat.len() + self.state.x_c.len()
+    }
+
+    fn store(&self, z: &mut [f64]) {
+        store_parts(
+            self.state.theta_hat.as_slice(),
+            self.state.x_c.as_slice(),
+            z,
+        );
+    }
+
+    fn load(&mut self, z: &[f64]) {
+        let s = &mut self.state;
+        load_parts(s.theta_hat.as_mut_slice(), s.x_c.as_mut_slice(), z);
+    }
+
+    fn cstate_dot(&self, dz: &mut [f64]) {
+        let (th, xc) = (&self.out.theta_hat_dot, &self.out.alpha_layer.x_c_dot);
+        store_parts(th.as_slice(), xc.as_slice(), dz);
+    }
+
+    fn evaluate(&mut self, t: f64, x: &[f64], y_d: &[f64], terms: &mut Terms) {
+        let input = self.input(t, x, y_d);
+        self.ctrl.evaluate(&self.state, &input, &mut self.out);
+        self.terms(x[self.n], terms);
+    }
+
+    fn step(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        y_d: &[f64],
+        _phi_d: Option<&[f64]>,
+        ts: f64,
+        terms: &mut Terms,
+    ) {
+        // The discrete step: the held v_k carries v_s3 of the clamped update.
+        let input = self.input(t, x, y_d);
+        self.ctrl.step(&mut self.state, &input, ts, &mut self.out);
+        self.terms(x[self.n], terms);
+    }
+
+    fn theta_hat(&self) -> &[f64] {
+        self.state.theta_hat.as_slice()
+    }
+
+    fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>> {
+        Some(self.ctrl.theta_box())
+    }
+
+    fn lyapunov(&mut self, setup: &Setup, t: f64, e: &[f64], xs: &[f64], y_d: &[f64]) -> f64 {
+        let input = self.input(t, xs, y_d);
+        self.ctrl.evaluate(&self.state, &input, &mut self.true_out);
+        let z_u = if self.true_out.is_ok() {
+            self.true_out.z_u
+        } else {
+            f64::NAN
+        };
+        setup.lyapunov_value(e, self.state.x_c.as_slice()) + 0.5 * z_u * z_u
+    }
+}

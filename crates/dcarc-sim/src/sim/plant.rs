@@ -1,0 +1,108 @@
+//! The true plant of a run and the plant-only ODE of a sample interval.
+
+use crate::integrate::OdeSystem;
+use crate::noise::Disturbance;
+use crate::regressor::{Catalogue, TermSpec};
+
+/// The true plant `x⁽ⁿ⁾ = φ(x)ᵀθ + Δ(x,t) + u` in normal form (22),
+/// optionally with first-order input dynamics (43).
+#[derive(Debug, Clone)]
+pub struct Plant {
+    regressor: Catalogue,
+    theta: Vec<f64>,
+    disturbance: Disturbance,
+    phi: Vec<f64>,
+    input: Option<InputLayer>,
+}
+
+/// The true input layer (43): `u̇ = φ_u(x,u)ᵀθ + Δ_u(x,t) + v`.
+#[derive(Debug, Clone)]
+struct InputLayer {
+    terms: Vec<TermSpec>,
+    disturbance: Disturbance,
+}
+
+impl Plant {
+    /// Builds the plant from its regressor, true θ and Δ.
+    pub fn new(regressor: Catalogue, theta: Vec<f64>, disturbance: Disturbance) -> Self {
+        let p = theta.len();
+        Self {
+            regressor,
+            theta,
+            disturbance,
+            phi: vec![0.0; p],
+            input: None,
+        }
+    }
+
+    /// Adds the input dynamics (43): the plant state becomes `[x | u]` and
+    /// the input of [`Plant::state_derivative`] is `v`.
+    pub fn with_input_dynamics(mut self, terms: Vec<TermSpec>, disturbance: Disturbance) -> Self {
+        self.input = Some(InputLayer { terms, disturbance });
+        self
+    }
+
+    /// `true` when the plant has input dynamics (state `[x | u]`).
+    pub fn has_input_dynamics(&self) -> bool {
+        self.input.is_some()
+    }
+
+    /// The derivative of the whole plant state `s` under the input `w`:
+    /// `s = x`, `w = u` for (22); `s = [x | u]`, `w = v` with input dynamics (43).
+    #[inline]
+    pub fn state_derivative(&mut self, t: f64, s: &[f64], w: f64, ds: &mut [f64]) {
+        let Some(inp) = &self.input else {
+            return self.derivative(t, s, w, ds);
+        };
+        let n = s.len() - 1;
+        let (x, u) = (&s[..n], s[n]);
+        let mut u_dot = w + inp.disturbance.eval(t, x);
+        for (term, th) in inp.terms.iter().zip(&self.theta) {
+            u_dot += term.eval_xu(x, u) * th;
+        }
+        self.derivative(t, x, u, &mut ds[..n]);
+        ds[n] = u_dot;
+    }
+
+    /// Order n.
+    pub fn order(&self) -> usize {
+        self.regressor.max_state_index().max(1)
+    }
+
+    /// True parameters θ.
+    pub fn theta(&self) -> &[f64] {
+        &self.theta
+    }
+
+    /// `x⁽ⁿ⁾ = φ(x)ᵀθ + Δ(x,t) + u`.
+    #[inline]
+    pub fn highest_derivative(&mut self, t: f64, x: &[f64], u: f64) -> f64 {
+        self.regressor.eval(x, &mut self.phi);
+        let mut acc = u + self.disturbance.eval(t, x);
+        for (p, th) in self.phi.iter().zip(&self.theta) {
+            acc += p * th;
+        }
+        acc
+    }
+
+    /// `dx = [x_2, …, x_n, x⁽ⁿ⁾]`.
+    #[inline]
+    pub fn derivative(&mut self, t: f64, x: &[f64], u: f64, dx: &mut [f64]) {
+        let n = x.len();
+        dx[..n - 1].copy_from_slice(&x[1..n]);
+        dx[n - 1] = self.highest_derivative(t, x, u);
+    }
+}
+
+/// Plant-only ODE under a held input (sampled mode).
+pub(super) struct HeldPlant<'a> {
+    pub(super) plant: &'a mut Plant,
+    pub(super) u: f64,
+}
+
+impl OdeSystem for HeldPlant<'_> {
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
+        // `u` is the held input of the plant: u, or v with input dynamics.
+        self.plant.state_derivative(t, x, self.u, dx);
+    }
+}
