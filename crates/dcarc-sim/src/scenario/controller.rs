@@ -23,14 +23,47 @@ pub(super) fn resolve_controller(
     pl: &PlantPlan,
 ) -> Result<(ControllerPlan, Option<InputPlan>), FieldError> {
     let n = pl.order;
-    let p = pl.theta.len();
-    let need = |field: &str| {
-        FieldError::new(
-            format!("controller.{field}"),
-            "(missing)",
-            format!("required for law = {:?}", c.law).to_lowercase(),
-        )
+    check_pid_table(c, n)?;
+    let (k, epsilon) = check_gains(c, pl.theta.len())?;
+    check_delta_phi(c, n)?;
+    check_structure(c, n)?;
+    check_start_and_limits(c, pl)?;
+    let input = check_backstepping(c, spec)?;
+    if c.law == LawKind::Pid {
+        return Ok((ControllerPlan::Pid(resolve_pid(c, n)?), input));
+    }
+    let law = resolve_law(c, pl, k, epsilon)?;
+    if c.law != LawKind::DcarcBackstepping {
+        return Ok((ControllerPlan::Law(law), input));
+    }
+    let plan = BacksteppingPlan {
+        alpha: law,
+        epsilon_u: c.epsilon_u.unwrap_or(f64::NAN),
+        k_su: c.k_su,
+        robust_u: robust_form(c.robust_u.unwrap_or_default()),
+        h_u_bound: h_bound(c.h_u_bound.unwrap_or_default(), c.h_u_given),
+        delta_phi_u3: c.delta_phi_u3.unwrap_or(0.0),
+        delta_phi_u4: c.delta_phi_u4.unwrap_or(0.0),
+        d_1: c.d_1,
+        d_2: c.d_2,
+        d_3: c.d_3,
+        alpha_s_xi_bound: c.alpha_s_xi_bound,
+        partials: c.partials_method(),
     };
+    Ok((ControllerPlan::Backstepping(plan), input))
+}
+
+/// `controller.X (missing): required for law = …`.
+fn need(c: &ControllerSpec, field: &str) -> FieldError {
+    FieldError::new(
+        format!("controller.{field}"),
+        "(missing)",
+        format!("required for law = {:?}", c.law).to_lowercase(),
+    )
+}
+
+/// `[controller.pid]` and the keys PID does not use.
+fn check_pid_table(c: &ControllerSpec, n: usize) -> Result<(), FieldError> {
     let forbid = |field: &str| {
         FieldError::new(
             format!("controller.{field}"),
@@ -49,7 +82,7 @@ pub(super) fn resolve_controller(
             }
         }
         let Some(ps) = &c.pid else {
-            return Err(need("pid"));
+            return Err(need(c, "pid"));
         };
         if n > 2 {
             return Err(FieldError::new(
@@ -102,15 +135,20 @@ pub(super) fn resolve_controller(
             "only used by law = \"pid\"",
         ));
     }
+    Ok(())
+}
+
+/// `k`, `ε`, `k_s1`, Γ and `h_given`; returns `(k, ε)` (1 for PID, which uses neither).
+fn check_gains(c: &ControllerSpec, p: usize) -> Result<(f64, f64), FieldError> {
     let k = if c.law == LawKind::Pid {
         1.0
     } else {
-        c.k.ok_or_else(|| need("k"))?
+        c.k.ok_or_else(|| need(c, "k"))?
     };
     let epsilon = if c.law == LawKind::Pid {
         1.0
     } else {
-        c.epsilon.ok_or_else(|| need("epsilon"))?
+        c.epsilon.ok_or_else(|| need(c, "epsilon"))?
     };
     positive("controller.k", k)?;
     positive("controller.epsilon", epsilon)?;
@@ -118,7 +156,7 @@ pub(super) fn resolve_controller(
         positive("controller.k_s1", k)?;
     }
     if c.law != LawKind::Pid {
-        let gamma = c.gamma.as_ref().ok_or_else(|| need("gamma"))?;
+        let gamma = c.gamma.as_ref().ok_or_else(|| need(c, "gamma"))?;
         len("controller.gamma", gamma, p, "one per parameter")?;
         each("controller.gamma", gamma, non_negative)?;
     }
@@ -140,6 +178,11 @@ pub(super) fn resolve_controller(
         }
         _ => {}
     }
+    Ok((k, epsilon))
+}
+
+/// δ_φ (10)/(23): the option, its constant and the catalogue's region margin.
+fn check_delta_phi(c: &ControllerSpec, n: usize) -> Result<(), FieldError> {
     match (&c.delta_phi, &c.delta_phi_value) {
         (DeltaPhiSpec::Constant, None) => {
             return Err(FieldError::new(
@@ -180,6 +223,12 @@ pub(super) fn resolve_controller(
         len("controller.region_margin", m, n, "one per state")?;
         each("controller.region_margin", m, non_negative)?;
     }
+    Ok(())
+}
+
+/// The normal form's `L̄` (25), compensator (24), `Q_ξ` (30) and `k_Q` (34).
+fn check_structure(c: &ControllerSpec, n: usize) -> Result<(), FieldError> {
+    let nc = c.compensator.len();
     match (&c.l_bar, n) {
         (None, 1) => {}
         (None, _) => {
@@ -267,6 +316,12 @@ pub(super) fn resolve_controller(
     if let Some(kq) = c.k_q {
         positive("controller.k_q", kq)?;
     }
+    Ok(())
+}
+
+/// θ̂(0) inside the box and the actuator limits.
+fn check_start_and_limits(c: &ControllerSpec, pl: &PlantPlan) -> Result<(), FieldError> {
+    let p = pl.theta.len();
     if let Some(th) = &c.theta_hat0 {
         len("controller.theta_hat0", th, p, "one per parameter")?;
         each("controller.theta_hat0", th, finite)?;
@@ -296,30 +351,7 @@ pub(super) fn resolve_controller(
             ));
         }
     }
-
-    let input = check_backstepping(c, spec)?;
-    if c.law == LawKind::Pid {
-        return Ok((ControllerPlan::Pid(resolve_pid(c, n)?), input));
-    }
-    let law = resolve_law(c, pl, k, epsilon)?;
-    if c.law != LawKind::DcarcBackstepping {
-        return Ok((ControllerPlan::Law(law), input));
-    }
-    let plan = BacksteppingPlan {
-        alpha: law,
-        epsilon_u: c.epsilon_u.unwrap_or(f64::NAN),
-        k_su: c.k_su,
-        robust_u: robust_form(c.robust_u.unwrap_or_default()),
-        h_u_bound: h_bound(c.h_u_bound.unwrap_or_default(), c.h_u_given),
-        delta_phi_u3: c.delta_phi_u3.unwrap_or(0.0),
-        delta_phi_u4: c.delta_phi_u4.unwrap_or(0.0),
-        d_1: c.d_1,
-        d_2: c.d_2,
-        d_3: c.d_3,
-        alpha_s_xi_bound: c.alpha_s_xi_bound,
-        partials: c.partials_method(),
-    };
-    Ok((ControllerPlan::Backstepping(plan), input))
+    Ok(())
 }
 
 fn robust_form(f: RobustFormSpec) -> RobustForm {
