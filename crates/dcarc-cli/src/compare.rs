@@ -3,10 +3,7 @@
 //! and parameter sweeps that can be sharded over a batch scheduler.
 
 use crate::output::{write_atomic, OutputDir};
-use crate::plot::{
-    render_bars_png, render_bars_svg, render_heatmap_png, render_heatmap_svg, render_png,
-    render_svg, BarChart, Figure, HeatMap, LineStyle, Panel, Series,
-};
+use crate::plot::{render, BarChart, Figure, HeatMap, LineStyle, Panel, Series};
 use anyhow::{bail, Context, Result};
 use base64::Engine;
 use dcarc_sim::sim::{Recording, Setup};
@@ -334,8 +331,8 @@ pub fn compare(
             .collect();
         let fig = overlay(&study, ki, &list)?;
         let name = format!("overlay_{ki}");
-        render_png(&fig, &dir.file(&format!("{name}.png")), 1200, 1000)?;
-        render_svg(&fig, &dir.file(&format!("{name}.svg")), 1200, 1000)?;
+        render(&fig, &dir.file(&format!("{name}.png")), 1200, 1000)?;
+        render(&fig, &dir.file(&format!("{name}.svg")), 1200, 1000)?;
         figures.push((format!("Condition “{}”", k.name), format!("{name}.png")));
     }
     // Bar charts of the main metrics.
@@ -379,8 +376,8 @@ pub fn compare(
             }),
             log_y: log,
         };
-        render_bars_png(&chart, &dir.file(&format!("bars_{metric}.png")), 1000, 600)?;
-        render_bars_svg(&chart, &dir.file(&format!("bars_{metric}.svg")), 1000, 600)?;
+        render(&chart, &dir.file(&format!("bars_{metric}.png")), 1000, 600)?;
+        render(&chart, &dir.file(&format!("bars_{metric}.svg")), 1000, 600)?;
         figures.push((format!("Bar chart: {metric}"), format!("bars_{metric}.png")));
     }
 
@@ -562,8 +559,8 @@ fn heatmaps(dir: &OutputDir, meta: &SweepMeta, rows: &[JobResult]) -> Result<Vec
             .chars()
             .map(|ch| if ch.is_ascii_alphanumeric() { ch } else { '_' })
             .collect();
-        render_heatmap_png(&map, &dir.file(&format!("heatmap_{safe}.png")), 900, 700)?;
-        render_heatmap_svg(&map, &dir.file(&format!("heatmap_{safe}.svg")), 900, 700)?;
+        render(&map, &dir.file(&format!("heatmap_{safe}.png")), 900, 700)?;
+        render(&map, &dir.file(&format!("heatmap_{safe}.svg")), 900, 700)?;
         files.push(format!("heatmap_{safe}.png"));
     }
     Ok(files)

@@ -2,7 +2,7 @@
 //! and the plots.
 
 use crate::output::{write_atomic, OutputDir};
-use crate::plot::{render_png, render_svg, Figure, LineStyle, Panel, Series};
+use crate::plot::{render, Figure, LineStyle, Panel, Series};
 use anyhow::{Context, Result};
 use dcarc_sim::scenario::Mode;
 use dcarc_sim::sim::{simulate, Decimated, Observer, Recording, Row, RunSummary, Setup, SimError};
@@ -465,8 +465,8 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
     let fig = figure(&scenario, &setup, &dec.rec);
     // About 280 px per panel, so that a seven-panel backstepping figure stays readable.
     let height = (280 * fig.panels.len() as u32 + 160).max(1000);
-    render_png(&fig, &dir.file("plot.png"), 1200, height)?;
-    render_svg(&fig, &dir.file("plot.svg"), 1200, height)?;
+    render(&fig, &dir.file("plot.png"), 1200, height)?;
+    render(&fig, &dir.file("plot.svg"), 1200, height)?;
     let target = dir.commit()?;
     if !quiet {
         print_summary(&summary, &target);

@@ -1,0 +1,454 @@
+//! Axis ranges, ticks and tick labels: what counts as a drawable value, padded ranges, "nice"
+//! linear and logarithmic ticks, labelled cells, and the coordinate that carries them into a
+//! plotters chart with the house grid style.
+
+use plotters::chart::{ChartContext, MeshStyle};
+use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, Ranged, ValueFormatter};
+use plotters::prelude::*;
+
+use super::style::{font, text_width, Sizes};
+
+/// Values whose magnitude exceeds this are treated like non-finite values.
+const MAX_ABS_VALUE: f64 = 1e300;
+
+/// A value that can be placed on an axis.
+pub(super) fn usable(v: f64) -> bool {
+    v.is_finite() && v.abs() <= MAX_ABS_VALUE
+}
+
+/// Maps a data value to axis space (`log10` on a log axis); `None` if it cannot be drawn.
+pub(super) fn to_axis(v: f64, log: bool) -> Option<f64> {
+    if !usable(v) {
+        None
+    } else if log {
+        (v > 0.0).then(|| v.log10())
+    } else {
+        Some(v)
+    }
+}
+
+/// Min and max of the usable values.
+pub(super) fn min_max<I: IntoIterator<Item = f64>>(it: I) -> Option<(f64, f64)> {
+    it.into_iter()
+        .filter(|v| usable(*v))
+        .fold(None, |acc, v| match acc {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
+}
+
+/// Axis range around `[lo, hi]` padded by `pad` (fraction of the span) on each side; constant
+/// data get a range around the value and no data gets `[0, 1]`.
+pub(super) fn padded_range(data: Option<(f64, f64)>, pad_lo: f64, pad_hi: f64) -> (f64, f64) {
+    let Some((lo, hi)) = data else {
+        return (0.0, 1.0);
+    };
+    let span = hi - lo;
+    let mag = lo.abs().max(hi.abs());
+    if span <= mag * 1e-10 || span <= 1e-200 {
+        let d = if mag > 1e-200 { mag * 0.05 } else { 1.0 };
+        return (lo - d, hi + d);
+    }
+    (lo - span * pad_lo, hi + span * pad_hi)
+}
+
+/// A tick with its label.
+#[derive(Debug, Clone)]
+pub(super) struct Tick {
+    /// Position in axis space.
+    pub(super) pos: f64,
+    /// Text drawn at the tick.
+    pub(super) label: String,
+}
+
+/// Ticks of one axis: labelled (bold grid) and unlabelled (light grid) key points.
+#[derive(Debug, Clone)]
+pub(super) struct Ticks {
+    /// Labelled ticks, in increasing position.
+    pub(super) major: Vec<Tick>,
+    /// Positions of the unlabelled ticks.
+    pub(super) minor: Vec<f64>,
+}
+
+impl Ticks {
+    /// Positions of the labelled ticks.
+    pub(super) fn positions(&self) -> Vec<f64> {
+        self.major.iter().map(|t| t.pos).collect()
+    }
+
+    /// The label of the tick at `v` (or `v` formatted compactly if there is none).
+    fn label(&self, v: f64) -> String {
+        self.major
+            .iter()
+            .find(|t| (t.pos - v).abs() <= 1e-12 * (1.0 + v.abs()))
+            .map(|t| t.label.clone())
+            .unwrap_or_else(|| fmt_compact(v))
+    }
+
+    /// Width in pixels of the widest label at font size `size`.
+    pub(super) fn max_label_width(&self, size: f64) -> f64 {
+        self.major
+            .iter()
+            .map(|t| text_width(&t.label, size))
+            .fold(0.0, f64::max)
+    }
+
+    /// A linear coordinate over `[lo, hi]` with these ticks and their labels.
+    pub(super) fn axis(self, lo: f64, hi: f64) -> TickAxis {
+        TickAxis {
+            lo,
+            hi,
+            ticks: self,
+        }
+    }
+}
+
+/// A linear axis with explicit tick (bold grid, labelled) and minor (light grid) positions.
+pub(super) struct TickAxis {
+    lo: f64,
+    hi: f64,
+    ticks: Ticks,
+}
+
+impl Ranged for TickAxis {
+    type FormatOption = NoDefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        let span = self.hi - self.lo;
+        let (a, b) = (f64::from(limit.0), f64::from(limit.1));
+        if !(span > 0.0 && span.is_finite() && value.is_finite()) {
+            return ((a + b) / 2.0) as i32;
+        }
+        let px = a + (value - self.lo) / span * (b - a);
+        // Keep far-away points at a sane distance so that no line becomes absurdly long.
+        let reach = 4.0 * (b - a).abs() + 100.0;
+        px.clamp(a.min(b) - reach, a.max(b) + reach).round() as i32
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.ticks.minor.clone()
+        } else {
+            self.ticks.positions()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.lo..self.hi
+    }
+}
+
+impl ValueFormatter<f64> for TickAxis {
+    fn format(value: &f64) -> String {
+        fmt_compact(*value)
+    }
+
+    fn format_ext(&self, value: &f64) -> String {
+        self.ticks.label(*value)
+    }
+}
+
+/// A "nice" step (1, 2 or 5 × 10^k) giving about `target` intervals over `span`; the second
+/// value is the number of minor intervals per step.
+fn nice_step(span: f64, target: usize) -> (f64, usize) {
+    let raw = span / target.max(1) as f64;
+    let mag = 10f64.powf(raw.log10().floor());
+    let r = raw / mag;
+    if r <= 1.5 {
+        (mag, 5)
+    } else if r <= 3.0 {
+        (2.0 * mag, 4)
+    } else if r <= 7.0 {
+        (5.0 * mag, 5)
+    } else {
+        (10.0 * mag, 5)
+    }
+}
+
+/// Formats a tick value given the tick step.
+fn fmt_tick(v: f64, step: f64) -> String {
+    if v == 0.0 || v.abs() < step * 1e-9 {
+        return "0".to_string();
+    }
+    let mag = v.abs().log10().floor();
+    let step_mag = step.log10().floor();
+    if v.abs() >= 1e5 || v.abs() < 1e-3 {
+        let digits = (mag - step_mag).clamp(0.0, 8.0) as usize;
+        let s = format!("{:.*e}", digits, v);
+        return tidy_exp(&s);
+    }
+    let decimals = (-step_mag).clamp(0.0, 10.0) as usize;
+    format!("{:.*}", decimals, v)
+}
+
+/// Rewrites Rust's `1.5e-5` exponent notation as `1.5e-5` / `2e3` (drops a trailing `.0`).
+fn tidy_exp(s: &str) -> String {
+    match s.split_once('e') {
+        Some((m, e)) => {
+            let m = if m.contains('.') {
+                m.trim_end_matches('0').trim_end_matches('.')
+            } else {
+                m
+            };
+            format!("{m}e{e}")
+        }
+        None => s.to_string(),
+    }
+}
+
+/// Compact value formatting with about three significant digits.
+pub(super) fn fmt_compact(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 {
+        return "0".to_string();
+    }
+    let a = v.abs();
+    if !(1e-2..1e5).contains(&a) {
+        return tidy_exp(&format!("{v:.2e}"));
+    }
+    let decimals = (2.0 - a.log10().floor()).clamp(0.0, 4.0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// Ticks for a linear axis over `[lo, hi]` with about `target` intervals.
+pub(super) fn linear_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
+    let fallback = || Ticks {
+        major: [lo, hi]
+            .iter()
+            .map(|&v| Tick {
+                pos: v,
+                label: fmt_compact(v),
+            })
+            .collect(),
+        minor: vec![],
+    };
+    let span = hi - lo;
+    if !(span.is_finite() && span > 0.0) {
+        return fallback();
+    }
+    let (step, minor_div) = nice_step(span, target);
+    if !(step.is_finite() && step > 0.0) {
+        return fallback();
+    }
+    let k0 = (lo / step).ceil();
+    let k1 = (hi / step).floor();
+    if !(k0.is_finite() && k1.is_finite()) || k1 < k0 || k1 - k0 > 200.0 {
+        return fallback();
+    }
+    let mut major: Vec<Tick> = Vec::new();
+    for i in 0..=((k1 - k0) as usize) {
+        let mut v = (k0 + i as f64) * step;
+        if v.abs() < step * 1e-9 {
+            v = 0.0;
+        }
+        if v < lo || v > hi || major.last().is_some_and(|t| t.pos >= v) {
+            continue;
+        }
+        major.push(Tick {
+            pos: v,
+            label: fmt_tick(v, step),
+        });
+    }
+    if major.is_empty() {
+        return fallback();
+    }
+    let mstep = step / minor_div as f64;
+    let m0 = (lo / mstep).ceil();
+    let m1 = (hi / mstep).floor();
+    let mut minor = Vec::new();
+    if m0.is_finite() && m1.is_finite() && m1 >= m0 && m1 - m0 < 2000.0 {
+        for i in 0..=((m1 - m0) as usize) {
+            let v = (m0 + i as f64) * mstep;
+            if v >= lo && v <= hi {
+                minor.push(v);
+            }
+        }
+    }
+    Ticks { major, minor }
+}
+
+/// Superscript rendering of an integer exponent.
+fn superscript(k: i64) -> String {
+    k.to_string()
+        .chars()
+        .map(|c| match c {
+            '-' => '⁻',
+            '0' => '⁰',
+            '1' => '¹',
+            '2' => '²',
+            '3' => '³',
+            '4' => '⁴',
+            '5' => '⁵',
+            '6' => '⁶',
+            '7' => '⁷',
+            '8' => '⁸',
+            '9' => '⁹',
+            other => other,
+        })
+        .collect()
+}
+
+fn fmt_pow10(k: i64) -> String {
+    match k {
+        -2..=3 => fmt_compact(10f64.powi(k as i32)),
+        _ => format!("10{}", superscript(k)),
+    }
+}
+
+/// Ticks for a log axis; `lo` and `hi` are `log10` of the range ends.
+fn log_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
+    let d0 = lo.ceil();
+    let d1 = hi.floor();
+    if hi - lo >= 1.0 && d1 >= d0 && d1 - d0 < 2.0 && hi - lo < 4.0 {
+        // One or two decades: label 1, 2 and 5 times each power of ten.
+        let mut major = Vec::new();
+        let mut minor = Vec::new();
+        let mut k = lo.floor();
+        while k <= hi {
+            for m in 1..10 {
+                let pos = k + f64::from(m).log10();
+                if pos < lo || pos > hi {
+                    continue;
+                }
+                if matches!(m, 1 | 2 | 5) {
+                    major.push(Tick {
+                        pos,
+                        label: fmt_compact(f64::from(m) * 10f64.powf(k)),
+                    });
+                } else {
+                    minor.push(pos);
+                }
+            }
+            k += 1.0;
+        }
+        return Ticks { major, minor };
+    }
+    if hi - lo >= 1.0 && d1 >= d0 {
+        let ndec = (d1 - d0) as usize + 1;
+        let stride = ndec.div_ceil(target.max(1)).max(1);
+        let mut major = Vec::new();
+        let mut minor = Vec::new();
+        for i in 0..ndec {
+            let k = d0 + i as f64;
+            if i % stride == 0 {
+                major.push(Tick {
+                    pos: k,
+                    label: fmt_pow10(k as i64),
+                });
+            } else {
+                minor.push(k);
+            }
+        }
+        if stride == 1 && ndec <= 40 {
+            let mut k = lo.floor();
+            while k <= hi {
+                for m in 2..10 {
+                    let p = k + f64::from(m).log10();
+                    if p >= lo && p <= hi {
+                        minor.push(p);
+                    }
+                }
+                k += 1.0;
+            }
+        }
+        return Ticks { major, minor };
+    }
+    // Less than a decade: linear ticks in value space, placed at their logarithm.
+    let (vlo, vhi) = (10f64.powf(lo), 10f64.powf(hi));
+    let lin = linear_ticks(vlo, vhi, target.min(5));
+    Ticks {
+        major: lin
+            .major
+            .into_iter()
+            .filter(|t| t.pos > 0.0)
+            .map(|t| Tick {
+                pos: t.pos.log10().clamp(lo, hi),
+                label: t.label,
+            })
+            .collect(),
+        minor: lin
+            .minor
+            .into_iter()
+            .filter(|v| *v > 0.0)
+            .map(|v| v.log10().clamp(lo, hi))
+            .collect(),
+    }
+}
+
+/// Ticks for a log axis when `log`, else linear ones, over `[lo, hi]` (axis space).
+pub(super) fn axis_ticks(lo: f64, hi: f64, log: bool, target: usize) -> Ticks {
+    if log {
+        log_ticks(lo, hi, target)
+    } else {
+        linear_ticks(lo, hi, target)
+    }
+}
+
+/// Ticks at the centres of `labels.len()` unit cells (cell `i` spans `[i, i + 1)`), labelled in
+/// order and thinned to every `stride`-th cell so that at most `max` labels are shown.
+pub(super) fn cell_ticks(labels: Vec<String>, max: usize) -> Ticks {
+    let stride = labels.len().div_ceil(max.max(1)).max(1);
+    Ticks {
+        major: labels
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| i % stride == 0)
+            .map(|(i, label)| Tick {
+                pos: i as f64 + 0.5,
+                label,
+            })
+            .collect(),
+        minor: vec![],
+    }
+}
+
+/// Starts configuring the mesh of `chart` in the house style: tick labels at `sz.tick`, axis
+/// descriptions at `sz.label`, a faint bold and a fainter light grid, grey axes. Tick labels
+/// come from the axes themselves ([`TickAxis`]).
+pub(super) fn styled_mesh<'a, 'b, DB, X, Y>(
+    chart: &'b mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    sz: &Sizes,
+) -> MeshStyle<'a, 'b, X, Y, DB>
+where
+    DB: DrawingBackend,
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let mut mesh = chart.configure_mesh();
+    mesh.label_style(font(sz.tick))
+        .axis_desc_style(font(sz.label))
+        .bold_line_style(BLACK.mix(0.18).stroke_width(1))
+        .light_line_style(BLACK.mix(0.06).stroke_width(1))
+        .axis_style(BLACK.mix(0.6));
+    mesh
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_and_ranges() {
+        assert_eq!(padded_range(None, 0.05, 0.05), (0.0, 1.0));
+        let (lo, hi) = padded_range(Some((2.0, 2.0)), 0.05, 0.05);
+        assert!(lo < 2.0 && hi > 2.0);
+        let (lo, hi) = padded_range(Some((0.0, 10.0)), 0.05, 0.05);
+        assert!((lo + 0.5).abs() < 1e-12 && (hi - 10.5).abs() < 1e-12);
+        let t = linear_ticks(0.0, 10.0, 5);
+        assert_eq!(t.positions(), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
+        let t = log_ticks(-3.0, 1.0, 8);
+        assert_eq!(t.positions(), vec![-3.0, -2.0, -1.0, 0.0, 1.0]);
+        assert_eq!(t.major[1].label, "0.01");
+        assert_eq!(t.major[0].label, "10⁻³");
+        assert_eq!(fmt_compact(0.000123), "1.23e-4");
+        assert_eq!(fmt_compact(12.5), "12.5");
+    }
+}

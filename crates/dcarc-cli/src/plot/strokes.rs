@@ -1,0 +1,270 @@
+//! Turning a series into strokes: splitting it into drawable runs, min/max decimation, dash
+//! patterns, and stroking pixel polylines without the rasteriser's spikes at sharp turns.
+
+use anyhow::{bail, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::axes::{to_axis, usable};
+use super::figure::Series;
+use super::style::Sizes;
+
+/// Upper bound on the number of points drawn for one series (after decimation).
+pub const MAX_DRAWN_POINTS: usize = 4000;
+
+/// When a series has more finite runs than this, gaps are ignored (drawn as one line).
+const MAX_SEGMENTS: usize = 1000;
+
+/// How a series' line is stroked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LineStyle {
+    /// A continuous line.
+    #[default]
+    Solid,
+    /// Long dashes (e.g. for envelopes, bounds or reference values).
+    Dashed,
+    /// Short dots.
+    Dotted,
+}
+
+impl LineStyle {
+    /// The `(on, off)` dash lengths in pixels for a line `stroke` pixels wide (`None`: solid).
+    pub(super) fn dash(self, stroke: u32, sz: &Sizes) -> Option<(i32, i32)> {
+        match self {
+            LineStyle::Solid => None,
+            LineStyle::Dashed => Some((sz.px(9.0).max(2), sz.px(6.0).max(2))),
+            LineStyle::Dotted => Some((stroke as i32, (2 * stroke as i32 + 1).max(3))),
+        }
+    }
+}
+
+/// Strokes a polyline given in backend pixels, optionally dashed (`(on, off)` lengths in
+/// pixels). The path is split at sharp turns: plotters' thick-line rasteriser joins segments by
+/// intersecting their offset edges, which shoots long spikes at near-reversals (common in dense,
+/// decimated data).
+pub(super) fn stroke_path<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    pts: &[(i32, i32)],
+    style: ShapeStyle,
+    dash: Option<(i32, i32)>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let mut path: Vec<(i32, i32)> = Vec::with_capacity(pts.len());
+    for &q in pts {
+        if path.last() != Some(&q) {
+            path.push(q);
+        }
+    }
+    if path.len() < 2 {
+        return Ok(());
+    }
+    let pieces = match dash {
+        None => vec![path],
+        Some((on, off)) => dash_pieces(&path, f64::from(on.max(1)), f64::from(off.max(1))),
+    };
+    for piece in &pieces {
+        for part in split_at_sharp_turns(piece) {
+            area.draw(&PathElement::new(part, style))?;
+        }
+    }
+    Ok(())
+}
+
+/// Cuts a pixel polyline into the "on" pieces of an `on`/`off` dash pattern.
+fn dash_pieces(path: &[(i32, i32)], on: f64, off: f64) -> Vec<Vec<(i32, i32)>> {
+    let round = |p: (f64, f64)| (p.0.round() as i32, p.1.round() as i32);
+    let mut pieces = Vec::new();
+    let mut current = vec![path[0]];
+    let mut is_on = true;
+    let mut left = on;
+    for w in path.windows(2) {
+        let a = (f64::from(w[0].0), f64::from(w[0].1));
+        let b = (f64::from(w[1].0), f64::from(w[1].1));
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let mut done = 0.0;
+        while len - done > 1e-9 {
+            let step = left.min(len - done);
+            done += step;
+            left -= step;
+            let f = done / len;
+            let q = round((a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f));
+            if is_on && current.last() != Some(&q) {
+                current.push(q);
+            }
+            if left <= 1e-9 {
+                if is_on {
+                    if current.len() >= 2 {
+                        pieces.push(std::mem::take(&mut current));
+                    }
+                    current.clear();
+                    left = off;
+                } else {
+                    current = vec![q];
+                    left = on;
+                }
+                is_on = !is_on;
+            }
+        }
+    }
+    if is_on && current.len() >= 2 {
+        pieces.push(current);
+    }
+    pieces
+}
+
+/// Splits a pixel polyline where it turns by more than 60°.
+fn split_at_sharp_turns(path: &[(i32, i32)]) -> Vec<Vec<(i32, i32)>> {
+    let mut parts = Vec::new();
+    if path.len() < 2 {
+        return parts;
+    }
+    let mut current = vec![path[0]];
+    for i in 1..path.len() {
+        current.push(path[i]);
+        if i + 1 < path.len() {
+            let d1 = (
+                f64::from(path[i].0 - path[i - 1].0),
+                f64::from(path[i].1 - path[i - 1].1),
+            );
+            let d2 = (
+                f64::from(path[i + 1].0 - path[i].0),
+                f64::from(path[i + 1].1 - path[i].1),
+            );
+            let dot = d1.0 * d2.0 + d1.1 * d2.1;
+            let norm = d1.0.hypot(d1.1) * d2.0.hypot(d2.1);
+            if dot < 0.5 * norm {
+                parts.push(std::mem::replace(&mut current, vec![path[i]]));
+            }
+        }
+    }
+    if current.len() >= 2 {
+        parts.push(current);
+    }
+    parts
+}
+
+/// Reduces `pts` to at most `max_points` (≥ 4) points, keeping the first and last point and,
+/// in each of `(max_points - 2) / 2` consecutive buckets, the points with the minimum and the
+/// maximum `y` (in their original order), so extremes and spikes survive.
+fn decimate_min_max(pts: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
+    let n = pts.len();
+    let max_points = max_points.max(4);
+    if n <= max_points {
+        return pts.to_vec();
+    }
+    let buckets = (max_points - 2) / 2;
+    let mut out = Vec::with_capacity(max_points);
+    out.push(pts[0]);
+    let inner = &pts[1..n - 1];
+    let m = inner.len();
+    for b in 0..buckets {
+        let start = b * m / buckets;
+        let end = ((b + 1) * m / buckets).min(m);
+        if start >= end {
+            continue;
+        }
+        let (mut imin, mut imax) = (start, start);
+        for i in start..end {
+            if inner[i].1 < inner[imin].1 {
+                imin = i;
+            }
+            if inner[i].1 > inner[imax].1 {
+                imax = i;
+            }
+        }
+        let (a, c) = if imin <= imax {
+            (imin, imax)
+        } else {
+            (imax, imin)
+        };
+        out.push(inner[a]);
+        if c != a {
+            out.push(inner[c]);
+        }
+    }
+    out.push(pts[n - 1]);
+    out
+}
+
+/// Splits a series into runs of drawable points (in axis space) and decimates each run so the
+/// whole series has at most about [`MAX_DRAWN_POINTS`] points.
+pub(super) fn prepare_series(s: &Series, log: bool) -> Result<Vec<Vec<(f64, f64)>>> {
+    if s.t.len() != s.y.len() {
+        bail!(
+            "series '{}' has {} t values but {} y values",
+            s.label,
+            s.t.len(),
+            s.y.len()
+        );
+    }
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    for (&t, &y) in s.t.iter().zip(&s.y) {
+        match (usable(t), to_axis(y, log)) {
+            (true, Some(y)) => current.push((t, y)),
+            _ => {
+                if !current.is_empty() {
+                    runs.push(std::mem::take(&mut current));
+                }
+            }
+        }
+    }
+    if !current.is_empty() {
+        runs.push(current);
+    }
+    if runs.len() > MAX_SEGMENTS {
+        runs = vec![runs.concat()];
+    }
+    let total: usize = runs.iter().map(Vec::len).sum();
+    if total <= MAX_DRAWN_POINTS {
+        return Ok(runs);
+    }
+    Ok(runs
+        .iter()
+        .map(|r| {
+            let budget = (MAX_DRAWN_POINTS as f64 * r.len() as f64 / total as f64) as usize;
+            decimate_min_max(r, budget.max(4))
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_min_and_max() {
+        let n = 1_000_000;
+        let mut pts: Vec<(f64, f64)> = (0..n)
+            .map(|i| (i as f64, (i as f64 * 0.01).sin()))
+            .collect();
+        pts[123_457].1 = 50.0;
+        pts[876_543].1 = -70.0;
+        let d = decimate_min_max(&pts, MAX_DRAWN_POINTS);
+        assert!(d.len() <= MAX_DRAWN_POINTS, "{} points", d.len());
+        assert!(d.contains(&(123_457.0, 50.0)));
+        assert!(d.contains(&(876_543.0, -70.0)));
+        assert_eq!(d.first(), pts.first());
+        assert_eq!(d.last(), pts.last());
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0), "order not preserved");
+
+        // Through the series path too, with gaps.
+        let mut s = Series {
+            label: "s".into(),
+            t: pts.iter().map(|p| p.0).collect(),
+            y: pts.iter().map(|p| p.1).collect(),
+            style: LineStyle::Solid,
+            color: 0,
+        };
+        s.y[500_000] = f64::NAN;
+        let runs = prepare_series(&s, false).unwrap();
+        assert_eq!(runs.len(), 2);
+        let all: Vec<(f64, f64)> = runs.concat();
+        assert!(all.len() <= MAX_DRAWN_POINTS + 8);
+        let max = all.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+        let min = all.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        assert_eq!((min, max), (-70.0, 50.0));
+    }
+}
