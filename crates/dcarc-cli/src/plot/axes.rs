@@ -451,4 +451,64 @@ mod tests {
         assert_eq!(fmt_compact(0.000123), "1.23e-4");
         assert_eq!(fmt_compact(12.5), "12.5");
     }
+
+    #[test]
+    fn tick_labels() {
+        assert_eq!(fmt_tick(0.25, 0.05), "0.25");
+        assert_eq!(fmt_tick(3.0, 1.0), "3");
+        assert_eq!(fmt_tick(2e5, 1e5), "2e5");
+        assert_eq!(fmt_tick(1.5e-5, 5e-6), "1.5e-5");
+        assert_eq!(fmt_tick(1e-15, 0.1), "0");
+        assert_eq!(fmt_pow10(-1), "0.1");
+        assert_eq!(fmt_pow10(6), "10⁶");
+        assert_eq!(fmt_compact(f64::NAN), "NaN");
+        assert_eq!(fmt_compact(-123456.0), "-1.23e5");
+        assert_eq!(fmt_compact(1.0), "1");
+    }
+
+    #[test]
+    fn degenerate_and_special_ranges() {
+        // Empty or reversed ranges fall back to their two ends.
+        let t = linear_ticks(1.0, 1.0, 5);
+        assert_eq!(t.positions(), vec![1.0, 1.0]);
+        assert!(t.minor.is_empty());
+        // Ticks near zero are exactly zero.
+        let t = linear_ticks(-0.3, 0.3, 6);
+        assert!(t.positions().contains(&0.0));
+        assert_eq!(t.label(0.0), "0");
+        // One decade on a log axis: 1, 2, 5 labelled, the other digits as minor ticks.
+        let t = log_ticks(0.0, 1.0, 5);
+        assert_eq!(
+            t.major.iter().map(|t| t.label.as_str()).collect::<Vec<_>>(),
+            ["1", "2", "5", "10"]
+        );
+        assert_eq!(t.minor.len(), 6);
+        // Less than a decade: linear ticks in value space, placed at their log.
+        let t = log_ticks(2f64.log10(), 8f64.log10(), 5);
+        assert!(t.positions().iter().all(|p| (0.3..=0.91).contains(p)));
+        // Many decades are thinned to about `target` labels.
+        let t = log_ticks(-20.0, 20.0, 4);
+        assert!(t.major.len() <= 5, "{} labels", t.major.len());
+    }
+
+    #[test]
+    fn cells_are_labelled_at_their_centres() {
+        let labels: Vec<String> = (0..7).map(|i| i.to_string()).collect();
+        let t = cell_ticks(labels.clone(), usize::MAX);
+        assert_eq!(t.positions(), vec![0.5, 1.5, 2.5, 3.5, 4.5, 5.5, 6.5]);
+        let t = cell_ticks(labels, 3);
+        assert_eq!(t.positions(), vec![0.5, 3.5, 6.5]);
+        assert_eq!(t.label(3.5), "3");
+    }
+
+    #[test]
+    fn drawable_values() {
+        assert_eq!(to_axis(100.0, true), Some(2.0));
+        assert_eq!(to_axis(0.0, true), None);
+        assert_eq!(to_axis(-1.0, false), Some(-1.0));
+        assert_eq!(to_axis(f64::INFINITY, false), None);
+        assert_eq!(to_axis(2e300, false), None);
+        assert_eq!(min_max([3.0, f64::NAN, -1.0, 1e301]), Some((-1.0, 3.0)));
+        assert_eq!(min_max([f64::NAN]), None);
+    }
 }

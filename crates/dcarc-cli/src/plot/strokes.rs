@@ -267,4 +267,74 @@ mod tests {
         let min = all.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
         assert_eq!((min, max), (-70.0, 50.0));
     }
+
+    #[test]
+    fn short_series_are_kept_whole() {
+        let pts: Vec<(f64, f64)> = (0..10).map(|i| (f64::from(i), f64::from(i % 3))).collect();
+        assert_eq!(decimate_min_max(&pts, 10), pts);
+        // A budget below four is raised to four: the first and last point and one bucket over
+        // points 1..=8 (y = 1, 2, 0, 1, 2, 0, 1, 2), which keeps its first maximum (t = 2) and
+        // first minimum (t = 3) in their original order.
+        let d = decimate_min_max(&pts, 1);
+        assert_eq!(d, vec![(0.0, 0.0), (2.0, 2.0), (3.0, 0.0), (9.0, 0.0)]);
+    }
+
+    #[test]
+    fn series_runs_break_at_unusable_values() {
+        let s = Series {
+            label: "s".into(),
+            t: vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+            y: vec![1.0, -1.0, f64::NAN, 10.0, 1e301, 100.0],
+            style: LineStyle::Solid,
+            color: 0,
+        };
+        let lin = prepare_series(&s, false).unwrap();
+        assert_eq!(
+            lin,
+            vec![
+                vec![(0.0, 1.0), (1.0, -1.0)],
+                vec![(3.0, 10.0)],
+                vec![(5.0, 100.0)]
+            ]
+        );
+        // On a log axis the non-positive value breaks the line too; values become log10.
+        let log = prepare_series(&s, true).unwrap();
+        assert_eq!(
+            log,
+            vec![vec![(0.0, 0.0)], vec![(3.0, 1.0)], vec![(5.0, 2.0)]]
+        );
+        let bad = Series { y: vec![1.0], ..s };
+        assert!(prepare_series(&bad, false).is_err());
+    }
+
+    #[test]
+    fn sharp_turns_split_the_path() {
+        // Straight on, then a right angle (a turn by more than 60°: cos 90° = 0 < 0.5), then straight.
+        let path = [(0, 0), (10, 0), (20, 0), (20, 10), (20, 20)];
+        let parts = split_at_sharp_turns(&path);
+        assert_eq!(
+            parts,
+            vec![
+                vec![(0, 0), (10, 0), (20, 0)],
+                vec![(20, 0), (20, 10), (20, 20)]
+            ]
+        );
+        // A gentle 45° bend (cos = 0.71 ≥ 0.5) stays one piece.
+        let gentle = [(0, 0), (10, 0), (20, 10)];
+        assert_eq!(split_at_sharp_turns(&gentle), vec![gentle.to_vec()]);
+    }
+
+    #[test]
+    fn dashes_alternate_on_and_off() {
+        // 0..30 along x with 4 on, 6 off: on at [0, 4], [10, 14], [20, 24].
+        let pieces = dash_pieces(&[(0, 0), (30, 0)], 4.0, 6.0);
+        assert_eq!(
+            pieces,
+            vec![
+                vec![(0, 0), (4, 0)],
+                vec![(10, 0), (14, 0)],
+                vec![(20, 0), (24, 0)]
+            ]
+        );
+    }
 }
