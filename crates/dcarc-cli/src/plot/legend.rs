@@ -177,3 +177,48 @@ where
         .draw()?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_meet_boxes() {
+        let r = [0.0, 1.0, 0.0, 1.0];
+        assert!(segment_hits((-1.0, 0.5), (2.0, 0.5), r), "crosses the box");
+        assert!(!segment_hits((-1.0, 2.0), (2.0, 2.0), r), "passes above");
+        assert!(segment_hits((0.5, 0.5), (0.5, 0.5), r), "a point inside");
+        assert!(
+            !segment_hits((1.5, 0.0), (3.0, -1.0), r),
+            "right of the box"
+        );
+        assert!(
+            segment_hits((-0.5, 0.5), (0.5, 1.5), r),
+            "cuts the top-left corner"
+        );
+    }
+
+    #[test]
+    fn legend_goes_where_it_hides_no_data() {
+        // A line at y = 0.95 across x ∈ [0, 10] with y ∈ [0, 1]; the legend takes 30 % × 20 %.
+        let runs = [vec![(0.0, 0.95), (10.0, 0.95)]];
+        let (x, y, frac) = ((0.0, 10.0), (0.0, 1.0), (0.3, 0.2));
+        let hits = |r| runs_hit(runs.iter(), r);
+
+        // Not allowed to raise the range: the top corners are taken, the middle right is free.
+        let (pos, top) = place_legend(hits, |_| y.1, x, y, frac);
+        assert_eq!((pos, top), (SeriesLabelPosition::MiddleRight, 1.0));
+
+        // Raising the top so that the box (20 % + 2 % air) starts at 0.95:
+        // y_hi = 0.95 / (1 − 0.22) = 1.2179…, and then the top right is free.
+        let raise = |fy| make_room_for_legend(runs[0].iter().copied(), x, y, (frac.0, fy));
+        let needed = raise(frac.1);
+        assert!((needed * (1.0 - 0.22) - 0.95).abs() < 1e-12, "{needed}");
+        let (pos, top) = place_legend(hits, raise, x, y, frac);
+        assert_eq!((pos, top), (SeriesLabelPosition::UpperRight, needed));
+
+        // A legend too large to place gives the top right, unraised.
+        let (pos, top) = place_legend(hits, raise, x, y, (0.3, 0.97));
+        assert_eq!((pos, top), (SeriesLabelPosition::UpperRight, 1.0));
+    }
+}

@@ -33,6 +33,9 @@ pub(super) fn ensure_fonts() -> Result<()> {
 }
 
 /// Font and spacing sizes, scaled with the image size.
+///
+/// `pub` only because the sealed drawing trait names it; this module is private, so the type
+/// cannot be named outside `plot`.
 pub struct Sizes {
     /// Scale factor: 1 for an image of about 900 × 900 pixels.
     pub(super) s: f64,
