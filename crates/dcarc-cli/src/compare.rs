@@ -8,7 +8,7 @@ use anyhow::{bail, Context, Result};
 use base64::Engine;
 use dcarc_sim::sim::{Recording, Setup};
 use dcarc_sim::study::{
-    evaluate_claim, mean_std, run_jobs, summarize, time_controller_step, Axis, JobResult,
+    evaluate_claim, mean_std, run_jobs, summarize, time_controller_step, Axis, JobResult, Metric,
     StepTiming, Study, SummaryRow, Timings, Verdict,
 };
 use serde::{Deserialize, Serialize};
@@ -211,13 +211,13 @@ fn html_escape(s: &str) -> String {
 /// Markdown table of the main metrics (means ± std over repetitions).
 fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timings) -> Vec<Vec<String>> {
     let metrics = [
-        "rms_e_final",
-        "max_e_final",
-        "predicted_final_e1",
-        "max_u",
-        "chattering",
-        "settling_time",
-        "theta_error_final",
+        Metric::RmsEFinal,
+        Metric::MaxEFinal,
+        Metric::PredictedFinalE1,
+        Metric::MaxU,
+        Metric::Chattering,
+        Metric::SettlingTime,
+        Metric::ThetaErrorFinal,
     ];
     let mut rows = vec![{
         let mut h = vec![
@@ -336,10 +336,10 @@ pub fn compare(
         .map(|c| c.name.clone())
         .collect();
     for (metric, log) in [
-        ("rms_e_final", true),
-        ("max_e_final", true),
-        ("max_u", false),
-        ("chattering", true),
+        (Metric::RmsEFinal, true),
+        (Metric::MaxEFinal, true),
+        (Metric::MaxU, false),
+        (Metric::Chattering, true),
     ] {
         let get = |c: &str, k: &str, f: fn(&SummaryRow) -> f64| {
             summary
@@ -349,7 +349,7 @@ pub fn compare(
         };
         let chart = BarChart {
             title: format!("{metric} (mean over repetitions)"),
-            y_label: metric.into(),
+            y_label: metric.name().into(),
             groups: groups.clone(),
             bars: bars.clone(),
             values: bars
@@ -475,7 +475,7 @@ pub struct SweepMeta {
     /// The grid axes.
     pub axes: Vec<Axis>,
     /// The heat-map metric.
-    pub metric: String,
+    pub metric: Metric,
     /// Repetitions.
     pub seeds: u32,
     /// Jobs of the whole (unsharded) sweep.
@@ -523,7 +523,7 @@ fn heatmaps(dir: &OutputDir, meta: &SweepMeta, rows: &[JobResult]) -> Result<Vec
                                 .filter(|r| {
                                     &r.controller == c && r.params == label && r.completed()
                                 })
-                                .filter_map(|r| r.metric(&meta.metric)),
+                                .map(|r| meta.metric.of(r)),
                         )
                         .0
                     })
@@ -584,7 +584,7 @@ pub fn sweep(
             .map(|c| c.name.clone())
             .collect(),
         axes: sw.axes.clone(),
-        metric: sw.metric.clone(),
+        metric: sw.metric,
         seeds: study.spec.seeds,
         total_jobs: total,
         shard,

@@ -19,9 +19,9 @@ use crate::integrate::DpOptions;
 use crate::noise::DisturbanceSpec;
 use crate::reference::ReferenceSpec;
 use crate::regressor::TermSpec;
-use crate::scenario::{LawKind, PartialsSpec, PhiDSource};
 use dcarc::pid::PidGains;
 use dcarc::{DeltaPhi, Gains, HBound, RegressorSource, RobustForm};
+use serde::{Deserialize, Serialize};
 
 /// A resolved scenario: what [`crate::sim::Setup::new`] designs and
 /// [`crate::simulate`] runs.
@@ -44,19 +44,6 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// Parses and resolves a scenario document.
-    pub fn from_toml_str(text: &str) -> Result<Self, crate::ScenarioError> {
-        let s: crate::Scenario = crate::scenario::parse_toml(text)?;
-        Ok(s.resolve()?)
-    }
-
-    /// Reads, parses and resolves a scenario file.
-    pub fn from_file(path: &std::path::Path) -> Result<Self, crate::ScenarioError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| crate::ScenarioError::Io(format!("{}: {e}", path.display())))?;
-        Self::from_toml_str(&text)
-    }
-
     /// Plant order `n`.
     pub fn order(&self) -> usize {
         self.plant.order
@@ -68,10 +55,10 @@ impl Plan {
     }
 
     /// Continuous or sampled.
-    pub fn mode(&self) -> crate::scenario::Mode {
+    pub fn mode(&self) -> Mode {
         match &self.timing {
-            Timing::Continuous(_) => crate::scenario::Mode::Continuous,
-            Timing::Sampled(_) => crate::scenario::Mode::Sampled,
+            Timing::Continuous(_) => Mode::Continuous,
+            Timing::Sampled(_) => Mode::Sampled,
         }
     }
 
@@ -377,4 +364,70 @@ impl Horizon {
     pub fn rows(&self) -> u64 {
         (self.t_end / self.output_interval).max(1.0) as u64
     }
+}
+
+// The vocabulary the schema and the plan share.
+
+/// Which law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// Desired compensation ARC (§3, §4).
+    Dcarc,
+    /// ARC with the measured-state regressor (§2).
+    Arc,
+    /// Deterministic robust control: the DCARC law with Γ = 0 and θ̂ fixed at `theta_hat0`.
+    Drc,
+    /// Plain adaptive control with the state regressor: certainty equivalence,
+    /// `τ = φ(x) ξ`, no `u_s2`, no projection (no robustness guarantee).
+    Ac,
+    /// Desired-compensation adaptive control: as `ac` with `φ_d` (Sadegh–Horowitz).
+    Dcac,
+    /// PID on the output (derivative on measurement, filtered, anti-windup); see `[controller.pid]`.
+    Pid,
+    /// DCARC backstepping for a plant with first-order input dynamics (§5,
+    /// law (46), Theorem 4); needs `[plant.input]`.
+    DcarcBackstepping,
+}
+
+impl LawKind {
+    /// `true` for the laws Theorems 1–4 speak of (ARC, DCARC, DRC = Γ = 0,
+    /// DCARC backstepping).
+    pub fn has_guarantee(self) -> bool {
+        matches!(
+            self,
+            LawKind::Dcarc | LawKind::Arc | LawKind::Drc | LawKind::DcarcBackstepping
+        )
+    }
+}
+
+/// How the partials of α_s in (46) are computed (backstepping).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PartialsSpec {
+    /// Constant gains (`h_bound = "given"`): constant ∂α_s/∂x_ξ, ∂α_s/∂t = 0.
+    ClosedForm,
+    /// Forward-mode automatic differentiation of the generic α_s (any h).
+    Autodiff,
+}
+
+/// Where φ_d comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PhiDSource {
+    /// Evaluate φ(x_d(t)) at every step.
+    #[default]
+    Online,
+    /// Tabulate φ_d at the sample instants before the run (sampled mode).
+    Table,
+}
+
+/// Continuous (theorem) or sampled-data (implementation) simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Controller inside the ODE right-hand side (spec §6).
+    Continuous,
+    /// Period T_s, zero-order hold, discrete laws (spec §6).
+    Sampled,
 }

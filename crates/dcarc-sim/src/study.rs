@@ -69,15 +69,15 @@ pub struct Axis {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
-    /// The metric the heat maps show (a column of results.csv).
+    /// The metric the heat maps show (a column of results.csv; default `rms_e_final`).
     #[serde(default = "default_metric")]
-    pub metric: String,
+    pub metric: Metric,
     /// One or two axes (two give heat maps).
     pub axes: Vec<Axis>,
 }
 
-fn default_metric() -> String {
-    "rms_e_final".into()
+fn default_metric() -> Metric {
+    Metric::RmsEFinal
 }
 
 /// Which of the paper's claims a study tests (spec §7).
@@ -167,90 +167,169 @@ pub struct Job {
     pub seed: u32,
 }
 
-/// The result of one job, as a row of results.csv.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct JobResult {
-    /// Job index.
-    pub index: usize,
-    /// Controller name.
-    pub controller: String,
-    /// Condition name.
-    pub condition: String,
-    /// Repetition.
-    pub seed: u32,
-    /// Sweep parameter values (`name=value;…`), empty for compare.
-    pub params: String,
-    /// "completed", "diverged" or "failed: …".
-    pub status: String,
-    /// RMS |e_1| over the run.
-    pub rms_e: f64,
-    /// Max |e_1| over the run.
-    pub max_e: f64,
-    /// RMS |e_1| over the final window.
-    pub rms_e_final: f64,
-    /// Max |e_1| over the final window.
-    pub max_e_final: f64,
-    /// Max |u|.
-    pub max_u: f64,
-    /// RMS u.
-    pub rms_u: f64,
-    /// Mean |Δu| between samples.
-    pub chattering: f64,
-    /// Settling time, s.
-    pub settling_time: f64,
-    /// Largest V − envelope (NaN without a guarantee).
-    pub envelope_max_excess: f64,
-    /// `‖(θ̂_final − θ)/θ_M‖_∞` (NaN for PID).
-    pub theta_error_final: f64,
-    /// Predicted final |e_1| bound (NaN without a guarantee).
-    pub predicted_final_e1: f64,
-    /// Faulted steps.
-    pub faults: u64,
-    /// Saturated steps.
-    pub saturated: u64,
+/// Defines the metric columns of results.csv once: the fields of
+/// [`JobResult`], the [`Metric`] names and the accessor come from one list.
+macro_rules! job_result {
+    ($($(#[doc = $doc:literal])* $field:ident: $ty:ty => $variant:ident,)*) => {
+        /// The result of one job, as a row of results.csv.
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        pub struct JobResult {
+            /// Job index.
+            pub index: usize,
+            /// Controller name.
+            pub controller: String,
+            /// Condition name.
+            pub condition: String,
+            /// Repetition.
+            pub seed: u32,
+            /// Sweep parameter values (`name=value;…`), empty for compare.
+            pub params: String,
+            /// How the run ended.
+            pub status: RunStatus,
+            $($(#[doc = $doc])* pub $field: $ty,)*
+        }
+
+        /// A numeric metric column of results.csv (and of summary.csv's
+        /// `metric` column, and of a sweep's heat maps).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+        #[serde(rename_all = "snake_case")]
+        #[non_exhaustive]
+        pub enum Metric {
+            $($(#[doc = $doc])* $variant,)*
+        }
+
+        impl JobResult {
+            /// A row without results: every metric NaN (counts 0).
+            fn missing(
+                index: usize,
+                controller: String,
+                condition: String,
+                seed: u32,
+                params: String,
+                status: RunStatus,
+            ) -> Self {
+                JobResult {
+                    index,
+                    controller,
+                    condition,
+                    seed,
+                    params,
+                    status,
+                    $($field: Missing::missing(),)*
+                }
+            }
+        }
+
+        impl Metric {
+            /// Every metric, in the column order of results.csv.
+            pub const ALL: &'static [Metric] = &[$(Metric::$variant,)*];
+
+            /// The column name.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Metric::$variant => stringify!($field),)*
+                }
+            }
+
+            /// The value in a result row.
+            pub fn of(self, r: &JobResult) -> f64 {
+                match self {
+                    $(Metric::$variant => r.$field as f64,)*
+                }
+            }
+        }
+    };
 }
 
-/// Names of the numeric metric columns of [`JobResult`], in order.
-pub const METRICS: [&str; 13] = [
-    "rms_e",
-    "max_e",
-    "rms_e_final",
-    "max_e_final",
-    "max_u",
-    "rms_u",
-    "chattering",
-    "settling_time",
-    "envelope_max_excess",
-    "theta_error_final",
-    "predicted_final_e1",
-    "faults",
-    "saturated",
-];
+/// The value of a metric that was not measured.
+trait Missing {
+    fn missing() -> Self;
+}
+
+impl Missing for f64 {
+    fn missing() -> Self {
+        f64::NAN
+    }
+}
+
+impl Missing for u64 {
+    fn missing() -> Self {
+        0
+    }
+}
+
+job_result! {
+    /// RMS |e_1| over the run.
+    rms_e: f64 => RmsE,
+    /// Max |e_1| over the run.
+    max_e: f64 => MaxE,
+    /// RMS |e_1| over the final window.
+    rms_e_final: f64 => RmsEFinal,
+    /// Max |e_1| over the final window.
+    max_e_final: f64 => MaxEFinal,
+    /// Max |u|.
+    max_u: f64 => MaxU,
+    /// RMS u.
+    rms_u: f64 => RmsU,
+    /// Mean |Δu| between samples.
+    chattering: f64 => Chattering,
+    /// Settling time, s.
+    settling_time: f64 => SettlingTime,
+    /// Largest V − envelope (NaN without a guarantee).
+    envelope_max_excess: f64 => EnvelopeMaxExcess,
+    /// `‖(θ̂_final − θ)/θ_M‖_∞` (NaN for PID).
+    theta_error_final: f64 => ThetaErrorFinal,
+    /// Predicted final |e_1| bound (NaN without a guarantee).
+    predicted_final_e1: f64 => PredictedFinalE1,
+    /// Faulted steps.
+    faults: u64 => Faults,
+    /// Saturated steps.
+    saturated: u64 => Saturated,
+}
+
+impl std::fmt::Display for Metric {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How a study run ended; written as `completed`, `diverged` or `failed: …`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(into = "String", from = "String")]
+#[non_exhaustive]
+pub enum RunStatus {
+    /// The run reached `t_end`.
+    Completed,
+    /// The plant state left the divergence bound.
+    Diverged,
+    /// The scenario or design was refused, or the run failed, with why.
+    Failed(String),
+}
+
+impl From<RunStatus> for String {
+    fn from(s: RunStatus) -> String {
+        match s {
+            RunStatus::Completed => "completed".into(),
+            RunStatus::Diverged => "diverged".into(),
+            RunStatus::Failed(why) => format!("failed: {why}"),
+        }
+    }
+}
+
+impl From<String> for RunStatus {
+    fn from(s: String) -> Self {
+        match s.as_str() {
+            "completed" => RunStatus::Completed,
+            "diverged" => RunStatus::Diverged,
+            _ => RunStatus::Failed(s.strip_prefix("failed: ").unwrap_or(&s).to_string()),
+        }
+    }
+}
 
 impl JobResult {
-    /// The value of metric column `name`.
-    pub fn metric(&self, name: &str) -> Option<f64> {
-        Some(match name {
-            "rms_e" => self.rms_e,
-            "max_e" => self.max_e,
-            "rms_e_final" => self.rms_e_final,
-            "max_e_final" => self.max_e_final,
-            "max_u" => self.max_u,
-            "rms_u" => self.rms_u,
-            "chattering" => self.chattering,
-            "settling_time" => self.settling_time,
-            "envelope_max_excess" => self.envelope_max_excess,
-            "theta_error_final" => self.theta_error_final,
-            "predicted_final_e1" => self.predicted_final_e1,
-            "faults" => self.faults as f64,
-            "saturated" => self.saturated as f64,
-            _ => return None,
-        })
-    }
-
     /// `true` if the run completed.
     pub fn completed(&self) -> bool {
-        self.status == "completed"
+        self.status == RunStatus::Completed
     }
 }
 
@@ -594,40 +673,9 @@ fn bump_seeds(doc: &mut toml::Table, seed: u32) {
     }
 }
 
-fn nan_result(
-    index: usize,
-    controller: String,
-    condition: String,
-    seed: u32,
-    params: String,
-    status: String,
-) -> JobResult {
-    JobResult {
-        index,
-        controller,
-        condition,
-        seed,
-        params,
-        status,
-        rms_e: f64::NAN,
-        max_e: f64::NAN,
-        rms_e_final: f64::NAN,
-        max_e_final: f64::NAN,
-        max_u: f64::NAN,
-        rms_u: f64::NAN,
-        chattering: f64::NAN,
-        settling_time: f64::NAN,
-        envelope_max_excess: f64::NAN,
-        theta_error_final: f64::NAN,
-        predicted_final_e1: f64::NAN,
-        faults: 0,
-        saturated: 0,
-    }
-}
-
 /// Fills a job's result row with the metrics of its completed run.
 fn completed(mut r: JobResult, setup: &Setup, m: &Metrics, theta_error_final: f64) -> JobResult {
-    r.status = "completed".into();
+    r.status = RunStatus::Completed;
     r.rms_e = m.rms_e;
     r.max_e = m.max_e;
     r.rms_e_final = m.rms_e_final;
@@ -665,8 +713,8 @@ pub fn run_job(
         String::new()
     };
     let cname = study.spec.controllers[job.controller].name.clone();
-    let fail = |status: String| {
-        nan_result(
+    let fail = |status: RunStatus| {
+        JobResult::missing(
             job.index,
             cname.clone(),
             cond_name.clone(),
@@ -677,11 +725,11 @@ pub fn run_job(
     };
     let scn = match study.scenario(job.controller, &cond_set, job.seed) {
         Ok(s) => s,
-        Err(e) => return (fail(format!("failed: {e}")), None),
+        Err(e) => return (fail(RunStatus::Failed(e.to_string())), None),
     };
     let setup = match Setup::new(&scn) {
         Ok(s) => s,
-        Err(e) => return (fail(format!("failed: {e}")), None),
+        Err(e) => return (fail(RunStatus::Failed(e.to_string())), None),
     };
     let mut thin = Decimated::for_horizon(&setup.plan.horizon, 4000);
     let res = if record {
@@ -692,11 +740,16 @@ pub fn run_job(
     let rec = record.then_some(thin.rec);
     match res {
         Ok(s) => (
-            completed(fail(String::new()), &setup, &s.metrics, s.theta_error_final),
+            completed(
+                fail(RunStatus::Completed),
+                &setup,
+                &s.metrics,
+                s.theta_error_final,
+            ),
             rec,
         ),
-        Err(SimError::Diverged { .. }) => (fail("diverged".into()), rec),
-        Err(e) => (fail(format!("failed: {e}")), rec),
+        Err(SimError::Diverged { .. }) => (fail(RunStatus::Diverged), rec),
+        Err(e) => (fail(RunStatus::Failed(e.to_string())), rec),
     }
 }
 
@@ -744,8 +797,8 @@ pub struct SummaryRow {
     pub condition: String,
     /// Repetitions that completed / all.
     pub completed: String,
-    /// Metric name.
-    pub metric: String,
+    /// The metric.
+    pub metric: Metric,
     /// Mean over completed repetitions.
     pub mean: f64,
     /// Sample standard deviation.
@@ -768,18 +821,13 @@ pub fn summarize(results: &[JobResult]) -> Vec<SummaryRow> {
             .filter(|r| r.controller == c && r.condition == k)
             .collect();
         let done = group.iter().filter(|r| r.completed()).count();
-        for m in METRICS {
-            let (mean, std, _) = mean_std(
-                group
-                    .iter()
-                    .filter(|r| r.completed())
-                    .filter_map(|r| r.metric(m)),
-            );
+        for &m in Metric::ALL {
+            let (mean, std, _) = mean_std(group.iter().filter(|r| r.completed()).map(|r| m.of(r)));
             out.push(SummaryRow {
                 controller: c.clone(),
                 condition: k.clone(),
                 completed: format!("{done}/{}", group.len()),
-                metric: m.into(),
+                metric: m,
                 mean,
                 std,
             });
@@ -789,7 +837,7 @@ pub fn summarize(results: &[JobResult]) -> Vec<SummaryRow> {
 }
 
 /// Looks up the mean of `metric` for a controller × condition.
-pub fn summary_mean(rows: &[SummaryRow], controller: &str, condition: &str, metric: &str) -> f64 {
+pub fn summary_mean(rows: &[SummaryRow], controller: &str, condition: &str, metric: Metric) -> f64 {
     rows.iter()
         .find(|r| r.controller == controller && r.condition == condition && r.metric == metric)
         .map_or(f64::NAN, |r| r.mean)
@@ -1043,17 +1091,17 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             let mut good = 0;
             let mut evidence = Vec::new();
             for k in &conds {
-                let e = summary_mean(&summary, &dc, k, "max_e_final");
-                let b = summary_mean(&summary, &dc, k, "predicted_final_e1");
+                let e = summary_mean(&summary, &dc, k, Metric::MaxEFinal);
+                let b = summary_mean(&summary, &dc, k, Metric::PredictedFinalE1);
                 let held = e <= b;
                 good += held as usize;
                 evidence.push(format!(
                     "{dc} under {k}: final max |e| = {e:.3e} vs predicted {b:.3e} ({})",
                     if held { "within" } else { "EXCEEDED" }
                 ));
-                let ea = summary_mean(&summary, &arc, k, "max_e_final");
+                let ea = summary_mean(&summary, &arc, k, Metric::MaxEFinal);
                 if ea.is_finite() {
-                    let ba = summary_mean(&summary, &arc, k, "predicted_final_e1");
+                    let ba = summary_mean(&summary, &arc, k, Metric::PredictedFinalE1);
                     evidence.push(format!(
                         "{arc} under {k}: final max |e| = {ea:.3e} vs predicted {ba:.3e}"
                     ));
@@ -1071,8 +1119,8 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             let mut good = 0;
             let mut evidence = Vec::new();
             for k in &conds {
-                let d = summary_mean(&summary, &dc, k, "rms_e_final");
-                let a = summary_mean(&summary, &arc, k, "rms_e_final");
+                let d = summary_mean(&summary, &dc, k, Metric::RmsEFinal);
+                let a = summary_mean(&summary, &arc, k, Metric::RmsEFinal);
                 let ratio = d / a;
                 good += (ratio < 1.0) as usize;
                 evidence.push(format!(
@@ -1103,7 +1151,7 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             };
             let best_settle = |c: &str, ok: &[usize]| {
                 ok.iter()
-                    .map(|&i| summary_mean(&summary, c, &conds[i], "settling_time"))
+                    .map(|&i| summary_mean(&summary, c, &conds[i], Metric::SettlingTime))
                     .fold(f64::INFINITY, f64::min)
             };
             let mut evidence = Vec::new();

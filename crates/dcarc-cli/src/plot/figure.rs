@@ -8,25 +8,9 @@ use plotters::prelude::*;
 use super::axes::{axis_ticks, linear_ticks, min_max, padded_range, styled_mesh, Ticks};
 use super::legend::{draw_legend, legend_fraction, make_room_for_legend, place_legend, runs_hit};
 use super::sealed::Draw;
-use super::strokes::{prepare_series, stroke_path, LineStyle};
+use super::strokes::{prepare_series, stroke_path, Series};
 use super::style::{bold_font, draw_note, palette, titled, Frame, Sizes};
 use super::Plot;
-
-/// One line of a [`Panel`]: `y` against `t`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Series {
-    /// Legend text; an empty label leaves the series out of the legend.
-    pub label: String,
-    /// Abscissa values (usually time); must have the same length as `y`.
-    pub t: Vec<f64>,
-    /// Ordinate values; NaN/inf (and, on a log panel, non-positive values) are skipped and break
-    /// the line.
-    pub y: Vec<f64>,
-    /// Stroke style.
-    pub style: LineStyle,
-    /// Index into the fixed colour-blind-friendly Okabe–Ito palette (taken modulo its length).
-    pub color: usize,
-}
 
 /// One sub-plot of a [`Figure`], with its own y axis and legend.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -40,9 +40,9 @@ mod style;
 mod tests;
 
 pub use bar::BarChart;
-pub use figure::{Figure, Panel, Series};
+pub use figure::{Figure, Panel};
 pub use heatmap::HeatMap;
-pub use strokes::{LineStyle, MAX_DRAWN_POINTS};
+pub use strokes::{LineStyle, Series, MAX_DRAWN_POINTS};
 
 use style::{ensure_fonts, Sizes};
 

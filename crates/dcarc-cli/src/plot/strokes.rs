@@ -6,7 +6,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::axes::{to_axis, usable};
-use super::figure::Series;
 use super::style::Sizes;
 
 /// Upper bound on the number of points drawn for one series (after decimation).
@@ -186,6 +185,22 @@ fn decimate_min_max(pts: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
     }
     out.push(pts[n - 1]);
     out
+}
+
+/// One line of a panel: `y` against `t`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend text; an empty label leaves the series out of the legend.
+    pub label: String,
+    /// Abscissa values (usually time); must have the same length as `y`.
+    pub t: Vec<f64>,
+    /// Ordinate values; NaN/inf (and, on a log panel, non-positive values) are skipped and break
+    /// the line.
+    pub y: Vec<f64>,
+    /// Stroke style.
+    pub style: LineStyle,
+    /// Index into the fixed colour-blind-friendly Okabe–Ito palette (taken modulo its length).
+    pub color: usize,
 }
 
 /// Splits a series into runs of drawable points (in axis space) and decimates each run so the

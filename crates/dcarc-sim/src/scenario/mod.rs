@@ -36,6 +36,7 @@
 use crate::error::FieldError;
 use crate::noise::DisturbanceSpec;
 use crate::plan::Plan;
+pub use crate::plan::{LawKind, Mode, PartialsSpec, PhiDSource};
 use crate::reference::ReferenceSpec;
 use crate::regressor::TermSpec;
 use serde::{Deserialize, Serialize};
@@ -121,49 +122,6 @@ pub struct InputSpec {
 
 fn zero_disturbance() -> DisturbanceSpec {
     DisturbanceSpec::Zero {}
-}
-
-/// Which law.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LawKind {
-    /// Desired compensation ARC (§3, §4).
-    Dcarc,
-    /// ARC with the measured-state regressor (§2).
-    Arc,
-    /// Deterministic robust control: the DCARC law with Γ = 0 and θ̂ fixed at `theta_hat0`.
-    Drc,
-    /// Plain adaptive control with the state regressor: certainty equivalence,
-    /// `τ = φ(x) ξ`, no `u_s2`, no projection (no robustness guarantee).
-    Ac,
-    /// Desired-compensation adaptive control: as `ac` with `φ_d` (Sadegh–Horowitz).
-    Dcac,
-    /// PID on the output (derivative on measurement, filtered, anti-windup); see `[controller.pid]`.
-    Pid,
-    /// DCARC backstepping for a plant with first-order input dynamics (§5,
-    /// law (46), Theorem 4); needs `[plant.input]`.
-    DcarcBackstepping,
-}
-
-impl LawKind {
-    /// `true` for the laws Theorems 1–4 speak of (ARC, DCARC, DRC = Γ = 0,
-    /// DCARC backstepping).
-    pub fn has_guarantee(self) -> bool {
-        matches!(
-            self,
-            LawKind::Dcarc | LawKind::Arc | LawKind::Drc | LawKind::DcarcBackstepping
-        )
-    }
-}
-
-/// How the partials of α_s in (46) are computed (backstepping).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PartialsSpec {
-    /// Constant gains (`h_bound = "given"`): constant ∂α_s/∂x_ξ, ∂α_s/∂t = 0.
-    ClosedForm,
-    /// Forward-mode automatic differentiation of the generic α_s (any h).
-    Autodiff,
 }
 
 /// PID gains: either `omega` (the pole-placement rule of `dcarc::pid`) or explicit gains.
@@ -280,17 +238,6 @@ impl CompensatorSpec {
     }
 }
 
-/// Where φ_d comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum PhiDSource {
-    /// Evaluate φ(x_d(t)) at every step.
-    #[default]
-    Online,
-    /// Tabulate φ_d at the sample instants before the run (sampled mode).
-    Table,
-}
-
 /// The controller of a scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -404,16 +351,6 @@ impl ControllerSpec {
                 PartialsSpec::Autodiff
             })
     }
-}
-
-/// Continuous (theorem) or sampled-data (implementation) simulation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    /// Controller inside the ODE right-hand side (spec §6).
-    Continuous,
-    /// Period T_s, zero-order hold, discrete laws (spec §6).
-    Sampled,
 }
 
 /// Continuous-mode integrator.
@@ -716,4 +653,19 @@ pub(crate) fn design_field_error(path: &str, e: dcarc::DesignError) -> FieldErro
         _ => (path.to_string(), "(design)".to_string()),
     };
     FieldError::new(field, value, e.to_string())
+}
+
+impl Plan {
+    /// Parses and resolves a scenario document.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario = parse_toml(text)?;
+        Ok(s.resolve()?)
+    }
+
+    /// Reads, parses and resolves a scenario file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Io(format!("{}: {e}", path.display())))?;
+        Self::from_toml_str(&text)
+    }
 }
