@@ -128,24 +128,24 @@ fn overlay(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<
     for (i, (name, r)) in recs.iter().enumerate() {
         err.push(Series {
             label: name.clone(),
-            t: r.t.clone(),
-            y: r.e.iter().map(|v| v.abs()).collect(),
+            t: r.t().to_vec(),
+            y: r.e().iter().map(|v| v.abs()).collect(),
             style: LineStyle::Solid,
             color: i,
         });
         inp.push(Series {
             label: name.clone(),
-            t: r.t.clone(),
-            y: r.u.clone(),
+            t: r.t().to_vec(),
+            y: r.u().to_vec(),
             style: LineStyle::Solid,
             color: i,
         });
-        if !r.theta_hat.is_empty() {
-            let y: Vec<f64> = (0..r.t.len())
+        if r.num_params() > 0 {
+            let y: Vec<f64> = (0..r.t().len())
                 .map(|k| {
-                    (0..r.theta_hat.len())
+                    (0..r.num_params())
                         .map(|j| {
-                            ((r.theta_hat[j][k] - pl.theta[j])
+                            ((r.theta_hat(j)[k] - pl.theta[j])
                                 / (pl.theta_max[j] - pl.theta_min[j]))
                                 .abs()
                         })
@@ -154,7 +154,7 @@ fn overlay(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<
                 .collect();
             est.push(Series {
                 label: name.clone(),
-                t: r.t.clone(),
+                t: r.t().to_vec(),
                 y,
                 style: LineStyle::Solid,
                 color: i,

@@ -6,15 +6,19 @@ use crate::plot::{render, Figure, LineStyle, Panel, Series};
 use anyhow::{Context, Result};
 use dcarc_sim::plan::{ControllerPlan, Plan};
 use dcarc_sim::scenario::Mode;
-use dcarc_sim::sim::{simulate, Decimated, Observer, Recording, Row, RunSummary, Setup, SimError};
+use dcarc_sim::sim::{
+    simulate, status_name, Decimated, Observer, Quantity, Recording, Row, RunSummary, Setup,
+    SimError,
+};
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 
-/// Streams every logged row to a CSV file.
+/// Streams every logged row to a CSV file, one column per
+/// [`Quantity`] of the row (the header comes from the first row).
 pub struct CsvObserver<W: Write> {
     w: csv::Writer<W>,
-    header_done: bool,
+    columns: Vec<Quantity>,
     buf: Vec<String>,
 }
 
@@ -23,7 +27,7 @@ impl<W: Write> CsvObserver<W> {
     pub fn new(w: W) -> Self {
         Self {
             w: csv::Writer::from_writer(w),
-            header_done: false,
+            columns: Vec::new(),
             buf: Vec::new(),
         }
     }
@@ -34,82 +38,19 @@ impl<W: Write> CsvObserver<W> {
     }
 }
 
-fn status_name(s: dcarc::Status) -> &'static str {
-    match s {
-        dcarc::Status::Ok => "ok",
-        dcarc::Status::Saturated => "saturated",
-        dcarc::Status::Fault(_) => "fault",
-    }
-}
-
 impl<W: Write> Observer for CsvObserver<W> {
     fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
-        let p = r.theta_hat.len();
-        if !self.header_done {
-            let mut h: Vec<String> = [
-                "t",
-                "y_d",
-                "y",
-                "e",
-                "u",
-                "u_f",
-                "u_s1",
-                "u_s2",
-                "xi",
-                "h",
-                "k_s1",
-                "delta_phi",
-            ]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-            h.extend((1..=r.x.len()).map(|i| format!("x{i}")));
-            h.extend((1..=r.y_meas.len()).map(|i| format!("x{i}_meas")));
-            h.extend((1..=p).map(|i| format!("theta_hat{i}")));
-            h.extend((1..=p).map(|i| format!("tau{i}")));
-            h.extend(["v", "v_envelope", "status"].iter().map(|s| s.to_string()));
-            // Backstepping (§5): the new input v (named v_in: `v` is the
-            // Lyapunov function column) with its terms, and z_u = u − α.
-            if r.terms.backstepping.is_some() {
-                h.extend(
-                    ["v_in", "v_f", "v_s1", "v_s2", "v_s3", "z_u"]
-                        .iter()
-                        .map(|s| s.to_string()),
-                );
-            }
-            self.w.write_record(&h).map_err(|e| e.to_string())?;
-            self.header_done = true;
+        if self.columns.is_empty() {
+            self.columns = r.columns();
+            let header = self.columns.iter().map(|q| q.name());
+            self.w.write_record(header).map_err(|e| e.to_string())?;
         }
         self.buf.clear();
-        let o = r.terms;
-        for v in [
-            r.t,
-            r.y_d[0],
-            r.x[0],
-            r.x[0] - r.y_d[0],
-            o.u,
-            o.alpha_f,
-            o.alpha_s1,
-            o.alpha_s2,
-            o.xi,
-            o.h,
-            o.k_s1,
-            o.delta_phi,
-        ] {
-            self.buf.push(format!("{v:e}"));
-        }
-        self.buf.extend(r.x.iter().map(|v| format!("{v:e}")));
-        self.buf.extend(r.y_meas.iter().map(|v| format!("{v:e}")));
-        self.buf
-            .extend(r.theta_hat.iter().map(|v| format!("{v:e}")));
-        self.buf.extend(o.tau.iter().map(|v| format!("{v:e}")));
-        self.buf.push(format!("{:e}", r.v));
-        self.buf.push(format!("{:e}", r.v_envelope));
-        self.buf.push(status_name(o.status).to_string());
-        if let Some(b) = &o.backstepping {
-            for v in [b.v, b.v_f, b.v_s1, b.v_s2, b.v_s3, b.z_u] {
-                self.buf.push(format!("{v:e}"));
-            }
+        for &q in &self.columns {
+            self.buf.push(match q {
+                Quantity::Status => status_name(r.terms.status).to_string(),
+                q => format!("{:e}", r.value(q)),
+            });
         }
         self.w.write_record(&self.buf).map_err(|e| e.to_string())
     }
@@ -543,17 +484,17 @@ fn series(label: &str, t: &[f64], y: Vec<f64>, style: LineStyle, color: usize) -
 /// The standard figure of a run.
 pub fn figure(setup: &Setup, r: &Recording) -> Figure {
     let scn = &setup.plan;
-    let t = &r.t;
+    let t = r.t();
     let bound = setup.predicted_final_e1();
     // Theorem 1/2 envelope on |z|: sqrt(2 V_env).
-    let env: Vec<f64> = r.v_envelope.iter().map(|v| (2.0 * v).sqrt()).collect();
+    let env: Vec<f64> = r.v_envelope().iter().map(|v| (2.0 * v).sqrt()).collect();
     let mut panels = vec![
         Panel {
             title: "Output and reference".into(),
             y_label: "y".into(),
             series: vec![
-                series("y_d", t, r.y_d.clone(), LineStyle::Dashed, 1),
-                series("y = x1", t, r.y.clone(), LineStyle::Solid, 0),
+                series("y_d", t, r.y_d().to_vec(), LineStyle::Dashed, 1),
+                series("y = x1", t, r.y().to_vec(), LineStyle::Solid, 0),
             ],
             log_y: false,
         },
@@ -572,7 +513,7 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
                 series(
                     "|e|",
                     t,
-                    r.e.iter().map(|v| v.abs()).collect(),
+                    r.e().iter().map(|v| v.abs()).collect(),
                     LineStyle::Solid,
                     0,
                 ),
@@ -605,10 +546,10 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
             title: "Control input and its terms".into(),
             y_label: "u".into(),
             series: vec![
-                series("u", t, r.u.clone(), LineStyle::Solid, 0),
-                series("u_f", t, r.alpha_f.clone(), LineStyle::Dashed, 1),
-                series("u_s1", t, r.alpha_s1.clone(), LineStyle::Dotted, 2),
-                series("u_s2", t, r.alpha_s2.clone(), LineStyle::Dotted, 4),
+                series("u", t, r.u().to_vec(), LineStyle::Solid, 0),
+                series("u_f", t, r.alpha_f().to_vec(), LineStyle::Dashed, 1),
+                series("u_s1", t, r.alpha_s1().to_vec(), LineStyle::Dotted, 2),
+                series("u_s2", t, r.alpha_s2().to_vec(), LineStyle::Dotted, 4),
             ],
             log_y: false,
         },
@@ -635,11 +576,11 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
                             "V_s"
                         },
                         t,
-                        r.v.clone(),
+                        r.v().to_vec(),
                         LineStyle::Solid,
                         0,
                     ),
-                    series("envelope", t, r.v_envelope.clone(), LineStyle::Dashed, 1),
+                    series("envelope", t, r.v_envelope().to_vec(), LineStyle::Dashed, 1),
                     series(
                         if setup.is_backstepping() {
                             "eps_V/lambda_V"
@@ -656,22 +597,22 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
             },
         );
     }
-    if setup.is_backstepping() && r.z_u.len() == t.len() {
+    if setup.is_backstepping() && r.z_u().len() == t.len() {
         panels.push(Panel {
             title: "Input-layer error z_u = u - alpha (44)".into(),
             y_label: "z_u".into(),
-            series: vec![series("z_u", t, r.z_u.clone(), LineStyle::Solid, 0)],
+            series: vec![series("z_u", t, r.z_u().to_vec(), LineStyle::Solid, 0)],
             log_y: false,
         });
         panels.push(Panel {
             title: "New input v (46) and its terms".into(),
             y_label: "v".into(),
             series: vec![
-                series("v", t, r.v_in.clone(), LineStyle::Solid, 0),
-                series("v_f", t, r.v_f.clone(), LineStyle::Dashed, 1),
-                series("v_s1", t, r.v_s1.clone(), LineStyle::Dotted, 2),
-                series("v_s2", t, r.v_s2.clone(), LineStyle::Dotted, 4),
-                series("v_s3", t, r.v_s3.clone(), LineStyle::Dotted, 5),
+                series("v", t, r.v_in().to_vec(), LineStyle::Solid, 0),
+                series("v_f", t, r.v_f().to_vec(), LineStyle::Dashed, 1),
+                series("v_s1", t, r.v_s1().to_vec(), LineStyle::Dotted, 2),
+                series("v_s2", t, r.v_s2().to_vec(), LineStyle::Dotted, 4),
+                series("v_s3", t, r.v_s3().to_vec(), LineStyle::Dotted, 5),
             ],
             log_y: false,
         });
@@ -679,7 +620,7 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
     // Estimates normalised to their box, (θ̂_i − θ_min,i)/(θ_max,i − θ_min,i) ∈ [0, 1],
     // so that parameters of different scales share one readable panel.
     let mut est = Vec::new();
-    for (i, col) in r.theta_hat.iter().enumerate() {
+    for (i, col) in r.theta_hats().enumerate() {
         let (lo, hi) = (scn.plant.theta_min[i], scn.plant.theta_max[i]);
         let norm = |v: f64| (v - lo) / (hi - lo);
         let color = i % 8;

@@ -305,10 +305,10 @@ fn run_library(
 fn run_scenario(setup: &Setup) -> (Vec<Row>, u64, u64) {
     let mut rec = Recording::default();
     let s = simulate(setup, &mut rec).expect("peer case runs");
-    let rows = (0..rec.t.len())
+    let rows = (0..rec.t().len())
         .map(|i| {
-            let mut r = [rec.t[i], rec.y[i], 0.0, 0.0, 0.0, 0.0];
-            for (j, col) in rec.theta_hat.iter().enumerate() {
+            let mut r = [rec.t()[i], rec.y()[i], 0.0, 0.0, 0.0, 0.0];
+            for (j, col) in rec.theta_hats().enumerate() {
                 r[2 + j] = col[i];
             }
             r

@@ -80,20 +80,20 @@ fn motor_example_designs_and_theorem4_envelope_holds_in_continuous_mode() {
     );
     // The check is not vacuous: V_st(0) > 0 and the logged V_st is the real one
     // (it falls well below the envelope's floor ε_V/λ_V).
-    assert!(rec.v[0] > 0.1 && rec.v_envelope[0] == rec.v[0]);
-    assert!(*rec.v.last().unwrap() < 1e-3 * r.predicted_final_vst);
+    assert!(rec.v()[0] > 0.1 && rec.v_envelope()[0] == rec.v()[0]);
+    assert!(*rec.v().last().unwrap() < 1e-3 * r.predicted_final_vst);
     // z_u recorded at every row; starts at 0 (u(0) = α(0)) and stays small.
-    assert_eq!(rec.z_u.len(), rec.t.len());
-    assert!(rec.z_u[0].abs() < 1e-12);
+    assert_eq!(rec.z_u().len(), rec.t().len());
+    assert!(rec.z_u()[0].abs() < 1e-12);
     assert!(m.max_e_final <= r.predicted_final_e1);
     assert!(m.theta_hat_in_box && m.faults == 0);
 }
 
 /// max |e_1| over `[from, to]`.
 fn window(rec: &Recording, from: f64, to: f64) -> f64 {
-    rec.t
+    rec.t()
         .iter()
-        .zip(&rec.e)
+        .zip(rec.e())
         .filter(|(t, _)| **t >= from && **t <= to)
         .map(|(_, e)| e.abs())
         .fold(0.0, f64::max)
@@ -153,10 +153,10 @@ fn sampled_mode_converges_to_continuous_as_the_period_shrinks() {
         // Compare e_1 at the common logged instants (every 2 ms).
         let mut worst = 0.0f64;
         let mut matched = 0;
-        for (t, e) in rs.t.iter().zip(&rs.e) {
+        for (t, e) in rs.t().iter().zip(rs.e()) {
             let j = (t / 0.002).round() as usize;
-            if j < rc.t.len() && (rc.t[j] - t).abs() < 1e-9 {
-                worst = worst.max((e - rc.e[j]).abs());
+            if j < rc.t().len() && (rc.t()[j] - t).abs() < 1e-9 {
+                worst = worst.max((e - rc.e()[j]).abs());
                 matched += 1;
             }
         }
@@ -317,10 +317,11 @@ fn autodiff_partials_run_the_same_closed_loop() {
         s1.backstepping.unwrap().controller.method(),
         s2.backstepping.unwrap().controller.method()
     );
-    let d =
-        r1.e.iter()
-            .zip(&r2.e)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
+    let d = r1
+        .e()
+        .iter()
+        .zip(r2.e())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     assert!(d < 1e-9, "closed form vs AD runs differ by {d}");
 }

@@ -37,7 +37,7 @@ fn continuous_examples_satisfy_theorem_part_a() {
             setup.report.predicted_final_e1
         );
         assert!(m.theta_hat_in_box, "{name}: P1 violated");
-        assert!(rec.t.len() > 1000);
+        assert!(rec.t().len() > 1000);
     }
 }
 

@@ -33,21 +33,21 @@ fn with_simulation_line(text: &str, line: &str) -> String {
 
 /// Every recorded row is complete (every column has a value) and finite.
 fn assert_rows_complete_and_finite(rec: &Recording) -> usize {
-    let n = rec.t.len();
-    let cols: [(&str, &Vec<f64>); 13] = [
-        ("t", &rec.t),
-        ("y_d", &rec.y_d),
-        ("y", &rec.y),
-        ("e", &rec.e),
-        ("u", &rec.u),
-        ("alpha_f", &rec.alpha_f),
-        ("alpha_s1", &rec.alpha_s1),
-        ("alpha_s2", &rec.alpha_s2),
-        ("xi", &rec.xi),
-        ("h", &rec.h),
-        ("k_s1", &rec.k_s1),
-        ("v", &rec.v),
-        ("v_envelope", &rec.v_envelope),
+    let n = rec.t().len();
+    let cols: [(&str, &[f64]); 13] = [
+        ("t", rec.t()),
+        ("y_d", rec.y_d()),
+        ("y", rec.y()),
+        ("e", rec.e()),
+        ("u", rec.u()),
+        ("alpha_f", rec.alpha_f()),
+        ("alpha_s1", rec.alpha_s1()),
+        ("alpha_s2", rec.alpha_s2()),
+        ("xi", rec.xi()),
+        ("h", rec.h()),
+        ("k_s1", rec.k_s1()),
+        ("v", rec.v()),
+        ("v_envelope", rec.v_envelope()),
     ];
     for (name, col) in cols {
         assert_eq!(col.len(), n, "column {name} incomplete");
@@ -56,11 +56,14 @@ fn assert_rows_complete_and_finite(rec: &Recording) -> usize {
             "column {name} non-finite"
         );
     }
-    for (i, col) in rec.theta_hat.iter().enumerate() {
+    for (i, col) in rec.theta_hats().enumerate() {
         assert_eq!(col.len(), n, "theta_hat{} incomplete", i + 1);
         assert!(col.iter().all(|v| v.is_finite()));
     }
-    assert!(rec.t.windows(2).all(|w| w[0] < w[1]), "time not increasing");
+    assert!(
+        rec.t().windows(2).all(|w| w[0] < w[1]),
+        "time not increasing"
+    );
     n
 }
 
@@ -102,13 +105,13 @@ fn a_tiny_divergence_bound_stops_the_run_with_time_and_state() {
         let rows = assert_rows_complete_and_finite(&rec);
         assert!(rows > 10, "{name}: only {rows} rows");
         assert!(
-            rec.t.iter().all(|&tr| tr < t),
+            rec.t().iter().all(|&tr| tr < t),
             "{name}: a row at or after t"
         );
-        assert!(rec.y.iter().all(|y| y.abs() <= 0.5), "{name}");
+        assert!(rec.y().iter().all(|y| y.abs() <= 0.5), "{name}");
         // The last recorded row is one output interval (or less) before t.
         let dt = setup.plan.horizon.output_interval;
-        assert!(t - rec.t[rows - 1] <= dt + 1e-12, "{name}");
+        assert!(t - rec.t()[rows - 1] <= dt + 1e-12, "{name}");
     }
 }
 
@@ -161,11 +164,11 @@ fn a_plant_that_runs_away_behind_saturation_stops_as_diverged() {
         assert!(state[0] > 1e6 && state[0].is_finite(), "{mode}: {state:?}");
         let rows = assert_rows_complete_and_finite(&rec);
         assert!(rows >= 200, "{mode}: {rows} rows");
-        assert!(rec.y.iter().all(|y| y.abs() <= 1e6));
+        assert!(rec.y().iter().all(|y| y.abs() <= 1e6));
         // θ̂ stayed in its box all along, and u at its limit at the end.
-        for col in &rec.theta_hat {
+        for col in rec.theta_hats() {
             assert!(col.iter().all(|v| (2.0..=6.0).contains(v)));
         }
-        assert_eq!(*rec.u.last().unwrap(), -1.0, "{mode}: saturated at u_min");
+        assert_eq!(*rec.u().last().unwrap(), -1.0, "{mode}: saturated at u_min");
     }
 }

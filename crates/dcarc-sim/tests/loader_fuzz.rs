@@ -668,10 +668,13 @@ fn check_document(text: &str) -> Result<(), TestCaseError> {
         prop_assert!(!e.to_string().is_empty());
     }
     prop_assert!(
-        rec.y.iter().all(|v| v.is_finite()),
+        rec.y().iter().all(|v| v.is_finite()),
         "non-finite state logged"
     );
-    prop_assert!(rec.t.windows(2).all(|w| w[0] <= w[1]), "time not monotone");
+    prop_assert!(
+        rec.t().windows(2).all(|w| w[0] <= w[1]),
+        "time not monotone"
+    );
     Ok(())
 }
 

@@ -193,7 +193,7 @@ fn theorem3_part_a_random_designs_and_plants() {
     for seed in 0..16 {
         let text = random_scenario(seed, true);
         let (setup, s, rec) = run(&text);
-        let v0 = rec.v[0];
+        let v0 = rec.v()[0];
         let tol = 1e-6 * (1.0 + v0);
         assert!(
             s.metrics.envelope_max_excess <= tol,
@@ -201,12 +201,12 @@ fn theorem3_part_a_random_designs_and_plants() {
             s.metrics.envelope_max_excess
         );
         // The same check recomputed from the recording (the envelope of (38)).
-        for (i, &t) in rec.t.iter().enumerate() {
+        for (i, &t) in rec.t().iter().enumerate() {
             let env = setup.report.vs_envelope(v0, t);
             assert!(
-                rec.v[i] <= env + tol,
+                rec.v()[i] <= env + tol,
                 "seed {seed}, t = {t}: V_s = {} > {env}",
-                rec.v[i]
+                rec.v()[i]
             );
         }
         assert!(
@@ -215,11 +215,11 @@ fn theorem3_part_a_random_designs_and_plants() {
         );
         // Not vacuous: V_s moves, and gets within a factor 10 of the envelope at some time.
         let closest = rec
-            .t
+            .t()
             .iter()
             .enumerate()
             .skip(1)
-            .map(|(i, &t)| rec.v[i] / setup.report.vs_envelope(v0, t))
+            .map(|(i, &t)| rec.v()[i] / setup.report.vs_envelope(v0, t))
             .fold(0.0, f64::max);
         if closest > 0.1 {
             nontrivial += 1;
@@ -234,9 +234,9 @@ fn theorem3_part_b_error_converges_without_disturbance() {
         let text = random_scenario(seed, false);
         let (setup, _s, rec) = run(&text);
         let window_max = |a: f64, b: f64| {
-            rec.t
+            rec.t()
                 .iter()
-                .zip(&rec.e)
+                .zip(rec.e())
                 .filter(|(t, _)| **t >= a && **t <= b)
                 .map(|(_, e)| e.abs())
                 .fold(0.0, f64::max)

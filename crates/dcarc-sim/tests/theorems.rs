@@ -41,10 +41,10 @@ fn run(text: &str) -> (Setup, RunSummary, Recording) {
 /// recorded rows, computed here from `e` and `t` only — an independent
 /// check of `Metrics::envelope_max_excess`.
 fn envelope_excess(rec: &Recording, k: f64, eps: f64) -> f64 {
-    let z0 = rec.e[0];
-    rec.t
+    let z0 = rec.e()[0];
+    rec.t()
         .iter()
-        .zip(&rec.e)
+        .zip(rec.e())
         .map(|(&t, &z)| {
             let d = (-2.0 * k * t).exp();
             z * z - (d * z0 * z0 + (eps / k) * (1.0 - d))
@@ -54,35 +54,20 @@ fn envelope_excess(rec: &Recording, k: f64, eps: f64) -> f64 {
 
 /// max |e| over the recorded rows with `t0 ≤ t ≤ t1`.
 fn max_abs_e(rec: &Recording, t0: f64, t1: f64) -> f64 {
-    rec.t
+    rec.t()
         .iter()
-        .zip(&rec.e)
+        .zip(rec.e())
         .filter(|(&t, _)| t >= t0 - 1e-12 && t <= t1 + 1e-12)
         .map(|(_, e)| e.abs())
         .fold(0.0, f64::max)
 }
 
-/// Every column of a recording, for bitwise comparisons.
-fn columns(r: &Recording) -> Vec<(String, &Vec<f64>)> {
-    let mut c: Vec<(String, &Vec<f64>)> = vec![
-        ("t".into(), &r.t),
-        ("y_d".into(), &r.y_d),
-        ("y".into(), &r.y),
-        ("e".into(), &r.e),
-        ("u".into(), &r.u),
-        ("alpha_f".into(), &r.alpha_f),
-        ("alpha_s1".into(), &r.alpha_s1),
-        ("alpha_s2".into(), &r.alpha_s2),
-        ("xi".into(), &r.xi),
-        ("h".into(), &r.h),
-        ("k_s1".into(), &r.k_s1),
-        ("v".into(), &r.v),
-        ("v_envelope".into(), &r.v_envelope),
-    ];
-    for (i, th) in r.theta_hat.iter().enumerate() {
-        c.push((format!("theta_hat[{i}]"), th));
-    }
-    c
+/// Every column of a recording (the run's row schema), for bitwise comparisons.
+fn columns(r: &Recording) -> Vec<(String, &[f64])> {
+    r.columns()
+        .iter()
+        .map(|&q| (q.name(), r.column(q)))
+        .collect()
 }
 
 /// `None` if `a` and `b` agree bit for bit in every column, else the first
@@ -448,7 +433,7 @@ fn check_part_a(case: &Case, law: &str) -> Result<(Setup, RunSummary, Recording)
     let mut rec = Recording::default();
     let s = simulate(&setup, &mut rec).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
     let m = &s.metrics;
-    let z0 = rec.e[0];
+    let z0 = rec.e()[0];
     // Integration error of z² is far below this (rtol 1e-9 / RK4 at 2e-5);
     // a violated theorem shows up as an O(ε/k) or O(z0²) excess.
     let tol = 1e-6 * (1.0 + z0 * z0);
@@ -475,7 +460,7 @@ fn check_part_a(case: &Case, law: &str) -> Result<(Setup, RunSummary, Recording)
         m.theta_hat_in_box,
         "{law}: metrics say θ̂ left the box\n{text}"
     );
-    for (i, (col, p)) in rec.theta_hat.iter().zip(&case.params).enumerate() {
+    for (i, (col, p)) in rec.theta_hats().zip(&case.params).enumerate() {
         let (lo, hi) = (
             col.iter().cloned().fold(f64::INFINITY, f64::min),
             col.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
@@ -488,7 +473,7 @@ fn check_part_a(case: &Case, law: &str) -> Result<(Setup, RunSummary, Recording)
         );
     }
     prop_assert_eq!(m.faults, 0, "{}: faults\n{}", law, text);
-    prop_assert!(rec.t.len() as f64 >= T_RANDOM / 1e-3);
+    prop_assert!(rec.t().len() as f64 >= T_RANDOM / 1e-3);
     Ok((setup, s, rec))
 }
 
@@ -521,7 +506,7 @@ proptest! {
             p.gamma = p.gamma.max(1.0);
         }
         let (setup, s, rec) = check_part_a(&c, "drc")?;
-        for (i, col) in rec.theta_hat.iter().enumerate() {
+        for (i, col) in rec.theta_hats().enumerate() {
             let th0 = setup.theta_hat0[i];
             prop_assert!(col.iter().all(|v| v.to_bits() == th0.to_bits()), "θ̂[{}] moved from {}", i, th0);
             prop_assert_eq!(s.theta_hat_final[i].to_bits(), th0.to_bits());
@@ -590,15 +575,14 @@ fn part_b_parametric_uncertainty_error_converges() {
         assert!(s.metrics.theta_hat_in_box);
         let k = 5.0;
         let theta = setup.plant.theta().to_vec();
-        let v: Vec<f64> = (0..rec.t.len())
+        let v: Vec<f64> = (0..rec.t().len())
             .map(|j| {
                 let th: f64 = rec
-                    .theta_hat
-                    .iter()
+                    .theta_hats()
                     .zip(&theta)
                     .map(|(col, t)| (col[j] - t).powi(2) / gamma)
                     .sum();
-                0.5 * rec.e[j] * rec.e[j] + 0.5 * th
+                0.5 * rec.e()[j] * rec.e()[j] + 0.5 * th
             })
             .collect();
         let v0 = v[0];
@@ -614,20 +598,22 @@ fn part_b_parametric_uncertainty_error_converges() {
         // k ∫ z² ≤ V(t1) − V(t2) over [0, T] and [T/2, T] (trapezoid rule; its
         // error on a 1 ms grid is a tiny fraction of the integral).
         for (a, b) in [
-            (0usize, rec.t.len() - 1),
-            (rec.t.len() / 2, rec.t.len() - 1),
+            (0usize, rec.t().len() - 1),
+            (rec.t().len() / 2, rec.t().len() - 1),
         ] {
             let mut int = 0.0;
             for j in a..b {
-                int += 0.5 * (rec.e[j].powi(2) + rec.e[j + 1].powi(2)) * (rec.t[j + 1] - rec.t[j]);
+                int += 0.5
+                    * (rec.e()[j].powi(2) + rec.e()[j + 1].powi(2))
+                    * (rec.t()[j + 1] - rec.t()[j]);
             }
             let drop = v[a] - v[b];
             assert!(
                 k * int <= drop * (1.0 + 1e-3) + 1e-12,
                 "{law}: k∫z² = {:e} > V({}) − V({}) = {drop:e}",
                 k * int,
-                rec.t[a],
-                rec.t[b]
+                rec.t()[a],
+                rec.t()[b]
             );
         }
         let third = max_abs_e(&rec, 0.5 * t_end, 0.75 * t_end);
@@ -706,7 +692,7 @@ fn final_accuracy_bound_sqrt_eps_over_k() {
                 let (setup, s, rec) = run(&accuracy_scenario(law, robust, k, eps));
                 let bound = (eps / k).sqrt();
                 assert!((setup.report.predicted_final_e1 - bound).abs() <= 1e-12 * bound);
-                assert_eq!(rec.e[0], 0.0, "z(0) must be 0 for this check");
+                assert_eq!(rec.e()[0], 0.0, "z(0) must be 0 for this check");
                 let fin = s.metrics.max_e_final;
                 assert!(
                     (fin - max_abs_e(&rec, 3.0, 4.0)).abs() <= 1e-15,
@@ -787,12 +773,14 @@ fn sampled(ts: f64) -> String {
 
 /// Largest |y_a − y_b| at the common output times (asserted equal).
 fn max_output_gap(a: &Recording, b: &Recording) -> f64 {
-    assert_eq!(a.t.len(), b.t.len(), "different output grids");
-    a.t.iter()
-        .zip(&b.t)
+    assert_eq!(a.t().len(), b.t().len(), "different output grids");
+    a.t()
+        .iter()
+        .zip(b.t())
         .for_each(|(ta, tb)| assert!((ta - tb).abs() <= 1e-9, "output times {ta} vs {tb}"));
-    a.y.iter()
-        .zip(&b.y)
+    a.y()
+        .iter()
+        .zip(b.y())
         .map(|(p, q)| (p - q).abs())
         .fold(0.0, f64::max)
 }
@@ -853,7 +841,7 @@ fn phi_d_table_equals_online_bitwise() {
                 "table",
                 sensor,
             ));
-            assert!(on.t.len() > 50);
+            assert!(on.t().len() > 50);
             if let Some(d) = first_bit_difference(&on, &tab) {
                 panic!(
                     "T_s = {ts}, sensor = {sensor:?}: table run differs from on-line run at {d}"
@@ -932,13 +920,13 @@ fn same_seed_same_recording_different_seed_different() {
         );
         // The true output differs, not only the bookkeeping.
         assert!(
-            a.y.iter().zip(&c.y).any(|(p, q)| (p - q).abs() > 1e-9),
+            a.y().iter().zip(c.y()).any(|(p, q)| (p - q).abs() > 1e-9),
             "{mode}: Δ seed does not reach y"
         );
         if mode == "sampled" {
             let (_, _, d) = run(&seeded_scenario(mode, 43, 7));
             assert!(
-                a.y.iter().zip(&d.y).any(|(p, q)| (p - q).abs() > 1e-9),
+                a.y().iter().zip(d.y()).any(|(p, q)| (p - q).abs() > 1e-9),
                 "sensor seed does not reach y"
             );
         }
@@ -960,7 +948,7 @@ fn sampled_run_ends_at_t_end_when_t_s_does_not_divide_it() {
             .replace("sample_period = 0.001", &format!("sample_period = {ts:?}"));
         assert!(text.contains(&format!("sample_period = {ts:?}")));
         let (_, _, rec) = run(&text);
-        let last = *rec.t.last().unwrap();
+        let last = *rec.t().last().unwrap();
         assert!(
             (last - 1.0).abs() <= 1e-12,
             "T_s = {ts}: last row at t = {last}, t_end = 1.0"

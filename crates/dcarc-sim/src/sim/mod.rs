@@ -52,7 +52,10 @@ mod plant;
 mod sampled;
 mod setup;
 
-pub use observe::{BacksteppingTerms, Decimated, NullObserver, Observer, Recording, Row, Terms};
+pub use observe::{
+    status_name, BacksteppingTerms, Decimated, NullObserver, Observer, Quantity, Recording, Row,
+    Terms,
+};
 pub use plant::Plant;
 pub use setup::{
     BacksteppingController, BacksteppingSetup, DynBacksteppingOutput, DynBacksteppingState,

@@ -2,7 +2,6 @@
 
 use crate::plan::Horizon;
 use dcarc::Status;
-use serde::Serialize;
 
 /// The terms of one controller step, whatever the controller.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,79 +95,292 @@ impl Observer for NullObserver {
     }
 }
 
-/// An in-memory recording, one vector per column.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct Recording {
-    /// Time.
-    pub t: Vec<f64>,
-    /// Reference y_d.
-    pub y_d: Vec<f64>,
-    /// Output y = x_1.
-    pub y: Vec<f64>,
-    /// Tracking error e_1 = x_1 − y_d (true).
-    pub e: Vec<f64>,
-    /// Applied input u.
-    pub u: Vec<f64>,
-    /// α_f (u_f).
-    pub alpha_f: Vec<f64>,
-    /// α_s1 (u_s1).
-    pub alpha_s1: Vec<f64>,
-    /// α_s2 (u_s2).
-    pub alpha_s2: Vec<f64>,
+/// One quantity of a logged row: a column of `trajectory.csv`, of a
+/// [`Recording`] and of the plots, named and read in one place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Quantity {
+    /// Time t, s.
+    T,
+    /// The reference y_d.
+    YD,
+    /// The output y = x_1 (true).
+    Y,
+    /// The tracking error e_1 = x_1 − y_d (true).
+    E,
+    /// The applied input u (backstepping: the plant's input state).
+    U,
+    /// Model compensation α_f (u_f).
+    UF,
+    /// Linear robust feedback α_s1 (u_s1).
+    US1,
+    /// Nonlinear robust feedback α_s2 (u_s2).
+    US2,
     /// ξ as the controller computed it.
-    pub xi: Vec<f64>,
-    /// Robust gain h.
-    pub h: Vec<f64>,
-    /// Effective k_s1.
-    pub k_s1: Vec<f64>,
-    /// θ̂, one vector per parameter.
-    pub theta_hat: Vec<Vec<f64>>,
-    /// Lyapunov function V.
-    pub v: Vec<f64>,
-    /// Its envelope.
-    pub v_envelope: Vec<f64>,
-    /// Backstepping: the new input v (empty otherwise).
-    pub v_in: Vec<f64>,
+    Xi,
+    /// The robust gain h.
+    H,
+    /// The effective k_s1.
+    KS1,
+    /// δ_φ used.
+    DeltaPhi,
+    /// True state entry x_{i+1}.
+    X(usize),
+    /// Measured state entry x_{i+1}.
+    XMeas(usize),
+    /// Estimate θ̂_{i+1}.
+    ThetaHat(usize),
+    /// Adaptation function τ_{i+1}.
+    Tau(usize),
+    /// The Lyapunov function V from the true state (NaN without a guarantee).
+    V,
+    /// Its Theorem 1–4 part A envelope.
+    VEnvelope,
+    /// The step status: 0 ok, 1 saturated, 2 fault (the CSV writes the word).
+    Status,
+    /// Backstepping: the new input v.
+    VIn,
     /// Backstepping: v_f.
-    pub v_f: Vec<f64>,
+    VF,
     /// Backstepping: v_s1.
-    pub v_s1: Vec<f64>,
+    VS1,
     /// Backstepping: v_s2.
-    pub v_s2: Vec<f64>,
+    VS2,
     /// Backstepping: v_s3.
-    pub v_s3: Vec<f64>,
+    VS3,
     /// Backstepping: z_u = u − α.
-    pub z_u: Vec<f64>,
+    ZU,
+}
+
+impl Quantity {
+    /// The columns of a run with `n` states and `p` parameters, in the order
+    /// of `trajectory.csv`.
+    pub fn columns(n: usize, p: usize, backstepping: bool) -> Vec<Quantity> {
+        use Quantity::*;
+        let mut c = vec![T, YD, Y, E, U, UF, US1, US2, Xi, H, KS1, DeltaPhi];
+        c.extend((0..n).map(X));
+        c.extend((0..n).map(XMeas));
+        c.extend((0..p).map(ThetaHat));
+        c.extend((0..p).map(Tau));
+        c.extend([V, VEnvelope, Status]);
+        if backstepping {
+            c.extend([VIn, VF, VS1, VS2, VS3, ZU]);
+        }
+        c
+    }
+
+    /// The column name (`x1`, `theta_hat2`, … count from 1). The new input
+    /// of backstepping is `v_in`: `v` is the Lyapunov function.
+    pub fn name(self) -> String {
+        use Quantity::*;
+        match self {
+            X(i) => format!("x{}", i + 1),
+            XMeas(i) => format!("x{}_meas", i + 1),
+            ThetaHat(i) => format!("theta_hat{}", i + 1),
+            Tau(i) => format!("tau{}", i + 1),
+            q => match q {
+                T => "t",
+                YD => "y_d",
+                Y => "y",
+                E => "e",
+                U => "u",
+                UF => "u_f",
+                US1 => "u_s1",
+                US2 => "u_s2",
+                Xi => "xi",
+                H => "h",
+                KS1 => "k_s1",
+                DeltaPhi => "delta_phi",
+                V => "v",
+                VEnvelope => "v_envelope",
+                Status => "status",
+                VIn => "v_in",
+                VF => "v_f",
+                VS1 => "v_s1",
+                VS2 => "v_s2",
+                VS3 => "v_s3",
+                ZU => "z_u",
+                X(_) | XMeas(_) | ThetaHat(_) | Tau(_) => unreachable!(),
+            }
+            .to_string(),
+        }
+    }
+}
+
+/// `ok`, `saturated` or `fault`, as `trajectory.csv` writes a step's status.
+pub fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Ok => "ok",
+        Status::Saturated => "saturated",
+        Status::Fault(_) => "fault",
+    }
+}
+
+impl Row<'_> {
+    /// The columns this row has ([`Quantity::columns`]).
+    pub fn columns(&self) -> Vec<Quantity> {
+        Quantity::columns(
+            self.x.len(),
+            self.theta_hat.len(),
+            self.terms.backstepping.is_some(),
+        )
+    }
+
+    /// The value of `q` in this row (NaN for a backstepping quantity of
+    /// another law or an index out of range).
+    pub fn value(&self, q: Quantity) -> f64 {
+        use Quantity::*;
+        let o = self.terms;
+        let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(f64::NAN);
+        let bs = |f: fn(&BacksteppingTerms) -> f64| o.backstepping.as_ref().map_or(f64::NAN, f);
+        match q {
+            T => self.t,
+            YD => self.y_d[0],
+            Y => self.x[0],
+            E => self.x[0] - self.y_d[0],
+            U => o.u,
+            UF => o.alpha_f,
+            US1 => o.alpha_s1,
+            US2 => o.alpha_s2,
+            Xi => o.xi,
+            H => o.h,
+            KS1 => o.k_s1,
+            DeltaPhi => o.delta_phi,
+            X(i) => at(self.x, i),
+            XMeas(i) => at(self.y_meas, i),
+            ThetaHat(i) => at(self.theta_hat, i),
+            Tau(i) => at(&o.tau, i),
+            V => self.v,
+            VEnvelope => self.v_envelope,
+            Status => match o.status {
+                dcarc::Status::Ok => 0.0,
+                dcarc::Status::Saturated => 1.0,
+                _ => 2.0,
+            },
+            VIn => bs(|b| b.v),
+            VF => bs(|b| b.v_f),
+            VS1 => bs(|b| b.v_s1),
+            VS2 => bs(|b| b.v_s2),
+            VS3 => bs(|b| b.v_s3),
+            ZU => bs(|b| b.z_u),
+        }
+    }
+}
+
+/// An in-memory recording: one column per [`Quantity`] of the rows it was
+/// given (the columns of the first row).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Recording {
+    columns: Vec<Quantity>,
+    data: Vec<Vec<f64>>,
+}
+
+macro_rules! columns {
+    ($($(#[doc = $doc:literal])* $name:ident => $q:ident,)*) => {
+        $(
+            $(#[doc = $doc])*
+            pub fn $name(&self) -> &[f64] {
+                self.column(Quantity::$q)
+            }
+        )*
+    };
+}
+
+impl Recording {
+    /// The quantities recorded, in column order.
+    pub fn columns(&self) -> &[Quantity] {
+        &self.columns
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.data.first().map_or(0, Vec::len)
+    }
+
+    /// `true` before the first row.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The column of `q`, if recorded.
+    pub fn get(&self, q: Quantity) -> Option<&[f64]> {
+        let i = self.columns.iter().position(|&c| c == q)?;
+        Some(&self.data[i])
+    }
+
+    /// The column of `q` (empty if not recorded).
+    pub fn column(&self, q: Quantity) -> &[f64] {
+        self.get(q).unwrap_or(&[])
+    }
+
+    /// Number of parameters `p` recorded (0 for PID).
+    pub fn num_params(&self) -> usize {
+        self.columns
+            .iter()
+            .filter(|q| matches!(q, Quantity::ThetaHat(_)))
+            .count()
+    }
+
+    /// θ̂_{i+1} over time.
+    pub fn theta_hat(&self, i: usize) -> &[f64] {
+        self.column(Quantity::ThetaHat(i))
+    }
+
+    /// θ̂_1, θ̂_2, … over time.
+    pub fn theta_hats(&self) -> impl Iterator<Item = &[f64]> {
+        (0..self.num_params()).map(|i| self.theta_hat(i))
+    }
+
+    columns! {
+        /// Time.
+        t => T,
+        /// Reference y_d.
+        y_d => YD,
+        /// Output y = x_1.
+        y => Y,
+        /// Tracking error e_1 = x_1 − y_d (true).
+        e => E,
+        /// Applied input u.
+        u => U,
+        /// α_f (u_f).
+        alpha_f => UF,
+        /// α_s1 (u_s1).
+        alpha_s1 => US1,
+        /// α_s2 (u_s2).
+        alpha_s2 => US2,
+        /// ξ as the controller computed it.
+        xi => Xi,
+        /// Robust gain h.
+        h => H,
+        /// Effective k_s1.
+        k_s1 => KS1,
+        /// Lyapunov function V.
+        v => V,
+        /// Its envelope.
+        v_envelope => VEnvelope,
+        /// Backstepping: the new input v (empty otherwise).
+        v_in => VIn,
+        /// Backstepping: v_f.
+        v_f => VF,
+        /// Backstepping: v_s1.
+        v_s1 => VS1,
+        /// Backstepping: v_s2.
+        v_s2 => VS2,
+        /// Backstepping: v_s3.
+        v_s3 => VS3,
+        /// Backstepping: z_u = u − α.
+        z_u => ZU,
+    }
 }
 
 impl Observer for Recording {
     fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
-        self.t.push(r.t);
-        self.y_d.push(r.y_d[0]);
-        self.y.push(r.x[0]);
-        self.e.push(r.x[0] - r.y_d[0]);
-        self.u.push(r.terms.u);
-        self.alpha_f.push(r.terms.alpha_f);
-        self.alpha_s1.push(r.terms.alpha_s1);
-        self.alpha_s2.push(r.terms.alpha_s2);
-        self.xi.push(r.terms.xi);
-        self.h.push(r.terms.h);
-        self.k_s1.push(r.terms.k_s1);
-        if self.theta_hat.is_empty() {
-            self.theta_hat = vec![Vec::new(); r.theta_hat.len()];
+        if self.columns.is_empty() {
+            self.columns = r.columns();
+            self.data = vec![Vec::new(); self.columns.len()];
         }
-        for (col, &v) in self.theta_hat.iter_mut().zip(r.theta_hat) {
-            col.push(v);
-        }
-        self.v.push(r.v);
-        self.v_envelope.push(r.v_envelope);
-        if let Some(b) = &r.terms.backstepping {
-            self.v_in.push(b.v);
-            self.v_f.push(b.v_f);
-            self.v_s1.push(b.v_s1);
-            self.v_s2.push(b.v_s2);
-            self.v_s3.push(b.v_s3);
-            self.z_u.push(b.z_u);
+        for (q, col) in self.columns.iter().zip(&mut self.data) {
+            col.push(r.value(*q));
         }
         Ok(())
     }
