@@ -32,10 +32,9 @@
 //! controller step, is kept out of the results and measured separately.
 
 use crate::error::FieldError;
-use crate::metrics::Metrics;
 use crate::plan::Timing;
 use crate::scenario::{parse_toml, PhiDSource, Scenario, ScenarioError};
-use crate::sim::{simulate, Decimated, NullObserver, Recording, Setup, SimError};
+use crate::sim::{simulate, Decimated, NullObserver, Recording, RunSummary, Setup, SimError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -170,7 +169,7 @@ pub struct Job {
 /// Defines the metric columns of results.csv once: the fields of
 /// [`JobResult`], the [`Metric`] names and the accessor come from one list.
 macro_rules! job_result {
-    ($($(#[doc = $doc:literal])* $field:ident: $ty:ty => $variant:ident,)*) => {
+    (($run:ident, $setup:ident) => $($(#[doc = $doc:literal])* $field:ident: $ty:ty => $variant:ident = $from:expr,)*) => {
         /// The result of one job, as a row of results.csv.
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         pub struct JobResult {
@@ -218,6 +217,13 @@ macro_rules! job_result {
                     $($field: Missing::missing(),)*
                 }
             }
+
+            /// The metrics of a completed run, into a row that has the job's names.
+            fn complete(mut self, $run: &RunSummary, $setup: &Setup) -> Self {
+                self.status = RunStatus::Completed;
+                $(self.$field = $from;)*
+                self
+            }
         }
 
         impl Metric {
@@ -259,32 +265,37 @@ impl Missing for u64 {
 }
 
 job_result! {
+    (run, setup) =>
     /// RMS |e_1| over the run.
-    rms_e: f64 => RmsE,
+    rms_e: f64 => RmsE = run.metrics.rms_e,
     /// Max |e_1| over the run.
-    max_e: f64 => MaxE,
+    max_e: f64 => MaxE = run.metrics.max_e,
     /// RMS |e_1| over the final window.
-    rms_e_final: f64 => RmsEFinal,
+    rms_e_final: f64 => RmsEFinal = run.metrics.rms_e_final,
     /// Max |e_1| over the final window.
-    max_e_final: f64 => MaxEFinal,
+    max_e_final: f64 => MaxEFinal = run.metrics.max_e_final,
     /// Max |u|.
-    max_u: f64 => MaxU,
+    max_u: f64 => MaxU = run.metrics.max_u,
     /// RMS u.
-    rms_u: f64 => RmsU,
+    rms_u: f64 => RmsU = run.metrics.rms_u,
     /// Mean |Δu| between samples.
-    chattering: f64 => Chattering,
+    chattering: f64 => Chattering = run.metrics.chattering,
     /// Settling time, s.
-    settling_time: f64 => SettlingTime,
+    settling_time: f64 => SettlingTime = run.metrics.settling_time,
     /// Largest V − envelope (NaN without a guarantee).
-    envelope_max_excess: f64 => EnvelopeMaxExcess,
+    envelope_max_excess: f64 => EnvelopeMaxExcess = run.metrics.envelope_max_excess,
     /// `‖(θ̂_final − θ)/θ_M‖_∞` (NaN for PID).
-    theta_error_final: f64 => ThetaErrorFinal,
+    theta_error_final: f64 => ThetaErrorFinal = run.theta_error_final,
     /// Predicted final |e_1| bound (NaN without a guarantee).
-    predicted_final_e1: f64 => PredictedFinalE1,
+    predicted_final_e1: f64 => PredictedFinalE1 = if setup.has_guarantee() {
+        setup.predicted_final_e1()
+    } else {
+        f64::NAN
+    },
     /// Faulted steps.
-    faults: u64 => Faults,
+    faults: u64 => Faults = run.metrics.faults,
     /// Saturated steps.
-    saturated: u64 => Saturated,
+    saturated: u64 => Saturated = run.metrics.saturated,
 }
 
 impl std::fmt::Display for Metric {
@@ -673,27 +684,6 @@ fn bump_seeds(doc: &mut toml::Table, seed: u32) {
     }
 }
 
-/// Fills a job's result row with the metrics of its completed run.
-fn completed(mut r: JobResult, setup: &Setup, m: &Metrics, theta_error_final: f64) -> JobResult {
-    r.status = RunStatus::Completed;
-    r.rms_e = m.rms_e;
-    r.max_e = m.max_e;
-    r.rms_e_final = m.rms_e_final;
-    r.max_e_final = m.max_e_final;
-    r.max_u = m.max_u;
-    r.rms_u = m.rms_u;
-    r.chattering = m.chattering;
-    r.settling_time = m.settling_time;
-    r.envelope_max_excess = m.envelope_max_excess;
-    r.theta_error_final = theta_error_final;
-    if setup.has_guarantee() {
-        r.predicted_final_e1 = setup.predicted_final_e1();
-    }
-    r.faults = m.faults;
-    r.saturated = m.saturated;
-    r
-}
-
 /// Runs one job; with `record`, also returns a thinned recording (≤ ~4000 rows).
 pub fn run_job(
     study: &Study,
@@ -739,15 +729,7 @@ pub fn run_job(
     };
     let rec = record.then_some(thin.rec);
     match res {
-        Ok(s) => (
-            completed(
-                fail(RunStatus::Completed),
-                &setup,
-                &s.metrics,
-                s.theta_error_final,
-            ),
-            rec,
-        ),
+        Ok(s) => (fail(RunStatus::Completed).complete(&s, &setup), rec),
         Err(SimError::Diverged { .. }) => (fail(RunStatus::Diverged), rec),
         Err(e) => (fail(RunStatus::Failed(e.to_string())), rec),
     }

@@ -28,17 +28,17 @@ pub(super) fn resolve_controller(
     check_delta_phi(c, n)?;
     check_structure(c, n)?;
     check_start_and_limits(c, pl)?;
-    let input = check_backstepping(c, spec)?;
-    if c.law == LawKind::Pid {
-        return Ok((ControllerPlan::Pid(resolve_pid(c, n)?), input));
-    }
-    let law = resolve_law(c, pl, k, epsilon)?;
-    if c.law != LawKind::DcarcBackstepping {
-        return Ok((ControllerPlan::Law(law), input));
-    }
+    let Some((input, epsilon_u)) = check_backstepping(c, spec)? else {
+        let plan = match c.law {
+            LawKind::Pid => ControllerPlan::Pid(resolve_pid(c, n)?),
+            _ => ControllerPlan::Law(resolve_law(c, pl, k, epsilon)),
+        };
+        return Ok((plan, None));
+    };
+    let law = resolve_law(c, pl, k, epsilon);
     let plan = BacksteppingPlan {
         alpha: law,
-        epsilon_u: c.epsilon_u.unwrap_or(f64::NAN),
+        epsilon_u,
         k_su: c.k_su,
         robust_u: robust_form(c.robust_u.unwrap_or_default()),
         h_u_bound: h_bound(c.h_u_bound.unwrap_or_default(), c.h_u_given),
@@ -50,7 +50,7 @@ pub(super) fn resolve_controller(
         alpha_s_xi_bound: c.alpha_s_xi_bound,
         partials: c.partials_method(),
     };
-    Ok((ControllerPlan::Backstepping(plan), input))
+    Ok((ControllerPlan::Backstepping(plan), Some(input)))
 }
 
 /// `controller.X (missing): required for law = …`.
@@ -404,12 +404,7 @@ fn resolve_pid(c: &ControllerSpec, n: usize) -> Result<PidPlan, FieldError> {
 }
 
 /// An ARC-family law (or the backstepping law's α layer), resolved.
-fn resolve_law(
-    c: &ControllerSpec,
-    pl: &PlantPlan,
-    k: f64,
-    epsilon: f64,
-) -> Result<LawPlan, FieldError> {
+fn resolve_law(c: &ControllerSpec, pl: &PlantPlan, k: f64, epsilon: f64) -> LawPlan {
     let (n, p) = (pl.order, pl.theta.len());
     let plain_adaptive = matches!(c.law, LawKind::Ac | LawKind::Dcac);
     let gamma = match c.law {
@@ -473,7 +468,7 @@ fn resolve_law(
             .map(|i| (pl.theta_min[i] + pl.theta_max[i]) * 0.5)
             .collect()
     });
-    Ok(LawPlan {
+    LawPlan {
         law: c.law,
         source,
         gains,
@@ -482,47 +477,62 @@ fn resolve_law(
         projection: !plain_adaptive,
         u_limits: c.u_limits.as_ref().map(|v| (v[0], v[1])),
         structure,
-    })
+    }
 }
 
 /// The rules of the backstepping law (§5) and of `[plant.input]`; returns
 /// the resolved input layer (`None` for every other law).
-fn check_backstepping(c: &ControllerSpec, pl: &PlantSpec) -> Result<Option<InputPlan>, FieldError> {
-    let n = pl.order;
-    let p = pl.regressor.len();
-    let bs = c.law == LawKind::DcarcBackstepping;
-    if !bs {
-        if pl.input.is_some() {
-            return Err(FieldError::new(
-                "plant.input",
-                "(given)",
-                "input dynamics (42)-(43) are only simulated with law = \"dcarc_backstepping\"",
-            ));
-        }
-        for (f, given) in [
-            ("epsilon_u", c.epsilon_u.is_some()),
-            ("k_su", c.k_su.is_some()),
-            ("d_1", c.d_1.is_some()),
-            ("d_2", c.d_2.is_some()),
-            ("d_3", c.d_3.is_some()),
-            ("robust_u", c.robust_u.is_some()),
-            ("h_u_bound", c.h_u_bound.is_some()),
-            ("h_u_given", c.h_u_given.is_some()),
-            ("delta_phi_u3", c.delta_phi_u3.is_some()),
-            ("delta_phi_u4", c.delta_phi_u4.is_some()),
-            ("alpha_s_xi_bound", c.alpha_s_xi_bound.is_some()),
-            ("partials", c.partials.is_some()),
-        ] {
-            if given {
-                return Err(FieldError::new(
-                    format!("controller.{f}"),
-                    "(given)",
-                    "only used by law = \"dcarc_backstepping\": remove it",
-                ));
-            }
-        }
+/// With the input layer comes the validated ε_u.
+fn check_backstepping(
+    c: &ControllerSpec,
+    pl: &PlantSpec,
+) -> Result<Option<(InputPlan, f64)>, FieldError> {
+    if c.law != LawKind::DcarcBackstepping {
+        check_no_backstepping_keys(c, pl)?;
         return Ok(None);
     }
+    let input = check_input_layer(pl)?;
+    let epsilon_u = check_backstepping_gains(c, &input)?;
+    Ok(Some((input, epsilon_u)))
+}
+
+/// A law other than backstepping: no `[plant.input]`, none of its keys.
+fn check_no_backstepping_keys(c: &ControllerSpec, pl: &PlantSpec) -> Result<(), FieldError> {
+    if pl.input.is_some() {
+        return Err(FieldError::new(
+            "plant.input",
+            "(given)",
+            "input dynamics (42)-(43) are only simulated with law = \"dcarc_backstepping\"",
+        ));
+    }
+    for (f, given) in [
+        ("epsilon_u", c.epsilon_u.is_some()),
+        ("k_su", c.k_su.is_some()),
+        ("d_1", c.d_1.is_some()),
+        ("d_2", c.d_2.is_some()),
+        ("d_3", c.d_3.is_some()),
+        ("robust_u", c.robust_u.is_some()),
+        ("h_u_bound", c.h_u_bound.is_some()),
+        ("h_u_given", c.h_u_given.is_some()),
+        ("delta_phi_u3", c.delta_phi_u3.is_some()),
+        ("delta_phi_u4", c.delta_phi_u4.is_some()),
+        ("alpha_s_xi_bound", c.alpha_s_xi_bound.is_some()),
+        ("partials", c.partials.is_some()),
+    ] {
+        if given {
+            return Err(FieldError::new(
+                format!("controller.{f}"),
+                "(given)",
+                "only used by law = \"dcarc_backstepping\": remove it",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `[plant.input]`, the input layer (42)–(43), resolved.
+fn check_input_layer(pl: &PlantSpec) -> Result<InputPlan, FieldError> {
+    let (n, p) = (pl.order, pl.regressor.len());
     let Some(inp) = &pl.input else {
         return Err(FieldError::new(
             "plant.input",
@@ -550,6 +560,17 @@ fn check_backstepping(c: &ControllerSpec, pl: &PlantSpec) -> Result<Option<Input
     if let Some(u0) = inp.u0 {
         finite("plant.input.u0", u0)?;
     }
+    Ok(InputPlan {
+        regressor: inp.regressor.clone(),
+        disturbance: inp.disturbance.clone(),
+        delta_u: inp.delta_u.unwrap_or_else(|| inp.disturbance.bound()),
+        u0: inp.u0,
+    })
+}
+
+/// ε_u (returned), k_su, d_1–d_3, h_u, δ_φu3/δ_φu4, the partials and what §5
+/// does not support.
+fn check_backstepping_gains(c: &ControllerSpec, input: &InputPlan) -> Result<f64, FieldError> {
     let eps_u = c.epsilon_u.ok_or_else(|| {
         FieldError::new(
             "controller.epsilon_u",
@@ -586,7 +607,7 @@ fn check_backstepping(c: &ControllerSpec, pl: &PlantSpec) -> Result<Option<Input
         }
         _ => {}
     }
-    let varying = inp.regressor.iter().any(|t| t.is_varying());
+    let varying = input.regressor.iter().any(|t| t.is_varying());
     for (f, v) in [
         ("delta_phi_u3", c.delta_phi_u3),
         ("delta_phi_u4", c.delta_phi_u4),
@@ -649,10 +670,5 @@ fn check_backstepping(c: &ControllerSpec, pl: &PlantSpec) -> Result<Option<Input
             "not supported with law = \"dcarc_backstepping\" (phi_d and its rate are evaluated on-line)",
         ));
     }
-    Ok(Some(InputPlan {
-        regressor: inp.regressor.clone(),
-        disturbance: inp.disturbance.clone(),
-        delta_u: inp.delta_u.unwrap_or_else(|| inp.disturbance.bound()),
-        u0: inp.u0,
-    }))
+    Ok(eps_u)
 }

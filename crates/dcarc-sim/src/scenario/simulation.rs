@@ -18,6 +18,74 @@ pub(super) fn resolve_simulation(
     reference: &ReferenceSpec,
 ) -> Result<(Timing, Horizon), FieldError> {
     let (n, p) = (pl.order, pl.theta.len());
+    check_horizon(sm)?;
+    check_differencing(sm, sensor, n)?;
+    let ts = match sm.mode {
+        Mode::Sampled => Some(check_sampled(sm, c, p)?),
+        Mode::Continuous => {
+            check_continuous(sm, sensor, c)?;
+            None
+        }
+    };
+    if let Some(v) = &sensor.noise_std {
+        len("sensor.noise_std", v, n, "one per state")?;
+        each("sensor.noise_std", v, non_negative)?;
+    }
+    if let Some(v) = &sensor.quantum {
+        len("sensor.quantum", v, n, "one per state")?;
+        each("sensor.quantum", v, non_negative)?;
+    }
+    let timing = match ts {
+        Some(ts) => Timing::Sampled(Sampling {
+            ts,
+            substeps: sm.substeps.unwrap_or(10),
+            phi_d: c.phi_d,
+            sensor: Sensor {
+                noise_std: sensor.noise_std.clone().unwrap_or_else(|| vec![0.0; n]),
+                quantum: sensor.quantum.clone().unwrap_or_else(|| vec![0.0; n]),
+                seed: sensor.seed,
+                differentiate: sensor.differentiate,
+            },
+        }),
+        None => Timing::Continuous(match sm.integrator {
+            IntegratorKind::Rk4 => Integrator::Rk4 {
+                step: sm.step.unwrap_or(1e-4),
+            },
+            IntegratorKind::Dopri5 => Integrator::DormandPrince(dp_options(sm)),
+        }),
+    };
+    let t_end = sm.t_end;
+    let settle_band = sm.settle_band.unwrap_or_else(|| {
+        let reference = reference.build();
+        let mut peak = 0.0f64;
+        let mut yd = vec![0.0; n + 1];
+        for k in 0..=1000 {
+            reference.eval(t_end * k as f64 / 1000.0, &mut yd);
+            peak = peak.max(yd[0].abs());
+        }
+        (0.02 * peak).max(1e-9)
+    });
+    let horizon = Horizon {
+        t_end,
+        output_interval: sm.output_interval.unwrap_or(1e-3),
+        final_window: sm.final_window.unwrap_or(0.2 * t_end),
+        divergence_bound: sm.divergence_bound.unwrap_or(1e6),
+        settle_band,
+    };
+    Ok((timing, horizon))
+}
+
+/// The Dormand–Prince options of a continuous scenario.
+fn dp_options(sm: &SimulationSpec) -> DpOptions {
+    DpOptions {
+        rtol: sm.rtol.unwrap_or(1e-8),
+        atol: sm.atol.unwrap_or(1e-10),
+        ..DpOptions::default()
+    }
+}
+
+/// `t_end`, the integrator keys' values, logging and the metrics' windows.
+fn check_horizon(sm: &SimulationSpec) -> Result<(), FieldError> {
     positive("simulation.t_end", sm.t_end)?;
     if let Some(s) = sm.step {
         positive("simulation.step", s)?;
@@ -69,6 +137,15 @@ pub(super) fn resolve_simulation(
     if let Some(v) = sm.settle_band {
         positive("simulation.settle_band", v)?;
     }
+    Ok(())
+}
+
+/// `sensor.differentiate`: sampled mode, n ≥ 2.
+fn check_differencing(
+    sm: &SimulationSpec,
+    sensor: &SensorSpec,
+    n: usize,
+) -> Result<(), FieldError> {
     if sensor.differentiate {
         if sm.mode != Mode::Sampled {
             return Err(FieldError::new(
@@ -85,156 +162,110 @@ pub(super) fn resolve_simulation(
             ));
         }
     }
-    match sm.mode {
-        Mode::Sampled => {
-            let Some(ts) = sm.sample_period else {
-                return Err(FieldError::new(
-                    "simulation.sample_period",
-                    "(missing)",
-                    "required in sampled mode",
-                ));
-            };
-            positive("simulation.sample_period", ts)?;
-            if ts > sm.t_end {
-                return Err(FieldError::new(
-                    "simulation.sample_period",
-                    ts,
-                    format!("must be <= t_end = {}", sm.t_end),
-                ));
-            }
-            if let Some(s) = sm.substeps {
-                if s == 0 || s > 10_000 {
-                    return Err(FieldError::new(
-                        "simulation.substeps",
-                        s,
-                        "must be in 1..=10000",
-                    ));
-                }
-            }
-            if (sm.t_end / ts) > 1e10 {
-                return Err(FieldError::new(
-                    "simulation.sample_period",
-                    ts,
-                    "t_end / sample_period must be <= 1e10",
-                ));
-            }
-            let entries = sm.t_end / ts * p as f64;
-            if c.phi_d == PhiDSource::Table && entries > 1e8 {
-                return Err(FieldError::new(
-                    "controller.phi_d",
-                    "\"table\"",
-                    format!("the table would hold {entries:.3e} entries (t_end / sample_period × p); at most 1e8 per run: use phi_d = \"online\" or a shorter run"),
-                ));
-            }
-            for (name, given) in [
-                ("step", sm.step.is_some()),
-                ("rtol", sm.rtol.is_some()),
-                ("atol", sm.atol.is_some()),
-            ] {
-                if given {
-                    return Err(FieldError::new(format!("simulation.{name}"), "(given)", "a continuous-mode integrator setting: not used in sampled mode (the plant uses `substeps` RK4 steps per sample)"));
-                }
-            }
-        }
-        Mode::Continuous => {
-            if sm.sample_period.is_some() {
-                return Err(FieldError::new(
-                    "simulation.sample_period",
-                    sm.sample_period.unwrap_or_default(),
-                    "only allowed in sampled mode (mode = \"sampled\")",
-                ));
-            }
-            if let Some(s) = sm.substeps {
-                return Err(FieldError::new(
-                    "simulation.substeps",
-                    s,
-                    "only used in sampled mode (mode = \"sampled\")",
-                ));
-            }
-            if let (IntegratorKind::Rk4, step) = (sm.integrator, sm.step.unwrap_or(1e-4)) {
-                if sm.t_end / step > 1e10 {
-                    return Err(FieldError::new(
-                        "simulation.step",
-                        step,
-                        "t_end / step must be <= 1e10",
-                    ));
-                }
-            }
-            if c.phi_d == PhiDSource::Table {
-                return Err(FieldError::new(
-                    "controller.phi_d",
-                    "\"table\"",
-                    "a phi_d table is indexed by sample: only allowed in sampled mode",
-                ));
-            }
-            for (name, v) in [
-                ("noise_std", &sensor.noise_std),
-                ("quantum", &sensor.quantum),
-            ] {
-                if let Some(v) = v.as_ref().filter(|v| v.iter().any(|&x| x != 0.0)) {
-                    return Err(FieldError::new(
-                        format!("sensor.{name}"),
-                        format!("{v:?}"),
-                        "sensor models act at samples: only allowed in sampled mode",
-                    ));
-                }
-            }
-            dp_options(sm).validate("simulation")?;
-        }
-    }
-    if let Some(v) = &sensor.noise_std {
-        len("sensor.noise_std", v, n, "one per state")?;
-        each("sensor.noise_std", v, non_negative)?;
-    }
-    if let Some(v) = &sensor.quantum {
-        len("sensor.quantum", v, n, "one per state")?;
-        each("sensor.quantum", v, non_negative)?;
-    }
-    let timing = match sm.mode {
-        Mode::Sampled => Timing::Sampled(Sampling {
-            ts: sm.sample_period.unwrap_or(f64::NAN),
-            substeps: sm.substeps.unwrap_or(10),
-            phi_d: c.phi_d,
-            sensor: Sensor {
-                noise_std: sensor.noise_std.clone().unwrap_or_else(|| vec![0.0; n]),
-                quantum: sensor.quantum.clone().unwrap_or_else(|| vec![0.0; n]),
-                seed: sensor.seed,
-                differentiate: sensor.differentiate,
-            },
-        }),
-        Mode::Continuous => Timing::Continuous(match sm.integrator {
-            IntegratorKind::Rk4 => Integrator::Rk4 {
-                step: sm.step.unwrap_or(1e-4),
-            },
-            IntegratorKind::Dopri5 => Integrator::DormandPrince(dp_options(sm)),
-        }),
-    };
-    let t_end = sm.t_end;
-    let settle_band = sm.settle_band.unwrap_or_else(|| {
-        let reference = reference.build();
-        let mut peak = 0.0f64;
-        let mut yd = vec![0.0; n + 1];
-        for k in 0..=1000 {
-            reference.eval(t_end * k as f64 / 1000.0, &mut yd);
-            peak = peak.max(yd[0].abs());
-        }
-        (0.02 * peak).max(1e-9)
-    });
-    let horizon = Horizon {
-        t_end,
-        output_interval: sm.output_interval.unwrap_or(1e-3),
-        final_window: sm.final_window.unwrap_or(0.2 * t_end),
-        divergence_bound: sm.divergence_bound.unwrap_or(1e6),
-        settle_band,
-    };
-    Ok((timing, horizon))
+    Ok(())
 }
 
-/// The Dormand–Prince options of a continuous scenario.
-fn dp_options(sm: &SimulationSpec) -> DpOptions {
-    DpOptions {
-        rtol: sm.rtol.unwrap_or(1e-8),
-        atol: sm.atol.unwrap_or(1e-10),
-        ..DpOptions::default()
+/// Sampled mode: `T_s` (returned), sub-steps, the table's size, no integrator keys.
+fn check_sampled(sm: &SimulationSpec, c: &ControllerSpec, p: usize) -> Result<f64, FieldError> {
+    let Some(ts) = sm.sample_period else {
+        return Err(FieldError::new(
+            "simulation.sample_period",
+            "(missing)",
+            "required in sampled mode",
+        ));
+    };
+    positive("simulation.sample_period", ts)?;
+    if ts > sm.t_end {
+        return Err(FieldError::new(
+            "simulation.sample_period",
+            ts,
+            format!("must be <= t_end = {}", sm.t_end),
+        ));
     }
+    if let Some(s) = sm.substeps {
+        if s == 0 || s > 10_000 {
+            return Err(FieldError::new(
+                "simulation.substeps",
+                s,
+                "must be in 1..=10000",
+            ));
+        }
+    }
+    if (sm.t_end / ts) > 1e10 {
+        return Err(FieldError::new(
+            "simulation.sample_period",
+            ts,
+            "t_end / sample_period must be <= 1e10",
+        ));
+    }
+    let entries = sm.t_end / ts * p as f64;
+    if c.phi_d == PhiDSource::Table && entries > 1e8 {
+        return Err(FieldError::new(
+            "controller.phi_d",
+            "\"table\"",
+            format!("the table would hold {entries:.3e} entries (t_end / sample_period × p); at most 1e8 per run: use phi_d = \"online\" or a shorter run"),
+        ));
+    }
+    for (name, given) in [
+        ("step", sm.step.is_some()),
+        ("rtol", sm.rtol.is_some()),
+        ("atol", sm.atol.is_some()),
+    ] {
+        if given {
+            return Err(FieldError::new(format!("simulation.{name}"), "(given)", "a continuous-mode integrator setting: not used in sampled mode (the plant uses `substeps` RK4 steps per sample)"));
+        }
+    }
+    Ok(ts)
+}
+
+/// Continuous mode: no sampling keys, no table, no sensor models, sane tolerances.
+fn check_continuous(
+    sm: &SimulationSpec,
+    sensor: &SensorSpec,
+    c: &ControllerSpec,
+) -> Result<(), FieldError> {
+    if sm.sample_period.is_some() {
+        return Err(FieldError::new(
+            "simulation.sample_period",
+            sm.sample_period.unwrap_or_default(),
+            "only allowed in sampled mode (mode = \"sampled\")",
+        ));
+    }
+    if let Some(s) = sm.substeps {
+        return Err(FieldError::new(
+            "simulation.substeps",
+            s,
+            "only used in sampled mode (mode = \"sampled\")",
+        ));
+    }
+    if let (IntegratorKind::Rk4, step) = (sm.integrator, sm.step.unwrap_or(1e-4)) {
+        if sm.t_end / step > 1e10 {
+            return Err(FieldError::new(
+                "simulation.step",
+                step,
+                "t_end / step must be <= 1e10",
+            ));
+        }
+    }
+    if c.phi_d == PhiDSource::Table {
+        return Err(FieldError::new(
+            "controller.phi_d",
+            "\"table\"",
+            "a phi_d table is indexed by sample: only allowed in sampled mode",
+        ));
+    }
+    for (name, v) in [
+        ("noise_std", &sensor.noise_std),
+        ("quantum", &sensor.quantum),
+    ] {
+        if let Some(v) = v.as_ref().filter(|v| v.iter().any(|&x| x != 0.0)) {
+            return Err(FieldError::new(
+                format!("sensor.{name}"),
+                format!("{v:?}"),
+                "sensor models act at samples: only allowed in sampled mode",
+            ));
+        }
+    }
+    dp_options(sm).validate("simulation")?;
+    Ok(())
 }
