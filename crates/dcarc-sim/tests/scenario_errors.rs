@@ -1,12 +1,24 @@
-//! Every rule of the scenario schema, one test each: a valid base document
-//! with one field changed must be refused with an error that names the exact
-//! field path, the offending value and the rule. Then a property test feeds
-//! arbitrary and mutated documents through parsing, design and a very short
-//! run: nothing may panic.
+//! Every rule of the scenario schema: a valid base document with one field
+//! changed must be refused with an error that names the exact field path,
+//! the offending value and the rule. Then a property test feeds arbitrary and
+//! mutated documents through parsing, design and a very short run: nothing
+//! may panic.
 //!
-//! Tests named `gap_*` (and a few rule tests, see their comments) document
-//! missing rules or imprecise messages found while writing this file; they
-//! fail until the source is fixed.
+//! The bases are the shared fixtures `tests/fixtures/first_order.toml`
+//! (continuous) and `first_order_sampled.toml` (sampled). The rules are case
+//! tables, one per part of the schema: a row is a case's name, its base, the
+//! edits (`support/toml_edit.rs`: `set("plant.order", i(0))`, `del(..)`) and
+//! what is expected (the error's path, a fragment of its value and of its
+//! rule or message). One driver runs a table and names every failing case.
+//! Checks that do not fit a row (several stages, either of two forms of the
+//! error, the display of an error) stay as tests of their own.
+//!
+//! The regression tests at the end (`*_is_bounded`, `*_is_refused`) guard
+//! rules that were missing when this file was written and have since been
+//! added to the validation.
+
+#[path = "support/toml_edit.rs"]
+mod toml_edit;
 
 use dcarc_sim::error::FieldError;
 use dcarc_sim::integrate::DpOptions;
@@ -16,305 +28,265 @@ use dcarc_sim::scenario::{IntegratorKind, Mode};
 use dcarc_sim::sim::{simulate, Observer, Row, Setup};
 use dcarc_sim::{Scenario, ScenarioError};
 use proptest::prelude::*;
+use std::collections::HashSet;
 use std::time::{Duration, Instant};
 use toml::{Table, Value};
+use toml_edit::{apply, del, edited, f, fs, i, root, s, set, tbl, Edit};
 
 /// A valid continuous-mode scenario (short run).
-const BASE: &str = r#"
-name = "base"
-description = "valid base document of the scenario error tests"
-
-[plant]
-order = 1
-regressor = [
-    { kind = "constant" },
-    { kind = "sin", omega = 2.0 },
-    { kind = "tanh", c = 0.05 },
-    { kind = "signed_square" },
-]
-theta = [0.5, 1.0, -0.8, -0.3]
-theta_min = [-1.0, 0.0, -2.0, -1.0]
-theta_max = [1.0, 2.0, 0.0, 0.5]
-x0 = [0.3]
-disturbance = { kind = "sinusoid", amplitude = 0.2, frequency_hz = 2.0 }
-
-[reference]
-kind = "sinusoids"
-terms = [
-    { amplitude = 1.0, frequency_hz = 0.25 },
-    { amplitude = 0.3, frequency_hz = 0.7, phase_rad = 1.0 },
-]
-
-[controller]
-law = "dcarc"
-k = 10.0
-epsilon = 0.005
-gamma = [20.0, 20.0, 20.0, 20.0]
-delta_phi = "computed"
-
-[simulation]
-mode = "continuous"
-integrator = "dopri5"
-rtol = 1e-8
-atol = 1e-10
-t_end = 0.2
-output_interval = 0.01
-
-[sensor]
-seed = 1
-"#;
+const BASE: &str = include_str!("fixtures/first_order.toml");
 
 /// A valid sampled-mode scenario (short run).
-const BASE_SAMPLED: &str = r#"
-name = "base_sampled"
-
-[plant]
-order = 1
-regressor = [
-    { kind = "constant" },
-    { kind = "sin", omega = 2.0 },
-    { kind = "tanh", c = 0.05 },
-    { kind = "signed_square" },
-]
-theta = [0.5, 1.0, -0.8, -0.3]
-theta_min = [-1.0, 0.0, -2.0, -1.0]
-theta_max = [1.0, 2.0, 0.0, 0.5]
-x0 = [0.3]
-disturbance = { kind = "random_smooth", amplitude = 0.2, knot_period = 0.1, seed = 7 }
-
-[reference]
-kind = "sinusoids"
-terms = [{ amplitude = 1.0, frequency_hz = 0.25 }]
-
-[controller]
-law = "dcarc"
-k = 10.0
-epsilon = 0.005
-gamma = [20.0, 20.0, 20.0, 20.0]
-delta_phi = "catalogue"
-phi_d = "table"
-u_limits = [-20.0, 20.0]
-
-[simulation]
-mode = "sampled"
-sample_period = 0.001
-substeps = 10
-t_end = 0.2
-output_interval = 0.002
-
-[sensor]
-noise_std = [0.001]
-quantum = [0.0005]
-seed = 42
-"#;
+const BASE_SAMPLED: &str = include_str!("fixtures/first_order_sampled.toml");
 
 // ---------------------------------------------------------------------------
-// Editing helpers
+// Checks and the table driver
 // ---------------------------------------------------------------------------
 
-enum Seg {
-    Key(String),
-    Idx(usize),
-}
+/// A check's verdict: `Err` says what is wrong.
+type Check = Result<(), String>;
 
-/// `plant.regressor[2].c` → `[plant, regressor, 2, c]`.
-fn segs(path: &str) -> Vec<Seg> {
-    let mut out = Vec::new();
-    for part in path.split('.') {
-        let (key, rest) = match part.find('[') {
-            Some(i) => (&part[..i], &part[i..]),
-            None => (part, ""),
-        };
-        out.push(Seg::Key(key.to_string()));
-        for idx in rest.split('[').filter(|s| !s.is_empty()) {
-            out.push(Seg::Idx(idx.trim_end_matches(']').parse().expect("index")));
+/// `Err(format!(..))` unless `cond`.
+macro_rules! ensure {
+    ($cond:expr, $($msg:tt)+) => {
+        if !$cond {
+            return Err(format!($($msg)+));
         }
-    }
-    out
-}
-
-/// Sets (`Some`) or deletes (`None`) the value at `path`; creates missing
-/// tables on the way. Returns `false` if the structure does not fit.
-fn apply(root: &mut Value, path: &str, v: Option<Value>) -> bool {
-    let segs = segs(path);
-    let (last, parents) = segs.split_last().expect("non-empty path");
-    let mut cur = root;
-    for s in parents {
-        cur = match s {
-            Seg::Key(k) => {
-                let Some(t) = cur.as_table_mut() else {
-                    return false;
-                };
-                if !t.contains_key(k) {
-                    t.insert(k.clone(), Value::Table(Table::new()));
-                }
-                match t.get_mut(k) {
-                    Some(v) => v,
-                    None => return false,
-                }
-            }
-            Seg::Idx(j) => match cur.as_array_mut().and_then(|a| a.get_mut(*j)) {
-                Some(v) => v,
-                None => return false,
-            },
-        };
-    }
-    match (last, v) {
-        (Seg::Key(k), Some(v)) => match cur.as_table_mut() {
-            Some(t) => {
-                t.insert(k.clone(), v);
-                true
-            }
-            None => false,
-        },
-        (Seg::Key(k), None) => cur.as_table_mut().is_some_and(|t| t.remove(k).is_some()),
-        (Seg::Idx(j), Some(v)) => match cur.as_array_mut() {
-            Some(a) if *j < a.len() => {
-                a[*j] = v;
-                true
-            }
-            Some(a) => {
-                a.push(v);
-                true
-            }
-            None => false,
-        },
-        (Seg::Idx(j), None) => match cur.as_array_mut() {
-            Some(a) if *j < a.len() => {
-                a.remove(*j);
-                true
-            }
-            _ => false,
-        },
-    }
-}
-
-fn root(base: &str) -> Value {
-    Value::Table(toml::from_str::<Table>(base).expect("base parses as TOML"))
-}
-
-/// The base document with the edits applied, as TOML text.
-fn edited(base: &str, edits: &[(&str, Option<Value>)]) -> String {
-    let mut r = root(base);
-    for (p, v) in edits {
-        assert!(
-            apply(&mut r, p, v.clone()),
-            "edit of `{p}` does not fit the base document"
-        );
-    }
-    toml::to_string(&r).expect("serialises")
-}
-
-fn set(p: &str, v: Value) -> (&str, Option<Value>) {
-    (p, Some(v))
-}
-
-fn del(p: &str) -> (&str, Option<Value>) {
-    (p, None)
-}
-
-fn f(x: f64) -> Value {
-    Value::Float(x)
-}
-
-fn i(x: i64) -> Value {
-    Value::Integer(x)
-}
-
-fn s(x: &str) -> Value {
-    Value::String(x.to_string())
-}
-
-fn fs(xs: &[f64]) -> Value {
-    Value::Array(xs.iter().map(|&x| Value::Float(x)).collect())
-}
-
-fn tbl(entries: &[(&str, Value)]) -> Value {
-    Value::Table(
-        entries
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.clone()))
-            .collect(),
-    )
-}
-
-/// Asserts the field error and its display (as `FieldError` and as the
-/// CLI's `ScenarioError`) name `path`, contain `value` and the rule word.
-fn assert_field(e: &ScenarioError, path: &str, value: &str, rule_word: &str) {
-    let ScenarioError::Field(fe) = e else {
-        panic!("expected a field error at `{path}`, got {e:?}");
     };
-    assert_eq!(fe.path, path, "path of {fe:?}");
-    assert!(
+}
+
+/// The field error and its display (as `FieldError` and as the CLI's
+/// `ScenarioError`) name `path`, contain `value` and the rule word.
+fn check_field(e: &ScenarioError, path: &str, value: &str, rule_word: &str) -> Check {
+    let ScenarioError::Field(fe) = e else {
+        return Err(format!("expected a field error at `{path}`, got {e:?}"));
+    };
+    ensure!(fe.path == path, "path of {fe:?} should be `{path}`");
+    ensure!(
         fe.value.contains(value),
         "value of {fe:?} should contain `{value}`"
     );
-    assert!(
+    ensure!(
         fe.rule.contains(rule_word),
         "rule of {fe:?} should contain `{rule_word}`"
     );
     for shown in [fe.to_string(), e.to_string()] {
-        assert!(shown.contains(path), "`{shown}` should name `{path}`");
-        assert!(shown.contains(value), "`{shown}` should contain `{value}`");
-        assert!(
+        ensure!(shown.contains(path), "`{shown}` should name `{path}`");
+        ensure!(shown.contains(value), "`{shown}` should contain `{value}`");
+        ensure!(
             shown.contains(rule_word),
             "`{shown}` should contain `{rule_word}`"
         );
     }
+    Ok(())
 }
 
-/// The base with `edits` must be refused by validation at `path`.
-fn rule(base: &str, edits: &[(&str, Option<Value>)], path: &str, value: &str, rule_word: &str) {
-    let text = edited(base, edits);
-    match Scenario::from_toml_str(&text) {
-        Ok(_) => {
-            panic!("accepted, expected `{path}` = {value} to be refused ({rule_word}):\n{text}")
-        }
-        Err(e) => assert_field(&e, path, value, rule_word),
-    }
-}
-
-/// The base with `edits` must be accepted.
-fn accepted(base: &str, edits: &[(&str, Option<Value>)]) -> Scenario {
-    let text = edited(base, edits);
-    Scenario::from_toml_str(&text).unwrap_or_else(|e| panic!("refused: {e}\n{text}"))
-}
-
-/// Asserts a schema (parse) error at `path` whose message contains every word.
-fn assert_parse(e: &ScenarioError, path: &str, words: &[&str]) {
+/// A schema (parse) error at `path` (`""`: the document's root) whose
+/// message contains every word, and whose display names the path and shows
+/// the message.
+fn check_parse(e: &ScenarioError, path: &str, words: &[&str]) -> Check {
     let ScenarioError::Parse { path: p, message } = e else {
-        panic!("expected a parse error at `{path}`, got {e:?}");
+        return Err(format!("expected a parse error at `{path}`, got {e:?}"));
     };
     let root_path = path.is_empty() && p == ".";
-    assert!(p == path || root_path, "path of {e:?} should be `{path}`");
+    ensure!(p == path || root_path, "path of {e:?} should be `{path}`");
     let shown = e.to_string();
     if !path.is_empty() {
-        assert!(
+        ensure!(
             shown.contains(&format!("`{path}`")),
             "`{shown}` should name `{path}`"
         );
     }
-    assert!(
+    ensure!(
         shown.contains(message.as_str()),
         "`{shown}` should contain the message"
     );
     for w in words {
-        assert!(
+        ensure!(
             message.contains(w),
             "message `{message}` should contain `{w}`"
         );
     }
+    Ok(())
 }
 
-fn parse_error_text(text: &str, path: &str, words: &[&str]) {
-    match Scenario::from_toml_str(text) {
-        Ok(_) => panic!("accepted, expected a parse error at `{path}`:\n{text}"),
-        Err(e) => assert_parse(&e, path, words),
+/// Runs `check` on every case of a table and fails naming every case that
+/// failed, with what was wrong. Case names are unique within a table.
+fn drive<T>(table: &str, cases: &[T], name: impl Fn(&T) -> &str, check: impl Fn(&T) -> Check) {
+    assert!(!cases.is_empty(), "{table}: empty table");
+    let mut seen = HashSet::new();
+    let mut failed = Vec::new();
+    for c in cases {
+        assert!(
+            seen.insert(name(c)),
+            "{table}: two cases named `{}`",
+            name(c)
+        );
+        if let Err(why) = check(c) {
+            failed.push(format!("case `{}`: {why}", name(c)));
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "{table}: {} of {} cases failed:\n{}",
+        failed.len(),
+        cases.len(),
+        failed.join("\n")
+    );
+}
+
+/// What a document must give.
+enum Expect {
+    /// Refused by validation: a field error at `path` whose value contains
+    /// `value` and whose rule contains `rule` (see [`check_field`]).
+    Field {
+        path: String,
+        value: String,
+        rule: &'static str,
+    },
+    /// Refused by the schema: a parse error at `path` whose message contains
+    /// every word (see [`check_parse`]).
+    Parse {
+        path: &'static str,
+        words: Vec<String>,
+    },
+    /// Refused, and the displayed error contains every fragment (the field
+    /// inside a tagged table, where the path stops at the table).
+    Shows(&'static [&'static str]),
+    /// Accepted by validation.
+    Accepted,
+    /// Accepted, and `Setup::new` designs the controller.
+    Designs,
+}
+
+/// One row of a case table: the base document with `edits` must give `expect`.
+struct Case {
+    name: String,
+    base: &'static str,
+    edits: Vec<Edit<'static>>,
+    expect: Expect,
+}
+
+/// Refused by validation at `path` (value and rule fragments).
+fn refused(
+    name: &str,
+    base: &'static str,
+    edits: &[Edit<'static>],
+    path: &str,
+    value: &str,
+    rule: &'static str,
+) -> Case {
+    Case {
+        name: name.into(),
+        base,
+        edits: edits.to_vec(),
+        expect: Expect::Field {
+            path: path.into(),
+            value: value.into(),
+            rule,
+        },
     }
 }
 
-fn parse_error(base: &str, edits: &[(&str, Option<Value>)], path: &str, words: &[&str]) {
-    parse_error_text(&edited(base, edits), path, words);
+/// Refused by the schema at `path`, the message containing every word.
+fn schema(
+    name: &str,
+    base: &'static str,
+    edits: &[Edit<'static>],
+    path: &'static str,
+    words: &[&str],
+) -> Case {
+    Case {
+        name: name.into(),
+        base,
+        edits: edits.to_vec(),
+        expect: Expect::Parse {
+            path,
+            words: words.iter().map(|w| w.to_string()).collect(),
+        },
+    }
+}
+
+/// Refused, the display containing every fragment.
+fn shows(name: &str, edits: &[Edit<'static>], fragments: &'static [&'static str]) -> Case {
+    Case {
+        name: name.into(),
+        base: BASE,
+        edits: edits.to_vec(),
+        expect: Expect::Shows(fragments),
+    }
+}
+
+/// Accepted by validation.
+fn ok(name: &str, base: &'static str, edits: &[Edit<'static>]) -> Case {
+    Case {
+        name: name.into(),
+        base,
+        edits: edits.to_vec(),
+        expect: Expect::Accepted,
+    }
+}
+
+/// Accepted, and designs.
+fn designs(name: &str, base: &'static str, edits: &[Edit<'static>]) -> Case {
+    Case {
+        name: name.into(),
+        base,
+        edits: edits.to_vec(),
+        expect: Expect::Designs,
+    }
+}
+
+impl Case {
+    fn check(&self) -> Check {
+        let text = edited(self.base, &self.edits);
+        let parsed = Scenario::from_toml_str(&text);
+        match (&self.expect, parsed) {
+            (Expect::Field { path, value, rule }, Ok(_)) => Err(format!(
+                "accepted, expected `{path}` = {value} to be refused ({rule}):\n{text}"
+            )),
+            (Expect::Field { path, value, rule }, Err(e)) => check_field(&e, path, value, rule),
+            (Expect::Parse { path, .. }, Ok(_)) => Err(format!(
+                "accepted, expected a parse error at `{path}`:\n{text}"
+            )),
+            (Expect::Parse { path, words }, Err(e)) => {
+                let words: Vec<&str> = words.iter().map(String::as_str).collect();
+                check_parse(&e, path, &words)
+            }
+            (Expect::Shows(_), Ok(_)) => Err(format!("accepted, expected an error:\n{text}")),
+            (Expect::Shows(fragments), Err(e)) => {
+                let shown = e.to_string();
+                for w in *fragments {
+                    ensure!(shown.contains(w), "`{shown}` should contain `{w}`");
+                }
+                Ok(())
+            }
+            (Expect::Accepted | Expect::Designs, Err(e)) => Err(format!("refused: {e}\n{text}")),
+            (Expect::Accepted, Ok(_)) => Ok(()),
+            (Expect::Designs, Ok(scn)) => match Setup::new(&scn) {
+                Ok(_) => Ok(()),
+                Err(e) => Err(format!("accepted but does not design: {e}\n{text}")),
+            },
+        }
+    }
+}
+
+/// Runs a table of [`Case`]s.
+fn run(table: &str, cases: &[Case]) {
+    drive(table, cases, |c| &c.name, Case::check);
+}
+
+/// The base with `edits` must be accepted (for the tests that go on with it).
+fn accepted(base: &str, edits: &[Edit<'_>]) -> Scenario {
+    let text = edited(base, edits);
+    Scenario::from_toml_str(&text).unwrap_or_else(|e| panic!("refused: {e}\n{text}"))
+}
+
+/// Panics with the check's message.
+fn must(c: Check) {
+    if let Err(why) = c {
+        panic!("{why}");
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -343,355 +315,99 @@ fn shipped_examples_are_valid() {
     }
 }
 
+#[test]
+fn the_driver_names_the_failing_case() {
+    let cases = [
+        refused(
+            "holds",
+            BASE,
+            &[set("plant.order", i(0))],
+            "plant.order",
+            "0",
+            "1..=6",
+        ),
+        refused(
+            "wrong rule fragment",
+            BASE,
+            &[set("plant.order", i(0))],
+            "plant.order",
+            "0",
+            "no such rule",
+        ),
+        ok("wrongly accepted", BASE, &[set("plant.order", i(0))]),
+    ];
+    let failure = std::panic::catch_unwind(|| run("demo", &cases)).unwrap_err();
+    let msg = failure
+        .downcast_ref::<String>()
+        .expect("a formatted panic message");
+    assert!(msg.starts_with("demo: 2 of 3 cases failed"), "{msg}");
+    assert!(msg.contains("case `wrong rule fragment`: rule of"), "{msg}");
+    assert!(msg.contains("case `wrongly accepted`: refused"), "{msg}");
+    assert!(!msg.contains("case `holds`"), "{msg}");
+}
+
 // ---------------------------------------------------------------------------
 // Schema errors (parse stage)
 // ---------------------------------------------------------------------------
 
+/// Unknown keys, unknown variants, wrong types, missing keys.
 #[test]
-fn unknown_key_top_level() {
-    parse_error(
-        BASE,
-        &[set("colour", s("red"))],
-        "colour",
-        &["unknown field `colour`"],
-    );
-}
-
-#[test]
-fn unknown_key_plant() {
-    parse_error(
-        BASE,
-        &[set("plant.mass", f(1.0))],
-        "plant.mass",
-        &["unknown field `mass`"],
-    );
-}
-
-#[test]
-fn unknown_key_controller() {
-    parse_error(
-        BASE,
-        &[set("controller.kp", f(1.0))],
-        "controller.kp",
-        &["unknown field `kp`"],
-    );
-}
-
-#[test]
-fn unknown_key_simulation() {
-    parse_error(
-        BASE,
-        &[set("simulation.dt", f(1e-3))],
-        "simulation.dt",
-        &["unknown field `dt`"],
-    );
-}
-
-#[test]
-fn unknown_key_sensor() {
-    parse_error(
-        BASE,
-        &[set("sensor.bias", f(0.1))],
-        "sensor.bias",
-        &["unknown field `bias`"],
-    );
-}
-
-#[test]
-fn unknown_key_in_regressor_term() {
-    // Internally tagged enums: serde_path_to_error stops at the term; the
-    // message names the key.
-    parse_error(
-        BASE,
-        &[set("plant.regressor[1].phase", f(0.1))],
-        "plant.regressor[1]",
-        &["unknown field `phase`"],
-    );
-    parse_error(
-        BASE,
-        &[
-            set("plant.regressor[2].x", i(1)),
-            set("plant.regressor[2].w", f(1.0)),
-        ],
-        "plant.regressor[2]",
-        &["unknown field `w`"],
-    );
-}
-
-/// BUG: a unit variant (`kind = "constant"`) silently ignores unknown keys.
-#[test]
-fn unknown_key_in_constant_regressor_term() {
-    parse_error(
-        BASE,
-        &[set("plant.regressor[0].omega", f(3.0))],
-        "plant.regressor[0]",
-        &["unknown field `omega`"],
-    );
-}
-
-#[test]
-fn unknown_key_in_reference() {
-    parse_error(
-        BASE,
-        &[set("reference.colour", s("red"))],
-        "reference",
-        &["unknown field `colour`"],
-    );
-}
-
-#[test]
-fn unknown_key_in_reference_term() {
-    parse_error(
-        BASE,
-        &[set("reference.terms[1].omega", f(3.0))],
-        "reference",
-        &["unknown field `omega`"],
-    );
-}
-
-#[test]
-fn unknown_key_in_disturbance() {
-    parse_error(
-        BASE,
-        &[set("plant.disturbance.seed", i(3))],
-        "plant.disturbance",
-        &["unknown field `seed`"],
-    );
-}
-
-/// BUG: `kind = "zero"` silently ignores unknown keys (a typo'd disturbance
-/// is accepted as no disturbance at all).
-#[test]
-fn unknown_key_in_zero_disturbance() {
-    parse_error(
-        BASE,
-        &[set(
-            "plant.disturbance",
-            tbl(&[("kind", s("zero")), ("amplitude", f(0.2))]),
-        )],
-        "plant.disturbance",
-        &["unknown field `amplitude`"],
-    );
-}
-
-#[test]
-fn unknown_regressor_kind() {
-    parse_error(
-        BASE,
-        &[set("plant.regressor[1].kind", s("sine"))],
-        "plant.regressor[1].kind",
-        &["unknown variant `sine`", "constant", "product"],
-    );
-}
-
-#[test]
-fn missing_regressor_kind() {
-    parse_error(
-        BASE,
-        &[del("plant.regressor[1].kind")],
-        "plant.regressor[1]",
-        &["kind"],
-    );
-}
-
-#[test]
-fn unknown_reference_and_disturbance_kind() {
-    parse_error(
-        BASE,
-        &[set("reference.kind", s("triangle"))],
-        "reference.kind",
-        &["unknown variant `triangle`"],
-    );
-    parse_error(
-        BASE,
-        &[set("plant.disturbance.kind", s("chirp"))],
-        "plant.disturbance.kind",
-        &["unknown variant `chirp`"],
-    );
-}
-
-#[test]
-fn unknown_enum_variants() {
-    parse_error(
-        BASE,
-        &[set("controller.law", s("pi_d"))],
-        "controller.law",
-        &["unknown variant `pi_d`"],
-    );
-    parse_error(
-        BASE,
-        &[set("simulation.mode", s("discrete"))],
-        "simulation.mode",
-        &["unknown variant `discrete`"],
-    );
-    parse_error(
-        BASE,
-        &[set("simulation.integrator", s("euler"))],
-        "simulation.integrator",
-        &["unknown variant `euler`"],
-    );
-    parse_error(
-        BASE,
-        &[set("controller.robust", s("sign"))],
-        "controller.robust",
-        &["unknown variant `sign`"],
-    );
-    parse_error(
-        BASE,
-        &[set("controller.h_bound", s("max"))],
-        "controller.h_bound",
-        &["unknown variant `max`"],
-    );
-    parse_error(
-        BASE,
-        &[set("controller.delta_phi", s("zero"))],
-        "controller.delta_phi",
-        &["unknown variant `zero`"],
-    );
-    parse_error(
-        BASE,
-        &[set("controller.phi_d", s("cache"))],
-        "controller.phi_d",
-        &["unknown variant `cache`"],
-    );
-}
-
-#[test]
-fn wrong_types() {
-    parse_error(
-        BASE,
-        &[set("controller.k", s("ten"))],
-        "controller.k",
-        &["invalid type", "string", "f64"],
-    );
-    parse_error(
-        BASE,
-        &[set("plant.order", f(1.5))],
-        "plant.order",
-        &["invalid type", "1.5"],
-    );
-    parse_error(BASE, &[set("plant.order", i(-1))], "plant.order", &["-1"]);
-    parse_error(
-        BASE,
-        &[set("plant.theta[1]", s("a"))],
-        "plant.theta[1]",
-        &["invalid type", "f64"],
-    );
-    parse_error(
-        BASE,
-        &[set("plant.theta", f(1.0))],
-        "plant.theta",
-        &["invalid type"],
-    );
-    parse_error(
-        BASE,
-        &[set("plant.regressor", s("constant"))],
-        "plant.regressor",
-        &["invalid type"],
-    );
-    parse_error(BASE, &[set("name", i(3))], "name", &["invalid type"]);
-    parse_error(
-        BASE,
-        &[set("simulation.t_end", Value::Boolean(true))],
-        "simulation.t_end",
-        &["invalid type"],
-    );
-    parse_error(
-        BASE,
-        &[set("simulation.substeps", f(10.0))],
-        "simulation.substeps",
-        &["invalid type"],
-    );
-    parse_error(BASE, &[set("sensor.seed", i(-1))], "sensor.seed", &["-1"]);
-    parse_error(
-        BASE,
-        &[set("controller.gamma[0]", Value::Boolean(false))],
-        "controller.gamma[0]",
-        &["invalid type"],
-    );
-    parse_error(
-        BASE,
-        &[set("controller.theta_hat0", f(0.0))],
-        "controller.theta_hat0",
-        &["invalid type"],
-    );
-    parse_error(BASE, &[set("sensor", i(1))], "sensor", &["invalid type"]);
-    parse_error(
-        BASE,
-        &[set("plant.delta", s("0.1"))],
-        "plant.delta",
-        &["invalid type"],
-    );
-}
-
-#[test]
-fn u_limits_must_be_a_pair() {
-    for v in [fs(&[1.0]), fs(&[1.0, 2.0, 3.0])] {
-        let e =
-            Scenario::from_toml_str(&edited(BASE, &[set("controller.u_limits", v)])).unwrap_err();
-        match e {
-            ScenarioError::Field(f) => {
-                assert_eq!(f.path, "controller.u_limits");
-                assert!(f.rule.contains("2 entries"), "{f}");
-            }
-            other => panic!("expected a field error at controller.u_limits, got {other:?}"),
-        }
-    }
-}
-
-/// GAP: inside internally tagged enums (regressor terms, the reference, the
-/// disturbance) a wrong type is reported at the enclosing element, and the
-/// message (`invalid type: string "x", expected f64`) does not name the field.
-#[test]
-fn wrong_type_inside_regressor_term_names_the_field() {
-    let e = Scenario::from_toml_str(&edited(BASE, &[set("plant.regressor[1].omega", s("x"))]))
-        .unwrap_err();
-    let shown = e.to_string();
-    assert!(shown.contains("plant.regressor[1]"), "{shown}");
-    assert!(
-        shown.contains("omega"),
-        "`{shown}` should name the field `omega`"
-    );
-}
-
-/// GAP: as above, for a term of the reference.
-#[test]
-fn wrong_type_inside_reference_term_names_the_field() {
-    let e = Scenario::from_toml_str(&edited(
-        BASE,
-        &[set("reference.terms[1].amplitude", s("big"))],
-    ))
-    .unwrap_err();
-    let shown = e.to_string();
-    assert!(shown.contains("reference"), "{shown}");
-    assert!(
-        shown.contains("amplitude"),
-        "`{shown}` should name the field `amplitude`"
-    );
-    assert!(
-        shown.contains("terms[1]"),
-        "`{shown}` should name the term `terms[1]`"
-    );
-}
-
-/// GAP: as above, for the disturbance.
-#[test]
-fn wrong_type_inside_disturbance_names_the_field() {
-    let e = Scenario::from_toml_str(&edited(
-        BASE,
-        &[set("plant.disturbance.amplitude", s("small"))],
-    ))
-    .unwrap_err();
-    let shown = e.to_string();
-    assert!(shown.contains("plant.disturbance"), "{shown}");
-    assert!(
-        shown.contains("amplitude"),
-        "`{shown}` should name the field `amplitude`"
-    );
-}
-
-#[test]
-fn missing_required_keys() {
+#[rustfmt::skip]
+fn schema_errors() {
+    let mut cases = vec![
+        // Unknown keys.
+        schema("unknown key at the top level", BASE, &[set("colour", s("red"))], "colour", &["unknown field `colour`"]),
+        schema("unknown key in plant", BASE, &[set("plant.mass", f(1.0))], "plant.mass", &["unknown field `mass`"]),
+        schema("unknown key in controller", BASE, &[set("controller.kp", f(1.0))], "controller.kp", &["unknown field `kp`"]),
+        schema("unknown key in simulation", BASE, &[set("simulation.dt", f(1e-3))], "simulation.dt", &["unknown field `dt`"]),
+        schema("unknown key in sensor", BASE, &[set("sensor.bias", f(0.1))], "sensor.bias", &["unknown field `bias`"]),
+        // Internally tagged enums: serde_path_to_error stops at the term; the
+        // message names the key.
+        schema("unknown key in a regressor term", BASE, &[set("plant.regressor[1].phase", f(0.1))], "plant.regressor[1]", &["unknown field `phase`"]),
+        schema("unknown key in a regressor term after a valid one", BASE, &[set("plant.regressor[2].x", i(1)), set("plant.regressor[2].w", f(1.0))], "plant.regressor[2]", &["unknown field `w`"]),
+        // A unit variant (`kind = "constant"`) refuses unknown keys too.
+        schema("unknown key in a constant regressor term", BASE, &[set("plant.regressor[0].omega", f(3.0))], "plant.regressor[0]", &["unknown field `omega`"]),
+        schema("unknown key in reference", BASE, &[set("reference.colour", s("red"))], "reference", &["unknown field `colour`"]),
+        schema("unknown key in a reference term", BASE, &[set("reference.terms[1].omega", f(3.0))], "reference", &["unknown field `omega`"]),
+        schema("unknown key in disturbance", BASE, &[set("plant.disturbance.seed", i(3))], "plant.disturbance", &["unknown field `seed`"]),
+        // `kind = "zero"` refuses unknown keys (a typo'd disturbance is not
+        // taken for no disturbance at all).
+        schema("unknown key in a zero disturbance", BASE, &[set("plant.disturbance", tbl(&[("kind", s("zero")), ("amplitude", f(0.2))]))], "plant.disturbance", &["unknown field `amplitude`"]),
+        // Unknown kinds and variants.
+        schema("unknown regressor kind", BASE, &[set("plant.regressor[1].kind", s("sine"))], "plant.regressor[1].kind", &["unknown variant `sine`", "constant", "product"]),
+        schema("missing regressor kind", BASE, &[del("plant.regressor[1].kind")], "plant.regressor[1]", &["kind"]),
+        schema("unknown reference kind", BASE, &[set("reference.kind", s("triangle"))], "reference.kind", &["unknown variant `triangle`"]),
+        schema("unknown disturbance kind", BASE, &[set("plant.disturbance.kind", s("chirp"))], "plant.disturbance.kind", &["unknown variant `chirp`"]),
+        schema("unknown law", BASE, &[set("controller.law", s("pi_d"))], "controller.law", &["unknown variant `pi_d`"]),
+        schema("unknown mode", BASE, &[set("simulation.mode", s("discrete"))], "simulation.mode", &["unknown variant `discrete`"]),
+        schema("unknown integrator", BASE, &[set("simulation.integrator", s("euler"))], "simulation.integrator", &["unknown variant `euler`"]),
+        schema("unknown robust form", BASE, &[set("controller.robust", s("sign"))], "controller.robust", &["unknown variant `sign`"]),
+        schema("unknown h_bound", BASE, &[set("controller.h_bound", s("max"))], "controller.h_bound", &["unknown variant `max`"]),
+        schema("unknown delta_phi", BASE, &[set("controller.delta_phi", s("zero"))], "controller.delta_phi", &["unknown variant `zero`"]),
+        schema("unknown phi_d", BASE, &[set("controller.phi_d", s("cache"))], "controller.phi_d", &["unknown variant `cache`"]),
+        // Wrong types.
+        schema("k a string", BASE, &[set("controller.k", s("ten"))], "controller.k", &["invalid type", "string", "f64"]),
+        schema("order a float", BASE, &[set("plant.order", f(1.5))], "plant.order", &["invalid type", "1.5"]),
+        schema("order negative", BASE, &[set("plant.order", i(-1))], "plant.order", &["-1"]),
+        schema("theta entry a string", BASE, &[set("plant.theta[1]", s("a"))], "plant.theta[1]", &["invalid type", "f64"]),
+        schema("theta a number", BASE, &[set("plant.theta", f(1.0))], "plant.theta", &["invalid type"]),
+        schema("regressor a string", BASE, &[set("plant.regressor", s("constant"))], "plant.regressor", &["invalid type"]),
+        schema("name an integer", BASE, &[set("name", i(3))], "name", &["invalid type"]),
+        schema("t_end a boolean", BASE, &[set("simulation.t_end", Value::Boolean(true))], "simulation.t_end", &["invalid type"]),
+        schema("substeps a float", BASE, &[set("simulation.substeps", f(10.0))], "simulation.substeps", &["invalid type"]),
+        schema("seed negative", BASE, &[set("sensor.seed", i(-1))], "sensor.seed", &["-1"]),
+        schema("gamma entry a boolean", BASE, &[set("controller.gamma[0]", Value::Boolean(false))], "controller.gamma[0]", &["invalid type"]),
+        schema("theta_hat0 a number", BASE, &[set("controller.theta_hat0", f(0.0))], "controller.theta_hat0", &["invalid type"]),
+        schema("sensor an integer", BASE, &[set("sensor", i(1))], "sensor", &["invalid type"]),
+        schema("delta a string", BASE, &[set("plant.delta", s("0.1"))], "plant.delta", &["invalid type"]),
+        // Inside internally tagged enums (regressor terms, the reference, the
+        // disturbance) the path stops at the enclosing element: the message
+        // must name the field (and the term).
+        shows("wrong type inside a regressor term", &[set("plant.regressor[1].omega", s("x"))], &["plant.regressor[1]", "omega"]),
+        shows("wrong type inside a reference term", &[set("reference.terms[1].amplitude", s("big"))], &["reference", "amplitude", "terms[1]"]),
+        shows("wrong type inside the disturbance", &[set("plant.disturbance.amplitude", s("small"))], &["plant.disturbance", "amplitude"]),
+    ];
+    // Missing required keys: (removed path, the parent named, the key).
     for (p, parent, key) in [
         ("name", "", "name"),
         ("plant", "", "plant"),
@@ -710,20 +426,12 @@ fn missing_required_keys() {
         ("reference.terms", "reference", "terms"),
         ("plant.regressor[1].omega", "plant.regressor[1]", "omega"),
         ("plant.regressor[2].c", "plant.regressor[2]", "c"),
-        (
-            "plant.disturbance.frequency_hz",
-            "plant.disturbance",
-            "frequency_hz",
-        ),
+        ("plant.disturbance.frequency_hz", "plant.disturbance", "frequency_hz"),
         ("reference.terms[0].amplitude", "reference", "amplitude"),
     ] {
-        parse_error(
-            BASE,
-            &[del(p)],
-            parent,
-            &["missing field", &format!("`{key}`")],
-        );
+        cases.push(schema(&format!("missing {p}"), BASE, &[del(p)], parent, &["missing field", &format!("`{key}`")]));
     }
+    run("schema", &cases);
 }
 
 /// `k`, `epsilon` and `gamma` are required for the ARC family: either as a
@@ -731,28 +439,25 @@ fn missing_required_keys() {
 #[test]
 fn missing_controller_gains() {
     for key in ["k", "epsilon", "gamma"] {
-        let e = Scenario::from_toml_str(&edited(BASE, &[del(&format!("controller.{key}"))]))
-            .unwrap_err();
-        match &e {
+        let path = format!("controller.{key}");
+        let e = Scenario::from_toml_str(&edited(BASE, &[del(&path)])).unwrap_err();
+        must(match &e {
             ScenarioError::Parse { .. } => {
-                assert_parse(&e, "controller", &["missing field", &format!("`{key}`")])
+                check_parse(&e, "controller", &["missing field", &format!("`{key}`")])
             }
-            _ => assert_field(&e, &format!("controller.{key}"), "(missing)", "required"),
-        }
+            _ => check_field(&e, &path, "(missing)", "required"),
+        });
     }
 }
 
-/// BUG (reference.rs, `FilteredSquare::eval`): one evaluation sums every
-/// past switching whose transient is not yet below 1e-300, i.e. all those of
-/// the last ~700/omega seconds: O(t / period) work per call. Found by the
-/// property test below: `period = 1e-300` first overflowed `last + 1`
-/// (panic), then hung once that was guarded; scenario.rs now refuses more
-/// than 1e9 switchings per run, but at that limit one evaluation still walks
-/// up to 1e9 steps and a run makes thousands of evaluations. Here
-/// (4e8 switchings, accepted) a single evaluation at t_end takes seconds.
-/// Validation should bound `period` against `1/omega`, or `eval` should sum
-/// settled steps in closed form. The evaluation runs on a watchdog thread so
-/// that a hang fails the test instead of blocking the suite.
+/// Regression (reference.rs, `FilteredSquare::eval`): one evaluation summed
+/// every past switching whose transient was not yet below 1e-300, i.e. all
+/// those of the last ~700/omega seconds: O(t / period) work per call. Found
+/// by the property test below: `period = 1e-300` first overflowed `last + 1`
+/// (panic), then hung once that was guarded. Here (4e8 switchings) the
+/// period must either be refused at `reference.period` or evaluate within a
+/// second. The evaluation runs on a watchdog thread so that a hang fails the
+/// test instead of blocking the suite.
 #[test]
 fn filtered_square_tiny_period_evaluates_promptly() {
     let text = edited(
@@ -790,6 +495,13 @@ fn filtered_square_tiny_period_evaluates_promptly() {
     }
 }
 
+fn parse_error_text(text: &str, path: &str, words: &[&str]) {
+    match Scenario::from_toml_str(text) {
+        Ok(_) => panic!("accepted, expected a parse error at `{path}`:\n{text}"),
+        Err(e) => must(check_parse(&e, path, words)),
+    }
+}
+
 #[test]
 fn toml_syntax_errors_have_an_empty_path() {
     parse_error_text("name = ", "", &["TOML parse error"]);
@@ -799,6 +511,7 @@ fn toml_syntax_errors_have_an_empty_path() {
         &["TOML parse error"],
     );
     let dup = BASE.replacen("x0 = [0.3]", "x0 = [0.3]\nx0 = [1.0]", 1);
+    assert_ne!(dup, BASE, "the fixture has the line `x0 = [0.3]`");
     parse_error_text(&dup, "", &["duplicate key"]);
     let e = Scenario::from_toml_str("name = ").unwrap_err();
     assert!(e.to_string().starts_with("invalid scenario: "), "{e}");
@@ -853,32 +566,35 @@ fn io_error_display_names_the_file() {
 // ---------------------------------------------------------------------------
 
 #[test]
-fn plant_order_zero() {
-    rule(
-        BASE,
-        &[set("plant.order", i(0))],
-        "plant.order",
-        "0",
-        "1..=6",
-    );
-}
-
-#[test]
-fn plant_order_above_max() {
-    rule(
-        BASE,
-        &[set("plant.order", i(7))],
-        "plant.order",
-        "7",
-        "1..=6",
-    );
-    rule(
-        BASE,
-        &[set("plant.order", i(i64::MAX))],
-        "plant.order",
-        &i64::MAX.to_string(),
-        "1..=6",
-    );
+#[rustfmt::skip]
+fn plant_rules() {
+    run("plant", &[
+        refused("order 0", BASE, &[set("plant.order", i(0))], "plant.order", "0", "1..=6"),
+        refused("order 7", BASE, &[set("plant.order", i(7))], "plant.order", "7", "1..=6"),
+        refused("order i64::MAX", BASE, &[set("plant.order", i(i64::MAX))], "plant.order", "9223372036854775807", "1..=6"),
+        refused("empty regressor", BASE, &[set("plant.regressor", Value::Array(vec![]))], "plant.regressor", "[]", "at least one"),
+        refused("theta too short", BASE, &[set("plant.theta", fs(&[0.5, 1.0, -0.8]))], "plant.theta", "length 3", "4 entries"),
+        refused("theta too long", BASE, &[set("plant.theta", fs(&[0.5, 1.0, -0.8, -0.3, 0.0]))], "plant.theta", "length 5", "4 entries"),
+        refused("theta_min length", BASE, &[set("plant.theta_min", fs(&[-1.0]))], "plant.theta_min", "length 1", "4 entries"),
+        refused("theta_max length", BASE, &[set("plant.theta_max", fs(&[]))], "plant.theta_max", "length 0", "4 entries"),
+        refused("theta NaN", BASE, &[set("plant.theta[1]", f(f64::NAN))], "plant.theta[1]", "NaN", "finite"),
+        refused("theta inf", BASE, &[set("plant.theta[3]", f(f64::INFINITY))], "plant.theta[3]", "inf", "finite"),
+        refused("theta_min -inf", BASE, &[set("plant.theta_min[2]", f(f64::NEG_INFINITY))], "plant.theta_min[2]", "-inf", "finite"),
+        refused("theta_min NaN", BASE, &[set("plant.theta_min[0]", f(f64::NAN))], "plant.theta_min[0]", "NaN", "finite"),
+        refused("theta_max inf", BASE, &[set("plant.theta_max[0]", f(f64::INFINITY))], "plant.theta_max[0]", "inf", "finite"),
+        refused("theta_min equal to theta_max", BASE, &[set("plant.theta_min[1]", f(2.0))], "plant.theta_min[1]", "2", "< plant.theta_max[1]"),
+        refused("theta_min above theta_max", BASE, &[set("plant.theta_min[3]", f(0.75)), set("plant.theta[3]", f(0.6))], "plant.theta_min[3]", "0.75", "< plant.theta_max[3]"),
+        refused("theta above the box", BASE, &[set("plant.theta[1]", f(7.5))], "plant.theta[1]", "7.5", "strictly inside"),
+        refused("theta below the box", BASE, &[set("plant.theta[0]", f(-1.25))], "plant.theta[0]", "-1.25", "strictly inside"),
+        refused("theta on the upper bound", BASE, &[set("plant.theta[1]", f(2.0))], "plant.theta[1]", "2", "strictly inside"),
+        refused("theta on the lower bound", BASE, &[set("plant.theta[2]", f(-2.0))], "plant.theta[2]", "-2", "strictly inside"),
+        refused("x0 too long", BASE, &[set("plant.x0", fs(&[0.3, 0.0]))], "plant.x0", "length 2", "1 entries"),
+        refused("x0 empty", BASE, &[set("plant.x0", fs(&[]))], "plant.x0", "length 0", "one per state"),
+        refused("x0 NaN", BASE, &[set("plant.x0[0]", f(f64::NAN))], "plant.x0[0]", "NaN", "finite"),
+        refused("delta negative", BASE, &[set("plant.delta", f(-0.5))], "plant.delta", "-0.5", ">= 0"),
+        refused("delta inf", BASE, &[set("plant.delta", f(f64::INFINITY))], "plant.delta", "inf", "finite"),
+        ok("delta 0", BASE, &[set("plant.delta", f(0.0))]),
+    ]);
 }
 
 /// This version designs first-order plants only (`order = 1`); a plant of
@@ -891,530 +607,63 @@ fn plant_order_above_one_is_not_supported() {
         let ScenarioError::Field(fe) = &e else {
             panic!("{e:?}")
         };
-        if fe.path == "plant.order" {
-            assert_field(&e, "plant.order", &n.to_string(), "first-order");
+        must(if fe.path == "plant.order" {
+            check_field(&e, "plant.order", &n.to_string(), "first-order")
         } else {
-            assert_field(&e, "plant.x0", "length 1", &format!("{n} entries"));
-        }
+            check_field(&e, "plant.x0", "length 1", &format!("{n} entries"))
+        });
     }
-}
-
-#[test]
-fn empty_regressor() {
-    rule(
-        BASE,
-        &[set("plant.regressor", Value::Array(vec![]))],
-        "plant.regressor",
-        "[]",
-        "at least one",
-    );
-}
-
-#[test]
-fn theta_length() {
-    rule(
-        BASE,
-        &[set("plant.theta", fs(&[0.5, 1.0, -0.8]))],
-        "plant.theta",
-        "length 3",
-        "4 entries",
-    );
-    rule(
-        BASE,
-        &[set("plant.theta", fs(&[0.5, 1.0, -0.8, -0.3, 0.0]))],
-        "plant.theta",
-        "length 5",
-        "4 entries",
-    );
-}
-
-#[test]
-fn theta_min_length() {
-    rule(
-        BASE,
-        &[set("plant.theta_min", fs(&[-1.0]))],
-        "plant.theta_min",
-        "length 1",
-        "4 entries",
-    );
-}
-
-#[test]
-fn theta_max_length() {
-    rule(
-        BASE,
-        &[set("plant.theta_max", fs(&[]))],
-        "plant.theta_max",
-        "length 0",
-        "4 entries",
-    );
-}
-
-#[test]
-fn theta_finite() {
-    rule(
-        BASE,
-        &[set("plant.theta[1]", f(f64::NAN))],
-        "plant.theta[1]",
-        "NaN",
-        "finite",
-    );
-    rule(
-        BASE,
-        &[set("plant.theta[3]", f(f64::INFINITY))],
-        "plant.theta[3]",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn theta_min_finite() {
-    rule(
-        BASE,
-        &[set("plant.theta_min[2]", f(f64::NEG_INFINITY))],
-        "plant.theta_min[2]",
-        "-inf",
-        "finite",
-    );
-    rule(
-        BASE,
-        &[set("plant.theta_min[0]", f(f64::NAN))],
-        "plant.theta_min[0]",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn theta_max_finite() {
-    rule(
-        BASE,
-        &[set("plant.theta_max[0]", f(f64::INFINITY))],
-        "plant.theta_max[0]",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn theta_min_below_theta_max() {
-    // equal
-    rule(
-        BASE,
-        &[set("plant.theta_min[1]", f(2.0))],
-        "plant.theta_min[1]",
-        "2",
-        "< plant.theta_max[1]",
-    );
-    // greater
-    rule(
-        BASE,
-        &[
-            set("plant.theta_min[3]", f(0.75)),
-            set("plant.theta[3]", f(0.6)),
-        ],
-        "plant.theta_min[3]",
-        "0.75",
-        "< plant.theta_max[3]",
-    );
-}
-
-#[test]
-fn theta_outside_box() {
-    rule(
-        BASE,
-        &[set("plant.theta[1]", f(7.5))],
-        "plant.theta[1]",
-        "7.5",
-        "strictly inside",
-    );
-    rule(
-        BASE,
-        &[set("plant.theta[0]", f(-1.25))],
-        "plant.theta[0]",
-        "-1.25",
-        "strictly inside",
-    );
-}
-
-#[test]
-fn theta_on_box_boundary() {
-    rule(
-        BASE,
-        &[set("plant.theta[1]", f(2.0))],
-        "plant.theta[1]",
-        "2",
-        "strictly inside",
-    );
-    rule(
-        BASE,
-        &[set("plant.theta[2]", f(-2.0))],
-        "plant.theta[2]",
-        "-2",
-        "strictly inside",
-    );
-}
-
-#[test]
-fn x0_length() {
-    rule(
-        BASE,
-        &[set("plant.x0", fs(&[0.3, 0.0]))],
-        "plant.x0",
-        "length 2",
-        "1 entries",
-    );
-    rule(
-        BASE,
-        &[set("plant.x0", fs(&[]))],
-        "plant.x0",
-        "length 0",
-        "one per state",
-    );
-}
-
-#[test]
-fn x0_finite() {
-    rule(
-        BASE,
-        &[set("plant.x0[0]", f(f64::NAN))],
-        "plant.x0[0]",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn delta_non_negative() {
-    rule(
-        BASE,
-        &[set("plant.delta", f(-0.5))],
-        "plant.delta",
-        "-0.5",
-        ">= 0",
-    );
-    rule(
-        BASE,
-        &[set("plant.delta", f(f64::INFINITY))],
-        "plant.delta",
-        "inf",
-        "finite",
-    );
-    accepted(BASE, &[set("plant.delta", f(0.0))]);
 }
 
 // ---------------------------------------------------------------------------
 // regressor.rs: TermSpec::validate
 // ---------------------------------------------------------------------------
 
-fn term(entries: &[(&str, Value)]) -> Value {
-    tbl(entries)
-}
-
 #[test]
-fn regressor_state_index_zero() {
-    for kind in ["power", "signed_square", "sin", "cos", "tanh"] {
-        let t = term(&[
-            ("kind", s(kind)),
-            ("x", i(0)),
-            ("k", i(2)),
-            ("omega", f(1.0)),
-            ("c", f(1.0)),
-        ]);
-        let t = match kind {
-            "power" => term(&[("kind", s(kind)), ("x", i(0)), ("k", i(2))]),
-            "signed_square" => term(&[("kind", s(kind)), ("x", i(0))]),
-            "sin" | "cos" => term(&[("kind", s(kind)), ("x", i(0)), ("omega", f(1.0))]),
-            "tanh" => term(&[("kind", s(kind)), ("x", i(0)), ("c", f(1.0))]),
-            _ => t,
-        };
-        rule(
-            BASE,
-            &[set("plant.regressor[3]", t)],
-            "plant.regressor[3].x",
-            "0",
-            "state index",
-        );
+#[rustfmt::skip]
+fn regressor_rules() {
+    let term = tbl;
+    let mut cases = vec![
+        refused("state index above the order", BASE, &[set("plant.regressor[1].x", i(2))], "plant.regressor[1].x", "2", "1..=1"),
+        refused("state index 9", BASE, &[set("plant.regressor[3]", term(&[("kind", s("signed_square")), ("x", i(9))]))], "plant.regressor[3].x", "9", "state index"),
+        refused("power exponent 17", BASE, &[set("plant.regressor[3]", term(&[("kind", s("power")), ("k", i(17))]))], "plant.regressor[3].k", "17", "0..=16"),
+        ok("power exponent 16", BASE, &[set("plant.regressor[3]", term(&[("kind", s("power")), ("k", i(16))]))]),
+        ok("power exponent 0", BASE, &[set("plant.regressor[3]", term(&[("kind", s("power")), ("k", i(0))]))]),
+        refused("sin omega 0", BASE, &[set("plant.regressor[1].omega", f(0.0))], "plant.regressor[1].omega", "0", "non-zero"),
+        refused("sin omega NaN", BASE, &[set("plant.regressor[1].omega", f(f64::NAN))], "plant.regressor[1].omega", "NaN", "finite"),
+        refused("sin omega inf", BASE, &[set("plant.regressor[1].omega", f(f64::INFINITY))], "plant.regressor[1].omega", "inf", "finite"),
+        ok("sin omega negative", BASE, &[set("plant.regressor[1].omega", f(-3.0))]),
+        refused("cos omega -0", BASE, &[set("plant.regressor[3]", term(&[("kind", s("cos")), ("omega", f(-0.0))]))], "plant.regressor[3].omega", "0", "non-zero"),
+        refused("tanh c 0", BASE, &[set("plant.regressor[2].c", f(0.0))], "plant.regressor[2].c", "0", "> 0"),
+        refused("tanh c negative", BASE, &[set("plant.regressor[2].c", f(-0.05))], "plant.regressor[2].c", "-0.05", "> 0"),
+        refused("tanh c inf", BASE, &[set("plant.regressor[2].c", f(f64::INFINITY))], "plant.regressor[2].c", "inf", "finite"),
+        refused("product without factors", BASE, &[set("plant.regressor[3]", term(&[("kind", s("product")), ("factors", Value::Array(vec![]))]))], "plant.regressor[3].factors", "[]", "at least one factor"),
+        refused("product factor validated", BASE, &[set("plant.regressor[3]", term(&[("factors", Value::Array(vec![term(&[("kind", s("constant"))]), term(&[("kind", s("tanh")), ("c", f(-1.5))])])), ("kind", s("product"))]))], "plant.regressor[3].factors[1].c", "-1.5", "> 0"),
+        refused("nested product factor validated", BASE, &[set("plant.regressor[3]", term(&[("kind", s("product")), ("factors", Value::Array(vec![term(&[("kind", s("product")), ("factors", Value::Array(vec![term(&[("kind", s("sin")), ("x", i(3)), ("omega", f(1.0))])]))])]))]))], "plant.regressor[3].factors[0].factors[0].x", "3", "state index"),
+    ];
+    // State index 0, for every kind that takes one.
+    for t in [
+        term(&[("kind", s("power")), ("x", i(0)), ("k", i(2))]),
+        term(&[("kind", s("signed_square")), ("x", i(0))]),
+        term(&[("kind", s("sin")), ("x", i(0)), ("omega", f(1.0))]),
+        term(&[("kind", s("cos")), ("x", i(0)), ("omega", f(1.0))]),
+        term(&[("kind", s("tanh")), ("x", i(0)), ("c", f(1.0))]),
+    ] {
+        let name = format!("{} state index 0", t["kind"].as_str().unwrap());
+        cases.push(refused(&name, BASE, &[set("plant.regressor[3]", t)], "plant.regressor[3].x", "0", "state index"));
     }
-}
-
-#[test]
-fn regressor_state_index_above_order() {
-    rule(
-        BASE,
-        &[set("plant.regressor[1].x", i(2))],
-        "plant.regressor[1].x",
-        "2",
-        "1..=1",
-    );
-    rule(
-        BASE,
-        &[set(
-            "plant.regressor[3]",
-            term(&[("kind", s("signed_square")), ("x", i(9))]),
-        )],
-        "plant.regressor[3].x",
-        "9",
-        "state index",
-    );
-}
-
-#[test]
-fn regressor_power_exponent() {
-    rule(
-        BASE,
-        &[set(
-            "plant.regressor[3]",
-            term(&[("kind", s("power")), ("k", i(17))]),
-        )],
-        "plant.regressor[3].k",
-        "17",
-        "0..=16",
-    );
-    accepted(
-        BASE,
-        &[set(
-            "plant.regressor[3]",
-            term(&[("kind", s("power")), ("k", i(16))]),
-        )],
-    );
-    accepted(
-        BASE,
-        &[set(
-            "plant.regressor[3]",
-            term(&[("kind", s("power")), ("k", i(0))]),
-        )],
-    );
-}
-
-#[test]
-fn regressor_sin_omega() {
-    rule(
-        BASE,
-        &[set("plant.regressor[1].omega", f(0.0))],
-        "plant.regressor[1].omega",
-        "0",
-        "non-zero",
-    );
-    rule(
-        BASE,
-        &[set("plant.regressor[1].omega", f(f64::NAN))],
-        "plant.regressor[1].omega",
-        "NaN",
-        "finite",
-    );
-    rule(
-        BASE,
-        &[set("plant.regressor[1].omega", f(f64::INFINITY))],
-        "plant.regressor[1].omega",
-        "inf",
-        "finite",
-    );
-    accepted(BASE, &[set("plant.regressor[1].omega", f(-3.0))]);
-}
-
-#[test]
-fn regressor_cos_omega() {
-    rule(
-        BASE,
-        &[set(
-            "plant.regressor[3]",
-            term(&[("kind", s("cos")), ("omega", f(-0.0))]),
-        )],
-        "plant.regressor[3].omega",
-        "0",
-        "non-zero",
-    );
-}
-
-#[test]
-fn regressor_tanh_c() {
-    rule(
-        BASE,
-        &[set("plant.regressor[2].c", f(0.0))],
-        "plant.regressor[2].c",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("plant.regressor[2].c", f(-0.05))],
-        "plant.regressor[2].c",
-        "-0.05",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("plant.regressor[2].c", f(f64::INFINITY))],
-        "plant.regressor[2].c",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn regressor_product_needs_factors() {
-    rule(
-        BASE,
-        &[set(
-            "plant.regressor[3]",
-            term(&[("kind", s("product")), ("factors", Value::Array(vec![]))]),
-        )],
-        "plant.regressor[3].factors",
-        "[]",
-        "at least one factor",
-    );
-}
-
-#[test]
-fn regressor_product_factors_are_validated() {
-    let bad = term(&[(
-        "factors",
-        Value::Array(vec![
-            term(&[("kind", s("constant"))]),
-            term(&[("kind", s("tanh")), ("c", f(-1.5))]),
-        ]),
-    )]);
-    let mut bad_t = bad.as_table().unwrap().clone();
-    bad_t.insert("kind".into(), s("product"));
-    rule(
-        BASE,
-        &[set("plant.regressor[3]", Value::Table(bad_t))],
-        "plant.regressor[3].factors[1].c",
-        "-1.5",
-        "> 0",
-    );
-    let nested = term(&[
-        ("kind", s("product")),
-        (
-            "factors",
-            Value::Array(vec![term(&[
-                ("kind", s("product")),
-                (
-                    "factors",
-                    Value::Array(vec![term(&[
-                        ("kind", s("sin")),
-                        ("x", i(3)),
-                        ("omega", f(1.0)),
-                    ])]),
-                ),
-            ])]),
-        ),
-    ]);
-    rule(
-        BASE,
-        &[set("plant.regressor[3]", nested)],
-        "plant.regressor[3].factors[0].factors[0].x",
-        "3",
-        "state index",
-    );
+    run("regressor", &cases);
 }
 
 // ---------------------------------------------------------------------------
 // noise.rs: DisturbanceSpec::validate, GaussianNoise::try_new
 // ---------------------------------------------------------------------------
 
-fn disturbance(entries: &[(&str, Value)]) -> (&'static str, Option<Value>) {
+fn disturbance(entries: &[(&str, Value)]) -> Edit<'static> {
     ("plant.disturbance", Some(tbl(entries)))
 }
 
-#[test]
-fn disturbance_constant_value_finite() {
-    rule(
-        BASE,
-        &[disturbance(&[
-            ("kind", s("constant")),
-            ("value", f(f64::NAN)),
-        ])],
-        "plant.disturbance.value",
-        "NaN",
-        "finite",
-    );
-    accepted(
-        BASE,
-        &[disturbance(&[("kind", s("constant")), ("value", f(-0.3))])],
-    );
-}
-
-#[test]
-fn disturbance_sinusoid_negative_amplitude() {
-    rule(
-        BASE,
-        &[set("plant.disturbance.amplitude", f(-0.2))],
-        "plant.disturbance.amplitude",
-        "-0.2",
-        "≥ 0",
-    );
-    rule(
-        BASE,
-        &[set("plant.disturbance.amplitude", f(f64::INFINITY))],
-        "plant.disturbance.amplitude",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn disturbance_sinusoid_frequency() {
-    rule(
-        BASE,
-        &[set("plant.disturbance.frequency_hz", f(-2.0))],
-        "plant.disturbance.frequency_hz",
-        "-2",
-        "≥ 0",
-    );
-    accepted(BASE, &[set("plant.disturbance.frequency_hz", f(0.0))]);
-}
-
-#[test]
-fn disturbance_sinusoid_phase() {
-    rule(
-        BASE,
-        &[set("plant.disturbance.phase_rad", f(f64::NAN))],
-        "plant.disturbance.phase_rad",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn disturbance_random_smooth_amplitude() {
-    rule(
-        BASE_SAMPLED,
-        &[set("plant.disturbance.amplitude", f(-1.5))],
-        "plant.disturbance.amplitude",
-        "-1.5",
-        "≥ 0",
-    );
-}
-
-#[test]
-fn disturbance_random_smooth_knot_period() {
-    rule(
-        BASE_SAMPLED,
-        &[set("plant.disturbance.knot_period", f(0.0))],
-        "plant.disturbance.knot_period",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE_SAMPLED,
-        &[set("plant.disturbance.knot_period", f(-0.1))],
-        "plant.disturbance.knot_period",
-        "-0.1",
-        "> 0",
-    );
-    rule(
-        BASE_SAMPLED,
-        &[set("plant.disturbance.knot_period", f(f64::INFINITY))],
-        "plant.disturbance.knot_period",
-        "inf",
-        "finite",
-    );
-}
-
-fn state_dependent(amplitude: f64, gain: f64, frequency_hz: f64) -> (&'static str, Option<Value>) {
+fn state_dependent(amplitude: f64, gain: f64, frequency_hz: f64) -> Edit<'static> {
     disturbance(&[
         ("kind", s("state_dependent")),
         ("amplitude", f(amplitude)),
@@ -1424,37 +673,25 @@ fn state_dependent(amplitude: f64, gain: f64, frequency_hz: f64) -> (&'static st
 }
 
 #[test]
-fn disturbance_state_dependent_amplitude() {
-    rule(
-        BASE,
-        &[state_dependent(-0.5, 1.0, 1.0)],
-        "plant.disturbance.amplitude",
-        "-0.5",
-        "≥ 0",
-    );
-}
-
-#[test]
-fn disturbance_state_dependent_gain() {
-    rule(
-        BASE,
-        &[state_dependent(0.5, f64::NEG_INFINITY, 1.0)],
-        "plant.disturbance.gain",
-        "-inf",
-        "finite",
-    );
-    accepted(BASE, &[state_dependent(0.5, -3.0, 1.0)]);
-}
-
-#[test]
-fn disturbance_state_dependent_frequency() {
-    rule(
-        BASE,
-        &[state_dependent(0.5, 1.0, -1.25)],
-        "plant.disturbance.frequency_hz",
-        "-1.25",
-        "≥ 0",
-    );
+#[rustfmt::skip]
+fn disturbance_rules() {
+    run("disturbance", &[
+        refused("constant value NaN", BASE, &[disturbance(&[("kind", s("constant")), ("value", f(f64::NAN))])], "plant.disturbance.value", "NaN", "finite"),
+        ok("constant value negative", BASE, &[disturbance(&[("kind", s("constant")), ("value", f(-0.3))])]),
+        refused("sinusoid amplitude negative", BASE, &[set("plant.disturbance.amplitude", f(-0.2))], "plant.disturbance.amplitude", "-0.2", "≥ 0"),
+        refused("sinusoid amplitude inf", BASE, &[set("plant.disturbance.amplitude", f(f64::INFINITY))], "plant.disturbance.amplitude", "inf", "finite"),
+        refused("sinusoid frequency negative", BASE, &[set("plant.disturbance.frequency_hz", f(-2.0))], "plant.disturbance.frequency_hz", "-2", "≥ 0"),
+        ok("sinusoid frequency 0", BASE, &[set("plant.disturbance.frequency_hz", f(0.0))]),
+        refused("sinusoid phase NaN", BASE, &[set("plant.disturbance.phase_rad", f(f64::NAN))], "plant.disturbance.phase_rad", "NaN", "finite"),
+        refused("random_smooth amplitude negative", BASE_SAMPLED, &[set("plant.disturbance.amplitude", f(-1.5))], "plant.disturbance.amplitude", "-1.5", "≥ 0"),
+        refused("random_smooth knot_period 0", BASE_SAMPLED, &[set("plant.disturbance.knot_period", f(0.0))], "plant.disturbance.knot_period", "0", "> 0"),
+        refused("random_smooth knot_period negative", BASE_SAMPLED, &[set("plant.disturbance.knot_period", f(-0.1))], "plant.disturbance.knot_period", "-0.1", "> 0"),
+        refused("random_smooth knot_period inf", BASE_SAMPLED, &[set("plant.disturbance.knot_period", f(f64::INFINITY))], "plant.disturbance.knot_period", "inf", "finite"),
+        refused("state_dependent amplitude negative", BASE, &[state_dependent(-0.5, 1.0, 1.0)], "plant.disturbance.amplitude", "-0.5", "≥ 0"),
+        refused("state_dependent gain -inf", BASE, &[state_dependent(0.5, f64::NEG_INFINITY, 1.0)], "plant.disturbance.gain", "-inf", "finite"),
+        ok("state_dependent gain negative", BASE, &[state_dependent(0.5, -3.0, 1.0)]),
+        refused("state_dependent frequency negative", BASE, &[state_dependent(0.5, 1.0, -1.25)], "plant.disturbance.frequency_hz", "-1.25", "≥ 0"),
+    ]);
 }
 
 #[test]
@@ -1473,11 +710,12 @@ fn gaussian_noise_std() {
 // reference.rs: ReferenceSpec::validate
 // ---------------------------------------------------------------------------
 
-fn reference(entries: &[(&str, Value)]) -> (&'static str, Option<Value>) {
+fn reference(entries: &[(&str, Value)]) -> Edit<'static> {
     ("reference", Some(tbl(entries)))
 }
 
-fn p2p(over: &[(&str, Value)]) -> (&'static str, Option<Value>) {
+/// A valid point-to-point reference with the entries of `over` replaced.
+fn p2p(over: &[(&str, Value)]) -> Edit<'static> {
     let mut e: Vec<(&str, Value)> = vec![
         ("kind", s("point_to_point")),
         ("y0", f(0.0)),
@@ -1496,7 +734,8 @@ fn p2p(over: &[(&str, Value)]) -> (&'static str, Option<Value>) {
     reference(&e)
 }
 
-fn fsq(over: &[(&str, Value)]) -> (&'static str, Option<Value>) {
+/// A valid filtered square wave with the entries of `over` replaced.
+fn fsq(over: &[(&str, Value)]) -> Edit<'static> {
     let mut e: Vec<(&str, Value)> = vec![
         ("kind", s("filtered_square")),
         ("offset", f(0.1)),
@@ -1506,261 +745,49 @@ fn fsq(over: &[(&str, Value)]) -> (&'static str, Option<Value>) {
         ("order", i(3)),
     ];
     for (k, v) in over {
-        if let Some(slot) = e.iter_mut().find(|(kk, _)| kk == k) {
-            slot.1 = v.clone();
-        }
+        let slot = e.iter_mut().find(|(kk, _)| kk == k);
+        slot.expect("a key of the filtered square").1 = v.clone();
     }
     reference(&e)
 }
 
 #[test]
-fn reference_kinds_are_valid() {
-    for edit in [
-        reference(&[("kind", s("constant")), ("value", f(0.5))]),
-        p2p(&[]),
-        fsq(&[]),
-    ] {
-        let scn = accepted(BASE, &[edit]);
-        Setup::new(&scn).unwrap();
-    }
-}
-
-#[test]
-fn reference_constant_value() {
-    rule(
-        BASE,
-        &[reference(&[
-            ("kind", s("constant")),
-            ("value", f(f64::INFINITY)),
-        ])],
-        "reference.value",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_sinusoids_offset() {
-    rule(
-        BASE,
-        &[set("reference.offset", f(f64::NAN))],
-        "reference.offset",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_sinusoids_empty_terms() {
-    rule(
-        BASE,
-        &[set("reference.terms", Value::Array(vec![]))],
-        "reference.terms",
-        "[]",
-        "at least one term",
-    );
-}
-
-#[test]
-fn reference_sinusoid_term_amplitude() {
-    rule(
-        BASE,
-        &[set("reference.terms[1].amplitude", f(f64::NEG_INFINITY))],
-        "reference.terms[1].amplitude",
-        "-inf",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_sinusoid_term_frequency() {
-    rule(
-        BASE,
-        &[set("reference.terms[0].frequency_hz", f(-0.25))],
-        "reference.terms[0].frequency_hz",
-        "-0.25",
-        "≥ 0",
-    );
-    rule(
-        BASE,
-        &[set("reference.terms[0].frequency_hz", f(f64::NAN))],
-        "reference.terms[0].frequency_hz",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_sinusoid_term_phase() {
-    rule(
-        BASE,
-        &[set("reference.terms[1].phase_rad", f(f64::INFINITY))],
-        "reference.terms[1].phase_rad",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_p2p_y0_y1_t0() {
-    rule(
-        BASE,
-        &[p2p(&[("y0", f(f64::NAN))])],
-        "reference.y0",
-        "NaN",
-        "finite",
-    );
-    rule(
-        BASE,
-        &[p2p(&[("y1", f(f64::INFINITY))])],
-        "reference.y1",
-        "inf",
-        "finite",
-    );
-    rule(
-        BASE,
-        &[p2p(&[("t0", f(f64::NEG_INFINITY))])],
-        "reference.t0",
-        "-inf",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_p2p_duration() {
-    rule(
-        BASE,
-        &[p2p(&[("duration", f(0.0))])],
-        "reference.duration",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[p2p(&[("duration", f(-1.5))])],
-        "reference.duration",
-        "-1.5",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[p2p(&[("duration", f(f64::INFINITY))])],
-        "reference.duration",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_p2p_smoothness() {
-    rule(
-        BASE,
-        &[p2p(&[("smoothness", i(33))])],
-        "reference.smoothness",
-        "33",
-        "≤ 32",
-    );
-    accepted(BASE, &[p2p(&[("smoothness", i(32))])]);
-    accepted(BASE, &[p2p(&[("smoothness", i(0))])]);
-}
-
-#[test]
-fn reference_p2p_return_after() {
-    rule(
-        BASE,
-        &[p2p(&[("return_after", f(-0.5))])],
-        "reference.return_after",
-        "-0.5",
-        "≥ 0",
-    );
-    rule(
-        BASE,
-        &[p2p(&[("return_after", f(f64::NAN))])],
-        "reference.return_after",
-        "NaN",
-        "finite",
-    );
-    accepted(BASE, &[p2p(&[("return_after", f(0.0))])]);
-}
-
-#[test]
-fn reference_filtered_square_offset_amplitude() {
-    rule(
-        BASE,
-        &[fsq(&[("offset", f(f64::NAN))])],
-        "reference.offset",
-        "NaN",
-        "finite",
-    );
-    rule(
-        BASE,
-        &[fsq(&[("amplitude", f(f64::INFINITY))])],
-        "reference.amplitude",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_filtered_square_period() {
-    rule(
-        BASE,
-        &[fsq(&[("period", f(0.0))])],
-        "reference.period",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[fsq(&[("period", f(-2.5))])],
-        "reference.period",
-        "-2.5",
-        "> 0",
-    );
-}
-
-#[test]
-fn reference_filtered_square_omega() {
-    rule(
-        BASE,
-        &[fsq(&[("omega", f(0.0))])],
-        "reference.omega",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[fsq(&[("omega", f(-2.0))])],
-        "reference.omega",
-        "-2",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[fsq(&[("omega", f(f64::NAN))])],
-        "reference.omega",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn reference_filtered_square_order() {
-    rule(
-        BASE,
-        &[fsq(&[("order", i(0))])],
-        "reference.order",
-        "0",
-        "[1, 64]",
-    );
-    rule(
-        BASE,
-        &[fsq(&[("order", i(65))])],
-        "reference.order",
-        "65",
-        "[1, 64]",
-    );
-    accepted(BASE, &[fsq(&[("order", i(64))])]);
+#[rustfmt::skip]
+fn reference_rules() {
+    run("reference", &[
+        designs("constant designs", BASE, &[reference(&[("kind", s("constant")), ("value", f(0.5))])]),
+        designs("point_to_point designs", BASE, &[p2p(&[])]),
+        designs("filtered_square designs", BASE, &[fsq(&[])]),
+        refused("constant value inf", BASE, &[reference(&[("kind", s("constant")), ("value", f(f64::INFINITY))])], "reference.value", "inf", "finite"),
+        refused("sinusoids offset NaN", BASE, &[set("reference.offset", f(f64::NAN))], "reference.offset", "NaN", "finite"),
+        refused("sinusoids without terms", BASE, &[set("reference.terms", Value::Array(vec![]))], "reference.terms", "[]", "at least one term"),
+        refused("term amplitude -inf", BASE, &[set("reference.terms[1].amplitude", f(f64::NEG_INFINITY))], "reference.terms[1].amplitude", "-inf", "finite"),
+        refused("term frequency negative", BASE, &[set("reference.terms[0].frequency_hz", f(-0.25))], "reference.terms[0].frequency_hz", "-0.25", "≥ 0"),
+        refused("term frequency NaN", BASE, &[set("reference.terms[0].frequency_hz", f(f64::NAN))], "reference.terms[0].frequency_hz", "NaN", "finite"),
+        refused("term phase inf", BASE, &[set("reference.terms[1].phase_rad", f(f64::INFINITY))], "reference.terms[1].phase_rad", "inf", "finite"),
+        refused("p2p y0 NaN", BASE, &[p2p(&[("y0", f(f64::NAN))])], "reference.y0", "NaN", "finite"),
+        refused("p2p y1 inf", BASE, &[p2p(&[("y1", f(f64::INFINITY))])], "reference.y1", "inf", "finite"),
+        refused("p2p t0 -inf", BASE, &[p2p(&[("t0", f(f64::NEG_INFINITY))])], "reference.t0", "-inf", "finite"),
+        refused("p2p duration 0", BASE, &[p2p(&[("duration", f(0.0))])], "reference.duration", "0", "> 0"),
+        refused("p2p duration negative", BASE, &[p2p(&[("duration", f(-1.5))])], "reference.duration", "-1.5", "> 0"),
+        refused("p2p duration inf", BASE, &[p2p(&[("duration", f(f64::INFINITY))])], "reference.duration", "inf", "finite"),
+        refused("p2p smoothness 33", BASE, &[p2p(&[("smoothness", i(33))])], "reference.smoothness", "33", "≤ 32"),
+        ok("p2p smoothness 32", BASE, &[p2p(&[("smoothness", i(32))])]),
+        ok("p2p smoothness 0", BASE, &[p2p(&[("smoothness", i(0))])]),
+        refused("p2p return_after negative", BASE, &[p2p(&[("return_after", f(-0.5))])], "reference.return_after", "-0.5", "≥ 0"),
+        refused("p2p return_after NaN", BASE, &[p2p(&[("return_after", f(f64::NAN))])], "reference.return_after", "NaN", "finite"),
+        ok("p2p return_after 0", BASE, &[p2p(&[("return_after", f(0.0))])]),
+        refused("square offset NaN", BASE, &[fsq(&[("offset", f(f64::NAN))])], "reference.offset", "NaN", "finite"),
+        refused("square amplitude inf", BASE, &[fsq(&[("amplitude", f(f64::INFINITY))])], "reference.amplitude", "inf", "finite"),
+        refused("square period 0", BASE, &[fsq(&[("period", f(0.0))])], "reference.period", "0", "> 0"),
+        refused("square period negative", BASE, &[fsq(&[("period", f(-2.5))])], "reference.period", "-2.5", "> 0"),
+        refused("square omega 0", BASE, &[fsq(&[("omega", f(0.0))])], "reference.omega", "0", "> 0"),
+        refused("square omega negative", BASE, &[fsq(&[("omega", f(-2.0))])], "reference.omega", "-2", "> 0"),
+        refused("square omega NaN", BASE, &[fsq(&[("omega", f(f64::NAN))])], "reference.omega", "NaN", "finite"),
+        refused("square order 0", BASE, &[fsq(&[("order", i(0))])], "reference.order", "0", "[1, 64]"),
+        refused("square order 65", BASE, &[fsq(&[("order", i(65))])], "reference.order", "65", "[1, 64]"),
+        ok("square order 64", BASE, &[fsq(&[("order", i(64))])]),
+    ]);
 }
 
 // ---------------------------------------------------------------------------
@@ -1768,82 +795,46 @@ fn reference_filtered_square_order() {
 // ---------------------------------------------------------------------------
 
 #[test]
-fn controller_k_positive() {
-    rule(
-        BASE,
-        &[set("controller.k", f(0.0))],
-        "controller.k",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("controller.k", f(-10.0))],
-        "controller.k",
-        "-10",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("controller.k", f(f64::NAN))],
-        "controller.k",
-        "NaN",
-        "finite",
-    );
+#[rustfmt::skip]
+fn controller_rules() {
+    run("controller", &[
+        refused("k 0", BASE, &[set("controller.k", f(0.0))], "controller.k", "0", "> 0"),
+        refused("k negative", BASE, &[set("controller.k", f(-10.0))], "controller.k", "-10", "> 0"),
+        refused("k NaN", BASE, &[set("controller.k", f(f64::NAN))], "controller.k", "NaN", "finite"),
+        refused("epsilon 0", BASE, &[set("controller.epsilon", f(0.0))], "controller.epsilon", "0", "> 0"),
+        refused("epsilon negative", BASE, &[set("controller.epsilon", f(-0.005))], "controller.epsilon", "-0.005", "> 0"),
+        refused("epsilon inf", BASE, &[set("controller.epsilon", f(f64::INFINITY))], "controller.epsilon", "inf", "finite"),
+        refused("k_s1 0", BASE, &[set("controller.k_s1", f(0.0))], "controller.k_s1", "0", "> 0"),
+        refused("k_s1 negative", BASE, &[set("controller.k_s1", f(-1.5))], "controller.k_s1", "-1.5", "> 0"),
+        refused("k_s1 inf", BASE, &[set("controller.k_s1", f(f64::INFINITY))], "controller.k_s1", "inf", "finite"),
+        designs("k_s1 at the design minimum", BASE, &[set("controller.k_s1", f(10.0))]),
+        refused("gamma too short", BASE, &[set("controller.gamma", fs(&[20.0, 20.0]))], "controller.gamma", "length 2", "4 entries"),
+        refused("gamma empty", BASE, &[set("controller.gamma", fs(&[]))], "controller.gamma", "length 0", "one per parameter"),
+        refused("gamma negative", BASE, &[set("controller.gamma[2]", f(-20.0))], "controller.gamma[2]", "-20", ">= 0"),
+        refused("gamma inf", BASE, &[set("controller.gamma[0]", f(f64::INFINITY))], "controller.gamma[0]", "inf", "finite"),
+        ok("gamma 0", BASE, &[set("controller.gamma[0]", f(0.0))]),
+        refused("h_given missing", BASE, &[set("controller.h_bound", s("given"))], "controller.h_given", "(missing)", "required when h_bound"),
+        refused("h_given negative", BASE, &[set("controller.h_bound", s("given")), set("controller.h_given", f(-3.5))], "controller.h_given", "-3.5", ">= 0"),
+        ok("h_given with h_bound given", BASE, &[set("controller.h_bound", s("given")), set("controller.h_given", f(3.5))]),
+        refused("h_given without h_bound", BASE, &[set("controller.h_given", f(3.5))], "controller.h_given", "3.5", "only allowed with h_bound"),
+        refused("h_given with h_bound norm", BASE, &[set("controller.h_bound", s("norm")), set("controller.h_given", f(3.5))], "controller.h_given", "3.5", "only allowed"),
+        refused("delta_phi_value missing", BASE, &[set("controller.delta_phi", s("constant"))], "controller.delta_phi_value", "(missing)", "required when delta_phi"),
+        refused("theta_hat0 length", BASE, &[set("controller.theta_hat0", fs(&[0.0]))], "controller.theta_hat0", "length 1", "4 entries"),
+        refused("theta_hat0 NaN", BASE, &[set("controller.theta_hat0", fs(&[0.0, 1.0, f64::NAN, 0.0]))], "controller.theta_hat0[2]", "NaN", "finite"),
+        refused("theta_hat0 above the box", BASE, &[set("controller.theta_hat0", fs(&[0.0, 2.5, -1.0, 0.0]))], "controller.theta_hat0[1]", "2.5", "[theta_min, theta_max]"),
+        refused("theta_hat0 below the box", BASE, &[set("controller.theta_hat0", fs(&[0.0, 1.0, -1.0, -1.125]))], "controller.theta_hat0[3]", "-1.125", "must lie in"),
+        designs("theta_hat0 on the boundary", BASE, &[set("controller.theta_hat0", fs(&[-1.0, 2.0, 0.0, 0.5]))]),
+        refused("u_limits one entry", BASE, &[set("controller.u_limits", fs(&[1.0]))], "controller.u_limits", "", "2 entries"),
+        refused("u_limits three entries", BASE, &[set("controller.u_limits", fs(&[1.0, 2.0, 3.0]))], "controller.u_limits", "", "2 entries"),
+        refused("u_min NaN", BASE, &[set("controller.u_limits", fs(&[f64::NAN, 1.0]))], "controller.u_limits[0]", "NaN", "finite"),
+        refused("u_max inf", BASE, &[set("controller.u_limits", fs(&[-1.0, f64::INFINITY]))], "controller.u_limits[1]", "inf", "finite"),
+        refused("u_min above u_max", BASE, &[set("controller.u_limits", fs(&[2.5, -2.5]))], "controller.u_limits", "[2.5, -2.5]", "u_min < u_max"),
+        refused("u_min equal to u_max", BASE, &[set("controller.u_limits", fs(&[1.5, 1.5]))], "controller.u_limits", "[1.5, 1.5]", "u_min < u_max"),
+    ]);
 }
 
-#[test]
-fn controller_epsilon_positive() {
-    rule(
-        BASE,
-        &[set("controller.epsilon", f(0.0))],
-        "controller.epsilon",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("controller.epsilon", f(-0.005))],
-        "controller.epsilon",
-        "-0.005",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("controller.epsilon", f(f64::INFINITY))],
-        "controller.epsilon",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn controller_k_s1_positive() {
-    rule(
-        BASE,
-        &[set("controller.k_s1", f(0.0))],
-        "controller.k_s1",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("controller.k_s1", f(-1.5))],
-        "controller.k_s1",
-        "-1.5",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("controller.k_s1", f(f64::INFINITY))],
-        "controller.k_s1",
-        "inf",
-        "finite",
-    );
-}
-
-/// GAP: the design refusal is reported at `controller` with value
-/// `(design)`; the display names k_s1 and the value only inside the rule text.
+/// Below the design minimum `k_s1 >= k` of (12) the design refuses; the
+/// error names the field and the value.
 #[test]
 fn controller_k_s1_below_design_minimum() {
     let scn = accepted(BASE, &[set("controller.k_s1", f(5.5))]);
@@ -1853,13 +844,11 @@ fn controller_k_s1_below_design_minimum() {
         shown.contains("k_s1") && shown.contains("5.5") && shown.contains("(12)"),
         "{shown}"
     );
-    assert_field(&e, "controller.k_s1", "5.5", "k_s1 >= k");
+    must(check_field(&e, "controller.k_s1", "5.5", "k_s1 >= k"));
 }
 
 #[test]
-fn controller_k_s1_at_design_minimum_designs() {
-    let scn = accepted(BASE, &[set("controller.k_s1", f(10.0))]);
-    Setup::new(&scn).unwrap();
+fn controller_k_s1_below_k_does_not_design_for_arc() {
     let scn = accepted(
         BASE,
         &[
@@ -1870,110 +859,9 @@ fn controller_k_s1_at_design_minimum_designs() {
     assert!(Setup::new(&scn).is_err());
 }
 
-#[test]
-fn controller_gamma_length() {
-    rule(
-        BASE,
-        &[set("controller.gamma", fs(&[20.0, 20.0]))],
-        "controller.gamma",
-        "length 2",
-        "4 entries",
-    );
-    rule(
-        BASE,
-        &[set("controller.gamma", fs(&[]))],
-        "controller.gamma",
-        "length 0",
-        "one per parameter",
-    );
-}
-
-#[test]
-fn controller_gamma_non_negative() {
-    rule(
-        BASE,
-        &[set("controller.gamma[2]", f(-20.0))],
-        "controller.gamma[2]",
-        "-20",
-        ">= 0",
-    );
-    rule(
-        BASE,
-        &[set("controller.gamma[0]", f(f64::INFINITY))],
-        "controller.gamma[0]",
-        "inf",
-        "finite",
-    );
-    accepted(BASE, &[set("controller.gamma[0]", f(0.0))]);
-}
-
-#[test]
-fn controller_h_given_missing() {
-    rule(
-        BASE,
-        &[set("controller.h_bound", s("given"))],
-        "controller.h_given",
-        "(missing)",
-        "required when h_bound",
-    );
-}
-
-#[test]
-fn controller_h_given_non_negative() {
-    rule(
-        BASE,
-        &[
-            set("controller.h_bound", s("given")),
-            set("controller.h_given", f(-3.5)),
-        ],
-        "controller.h_given",
-        "-3.5",
-        ">= 0",
-    );
-    accepted(
-        BASE,
-        &[
-            set("controller.h_bound", s("given")),
-            set("controller.h_given", f(3.5)),
-        ],
-    );
-}
-
-#[test]
-fn controller_h_given_extra() {
-    rule(
-        BASE,
-        &[set("controller.h_given", f(3.5))],
-        "controller.h_given",
-        "3.5",
-        "only allowed with h_bound",
-    );
-    rule(
-        BASE,
-        &[
-            set("controller.h_bound", s("norm")),
-            set("controller.h_given", f(3.5)),
-        ],
-        "controller.h_given",
-        "3.5",
-        "only allowed",
-    );
-}
-
-#[test]
-fn controller_delta_phi_value_missing() {
-    rule(
-        BASE,
-        &[set("controller.delta_phi", s("constant"))],
-        "controller.delta_phi_value",
-        "(missing)",
-        "required when delta_phi",
-    );
-}
-
 /// `delta_phi_value` is a number (one state) or, in versions with n-th order
 /// plants, one entry per state; both forms are tried.
-fn delta_phi_value_edits(v: f64) -> [Vec<(&'static str, Option<Value>)>; 2] {
+fn delta_phi_value_edits(v: f64) -> [Vec<Edit<'static>>; 2] {
     [
         vec![
             set("controller.delta_phi", s("constant")),
@@ -1986,7 +874,7 @@ fn delta_phi_value_edits(v: f64) -> [Vec<(&'static str, Option<Value>)>; 2] {
     ]
 }
 
-fn first_schema_valid(variants: &[Vec<(&'static str, Option<Value>)>]) -> ScenarioError {
+fn first_schema_valid(variants: &[Vec<Edit<'static>>]) -> ScenarioError {
     let mut last = None;
     for v in variants {
         match Scenario::from_toml_str(&edited(BASE, v)) {
@@ -2010,7 +898,7 @@ fn controller_delta_phi_value_non_negative() {
         } else {
             "controller.delta_phi_value"
         };
-        assert_field(&e, path, shown, word);
+        must(check_field(&e, path, shown, word));
     }
 }
 
@@ -2021,473 +909,75 @@ fn controller_delta_phi_value_extra() {
         v
     });
     let e = first_schema_valid(&variants);
-    assert_field(
+    must(check_field(
         &e,
         "controller.delta_phi_value",
         "0.75",
         "only allowed with delta_phi",
-    );
-}
-
-#[test]
-fn controller_theta_hat0_length() {
-    rule(
-        BASE,
-        &[set("controller.theta_hat0", fs(&[0.0]))],
-        "controller.theta_hat0",
-        "length 1",
-        "4 entries",
-    );
-}
-
-#[test]
-fn controller_theta_hat0_finite() {
-    rule(
-        BASE,
-        &[set("controller.theta_hat0", fs(&[0.0, 1.0, f64::NAN, 0.0]))],
-        "controller.theta_hat0[2]",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn controller_theta_hat0_outside_box() {
-    rule(
-        BASE,
-        &[set("controller.theta_hat0", fs(&[0.0, 2.5, -1.0, 0.0]))],
-        "controller.theta_hat0[1]",
-        "2.5",
-        "[theta_min, theta_max]",
-    );
-    rule(
-        BASE,
-        &[set("controller.theta_hat0", fs(&[0.0, 1.0, -1.0, -1.125]))],
-        "controller.theta_hat0[3]",
-        "-1.125",
-        "must lie in",
-    );
-}
-
-#[test]
-fn controller_theta_hat0_on_boundary_is_accepted() {
-    let scn = accepted(
-        BASE,
-        &[set("controller.theta_hat0", fs(&[-1.0, 2.0, 0.0, 0.5]))],
-    );
-    Setup::new(&scn).unwrap();
-}
-
-#[test]
-fn controller_u_limits_finite() {
-    rule(
-        BASE,
-        &[set("controller.u_limits", fs(&[f64::NAN, 1.0]))],
-        "controller.u_limits[0]",
-        "NaN",
-        "finite",
-    );
-    rule(
-        BASE,
-        &[set("controller.u_limits", fs(&[-1.0, f64::INFINITY]))],
-        "controller.u_limits[1]",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn controller_u_limits_ordered() {
-    rule(
-        BASE,
-        &[set("controller.u_limits", fs(&[2.5, -2.5]))],
-        "controller.u_limits",
-        "[2.5, -2.5]",
-        "u_min < u_max",
-    );
-    rule(
-        BASE,
-        &[set("controller.u_limits", fs(&[1.5, 1.5]))],
-        "controller.u_limits",
-        "[1.5, 1.5]",
-        "u_min < u_max",
-    );
+    ));
 }
 
 // ---------------------------------------------------------------------------
-// scenario.rs: simulation
+// scenario.rs: simulation and sensor
 // ---------------------------------------------------------------------------
 
 #[test]
-fn simulation_t_end_positive() {
-    rule(
-        BASE,
-        &[set("simulation.t_end", f(0.0))],
-        "simulation.t_end",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("simulation.t_end", f(-1.5))],
-        "simulation.t_end",
-        "-1.5",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("simulation.t_end", f(f64::INFINITY))],
-        "simulation.t_end",
-        "inf",
-        "finite",
-    );
+#[rustfmt::skip]
+fn simulation_rules() {
+    run("simulation", &[
+        refused("t_end 0", BASE, &[set("simulation.t_end", f(0.0))], "simulation.t_end", "0", "> 0"),
+        refused("t_end negative", BASE, &[set("simulation.t_end", f(-1.5))], "simulation.t_end", "-1.5", "> 0"),
+        refused("t_end inf", BASE, &[set("simulation.t_end", f(f64::INFINITY))], "simulation.t_end", "inf", "finite"),
+        refused("rk4 step negative", BASE, &[set("simulation.integrator", s("rk4")), set("simulation.step", f(-1e-3))], "simulation.step", "-0.001", "> 0"),
+        refused("step 0", BASE, &[set("simulation.step", f(0.0))], "simulation.step", "0", "> 0"),
+        refused("rk4 step above t_end", BASE, &[set("simulation.integrator", s("rk4")), set("simulation.step", f(0.5))], "simulation.step", "0.5", "<= t_end"),
+        refused("rtol 0", BASE, &[set("simulation.rtol", f(0.0))], "simulation.rtol", "0", "> 0"),
+        refused("rtol NaN", BASE, &[set("simulation.rtol", f(f64::NAN))], "simulation.rtol", "NaN", "finite"),
+        refused("atol negative", BASE, &[set("simulation.atol", f(-1e-10))], "simulation.atol", "-0.0000000001", "> 0"),
+        refused("output_interval 0", BASE, &[set("simulation.output_interval", f(0.0))], "simulation.output_interval", "0", "> 0"),
+        refused("final_window negative", BASE, &[set("simulation.final_window", f(-0.1))], "simulation.final_window", "-0.1", "> 0"),
+        refused("final_window above t_end", BASE, &[set("simulation.final_window", f(0.25))], "simulation.final_window", "0.25", "<= t_end"),
+        ok("final_window equal to t_end", BASE, &[set("simulation.final_window", f(0.2))]),
+        refused("divergence_bound 0", BASE, &[set("simulation.divergence_bound", f(0.0))], "simulation.divergence_bound", "0", "> 0"),
+        refused("divergence_bound inf", BASE, &[set("simulation.divergence_bound", f(f64::INFINITY))], "simulation.divergence_bound", "inf", "finite"),
+        refused("sampled without sample_period", BASE_SAMPLED, &[del("simulation.sample_period")], "simulation.sample_period", "(missing)", "required in sampled"),
+        refused("continuous base switched to sampled", BASE, &[set("simulation.mode", s("sampled"))], "simulation.sample_period", "(missing)", "required in sampled mode"),
+        refused("sample_period 0", BASE_SAMPLED, &[set("simulation.sample_period", f(0.0))], "simulation.sample_period", "0", "> 0"),
+        refused("sample_period negative", BASE_SAMPLED, &[set("simulation.sample_period", f(-0.001))], "simulation.sample_period", "-0.001", "> 0"),
+        refused("sample_period NaN", BASE_SAMPLED, &[set("simulation.sample_period", f(f64::NAN))], "simulation.sample_period", "NaN", "finite"),
+        refused("sample_period above t_end", BASE_SAMPLED, &[set("simulation.sample_period", f(0.25))], "simulation.sample_period", "0.25", "<= t_end"),
+        refused("substeps 0", BASE_SAMPLED, &[set("simulation.substeps", i(0))], "simulation.substeps", "0", "1..=10000"),
+        refused("substeps 10001", BASE_SAMPLED, &[set("simulation.substeps", i(10_001))], "simulation.substeps", "10001", "1..=10000"),
+        ok("substeps 10000", BASE_SAMPLED, &[set("simulation.substeps", i(10_000))]),
+        refused("more than 1e10 samples", BASE_SAMPLED, &[set("simulation.sample_period", f(1e-12))], "simulation.sample_period", "0.000000000001", "<= 1e10"),
+        refused("sample_period in continuous mode", BASE, &[set("simulation.sample_period", f(0.001))], "simulation.sample_period", "0.001", "only allowed in sampled"),
+        refused("sampled base switched to continuous", BASE_SAMPLED, &[set("simulation.mode", s("continuous")), set("controller.phi_d", s("online")), del("sensor.noise_std"), del("sensor.quantum")], "simulation.sample_period", "0.001", "sampled mode"),
+        refused("phi_d table in continuous mode", BASE, &[set("controller.phi_d", s("table"))], "controller.phi_d", "table", "only allowed in sampled"),
+        ok("phi_d online in continuous mode", BASE, &[set("controller.phi_d", s("online"))]),
+    ]);
 }
 
 #[test]
-fn simulation_step_positive() {
-    rule(
-        BASE,
-        &[
-            set("simulation.integrator", s("rk4")),
-            set("simulation.step", f(-1e-3)),
-        ],
-        "simulation.step",
-        "-0.001",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("simulation.step", f(0.0))],
-        "simulation.step",
-        "0",
-        "> 0",
-    );
-}
-
-#[test]
-fn simulation_step_at_most_t_end() {
-    rule(
-        BASE,
-        &[
-            set("simulation.integrator", s("rk4")),
-            set("simulation.step", f(0.5)),
-        ],
-        "simulation.step",
-        "0.5",
-        "<= t_end",
-    );
-}
-
-#[test]
-fn simulation_rtol_positive() {
-    rule(
-        BASE,
-        &[set("simulation.rtol", f(0.0))],
-        "simulation.rtol",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("simulation.rtol", f(f64::NAN))],
-        "simulation.rtol",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn simulation_atol_positive() {
-    rule(
-        BASE,
-        &[set("simulation.atol", f(-1e-10))],
-        "simulation.atol",
-        "-0.0000000001",
-        "> 0",
-    );
-}
-
-#[test]
-fn simulation_output_interval_positive() {
-    rule(
-        BASE,
-        &[set("simulation.output_interval", f(0.0))],
-        "simulation.output_interval",
-        "0",
-        "> 0",
-    );
-}
-
-#[test]
-fn simulation_final_window_positive() {
-    rule(
-        BASE,
-        &[set("simulation.final_window", f(-0.1))],
-        "simulation.final_window",
-        "-0.1",
-        "> 0",
-    );
-}
-
-#[test]
-fn simulation_final_window_at_most_t_end() {
-    rule(
-        BASE,
-        &[set("simulation.final_window", f(0.25))],
-        "simulation.final_window",
-        "0.25",
-        "<= t_end",
-    );
-    accepted(BASE, &[set("simulation.final_window", f(0.2))]);
-}
-
-#[test]
-fn simulation_divergence_bound_positive() {
-    rule(
-        BASE,
-        &[set("simulation.divergence_bound", f(0.0))],
-        "simulation.divergence_bound",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE,
-        &[set("simulation.divergence_bound", f(f64::INFINITY))],
-        "simulation.divergence_bound",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn sampled_sample_period_missing() {
-    rule(
-        BASE_SAMPLED,
-        &[del("simulation.sample_period")],
-        "simulation.sample_period",
-        "(missing)",
-        "required in sampled",
-    );
-    rule(
-        BASE,
-        &[set("simulation.mode", s("sampled"))],
-        "simulation.sample_period",
-        "(missing)",
-        "required in sampled mode",
-    );
-}
-
-#[test]
-fn sampled_sample_period_positive() {
-    rule(
-        BASE_SAMPLED,
-        &[set("simulation.sample_period", f(0.0))],
-        "simulation.sample_period",
-        "0",
-        "> 0",
-    );
-    rule(
-        BASE_SAMPLED,
-        &[set("simulation.sample_period", f(-0.001))],
-        "simulation.sample_period",
-        "-0.001",
-        "> 0",
-    );
-    rule(
-        BASE_SAMPLED,
-        &[set("simulation.sample_period", f(f64::NAN))],
-        "simulation.sample_period",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn sampled_sample_period_at_most_t_end() {
-    rule(
-        BASE_SAMPLED,
-        &[set("simulation.sample_period", f(0.25))],
-        "simulation.sample_period",
-        "0.25",
-        "<= t_end",
-    );
-}
-
-#[test]
-fn sampled_substeps_range() {
-    rule(
-        BASE_SAMPLED,
-        &[set("simulation.substeps", i(0))],
-        "simulation.substeps",
-        "0",
-        "1..=10000",
-    );
-    rule(
-        BASE_SAMPLED,
-        &[set("simulation.substeps", i(10_001))],
-        "simulation.substeps",
-        "10001",
-        "1..=10000",
-    );
-    accepted(BASE_SAMPLED, &[set("simulation.substeps", i(10_000))]);
-}
-
-#[test]
-fn sampled_sample_count_bound() {
-    rule(
-        BASE_SAMPLED,
-        &[set("simulation.sample_period", f(1e-12))],
-        "simulation.sample_period",
-        "0.000000000001",
-        "<= 1e10",
-    );
-}
-
-#[test]
-fn continuous_sample_period_not_allowed() {
-    rule(
-        BASE,
-        &[set("simulation.sample_period", f(0.001))],
-        "simulation.sample_period",
-        "0.001",
-        "only allowed in sampled",
-    );
-    rule(
-        BASE_SAMPLED,
-        &[
-            set("simulation.mode", s("continuous")),
-            set("controller.phi_d", s("online")),
-            del("sensor.noise_std"),
-            del("sensor.quantum"),
-        ],
-        "simulation.sample_period",
-        "0.001",
-        "sampled mode",
-    );
-}
-
-#[test]
-fn continuous_phi_d_table_not_allowed() {
-    rule(
-        BASE,
-        &[set("controller.phi_d", s("table"))],
-        "controller.phi_d",
-        "table",
-        "only allowed in sampled",
-    );
-    accepted(BASE, &[set("controller.phi_d", s("online"))]);
-}
-
-/// GAP: the error names `sensor` with the value `noise/quantisation`, not
-/// the field (`sensor.noise_std`) nor the offending value.
-#[test]
-fn continuous_sensor_noise_not_allowed() {
-    rule(
-        BASE,
-        &[set("sensor.noise_std", fs(&[0.01]))],
-        "sensor.noise_std",
-        "0.01",
-        "only allowed in sampled",
-    );
-}
-
-/// GAP: as above, for `sensor.quantum`.
-#[test]
-fn continuous_sensor_quantum_not_allowed() {
-    rule(
-        BASE,
-        &[set("sensor.quantum", fs(&[0.125]))],
-        "sensor.quantum",
-        "0.125",
-        "only allowed in sampled",
-    );
-}
-
-#[test]
-fn continuous_zero_sensor_models_are_allowed() {
-    accepted(
-        BASE,
-        &[
-            set("sensor.noise_std", fs(&[0.0])),
-            set("sensor.quantum", fs(&[0.0])),
-        ],
-    );
-}
-
-#[test]
-fn sensor_noise_std_length() {
-    rule(
-        BASE_SAMPLED,
-        &[set("sensor.noise_std", fs(&[0.001, 0.001]))],
-        "sensor.noise_std",
-        "length 2",
-        "1 entries",
-    );
-    rule(
-        BASE,
-        &[set("sensor.noise_std", fs(&[0.0, 0.0]))],
-        "sensor.noise_std",
-        "length 2",
-        "one per state",
-    );
-}
-
-#[test]
-fn sensor_noise_std_non_negative() {
-    rule(
-        BASE_SAMPLED,
-        &[set("sensor.noise_std", fs(&[-0.001]))],
-        "sensor.noise_std[0]",
-        "-0.001",
-        ">= 0",
-    );
-    rule(
-        BASE_SAMPLED,
-        &[set("sensor.noise_std", fs(&[f64::INFINITY]))],
-        "sensor.noise_std[0]",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn sensor_quantum_length() {
-    rule(
-        BASE_SAMPLED,
-        &[set("sensor.quantum", fs(&[]))],
-        "sensor.quantum",
-        "length 0",
-        "1 entries",
-    );
-}
-
-#[test]
-fn sensor_quantum_non_negative() {
-    rule(
-        BASE_SAMPLED,
-        &[set("sensor.quantum", fs(&[-0.5]))],
-        "sensor.quantum[0]",
-        "-0.5",
-        ">= 0",
-    );
-    rule(
-        BASE_SAMPLED,
-        &[set("sensor.quantum", fs(&[f64::NAN]))],
-        "sensor.quantum[0]",
-        "NaN",
-        "finite",
-    );
+#[rustfmt::skip]
+fn sensor_rules() {
+    run("sensor", &[
+        refused("noise in continuous mode", BASE, &[set("sensor.noise_std", fs(&[0.01]))], "sensor.noise_std", "0.01", "only allowed in sampled"),
+        refused("quantum in continuous mode", BASE, &[set("sensor.quantum", fs(&[0.125]))], "sensor.quantum", "0.125", "only allowed in sampled"),
+        ok("zero noise and quantum in continuous mode", BASE, &[set("sensor.noise_std", fs(&[0.0])), set("sensor.quantum", fs(&[0.0]))]),
+        refused("noise_std too long", BASE_SAMPLED, &[set("sensor.noise_std", fs(&[0.001, 0.001]))], "sensor.noise_std", "length 2", "1 entries"),
+        refused("noise_std too long in continuous mode", BASE, &[set("sensor.noise_std", fs(&[0.0, 0.0]))], "sensor.noise_std", "length 2", "one per state"),
+        refused("noise_std negative", BASE_SAMPLED, &[set("sensor.noise_std", fs(&[-0.001]))], "sensor.noise_std[0]", "-0.001", ">= 0"),
+        refused("noise_std inf", BASE_SAMPLED, &[set("sensor.noise_std", fs(&[f64::INFINITY]))], "sensor.noise_std[0]", "inf", "finite"),
+        refused("quantum empty", BASE_SAMPLED, &[set("sensor.quantum", fs(&[]))], "sensor.quantum", "length 0", "1 entries"),
+        refused("quantum negative", BASE_SAMPLED, &[set("sensor.quantum", fs(&[-0.5]))], "sensor.quantum[0]", "-0.5", ">= 0"),
+        refused("quantum NaN", BASE_SAMPLED, &[set("sensor.quantum", fs(&[f64::NAN]))], "sensor.quantum[0]", "NaN", "finite"),
+    ]);
 }
 
 // ---------------------------------------------------------------------------
 // integrate.rs: DpOptions::validate (scenario files only set rtol/atol, which
 // are already checked > 0, so these rules are exercised directly)
 // ---------------------------------------------------------------------------
-
-fn dp_err(o: DpOptions, path: &str, value: &str, rule_word: &str) {
-    let e = o.validate("simulation").unwrap_err();
-    assert_field(&ScenarioError::Field(e), path, value, rule_word);
-}
 
 #[test]
 fn dp_options_default_is_valid() {
@@ -2501,161 +991,38 @@ fn dp_options_default_is_valid() {
 }
 
 #[test]
-fn dp_rtol() {
-    dp_err(
-        DpOptions {
-            rtol: -1e-6,
-            ..DpOptions::default()
-        },
-        "simulation.rtol",
-        "-0.000001",
-        "≥ 0",
-    );
-    dp_err(
-        DpOptions {
-            rtol: f64::NAN,
-            ..DpOptions::default()
-        },
-        "simulation.rtol",
-        "NaN",
-        "finite",
-    );
-}
-
-#[test]
-fn dp_atol() {
-    dp_err(
-        DpOptions {
-            atol: f64::INFINITY,
-            ..DpOptions::default()
-        },
-        "simulation.atol",
-        "inf",
-        "finite",
-    );
-    dp_err(
-        DpOptions {
-            atol: -1.5,
-            ..DpOptions::default()
-        },
-        "simulation.atol",
-        "-1.5",
-        "≥ 0",
-    );
-}
-
-#[test]
-fn dp_tolerances_not_both_zero() {
-    dp_err(
-        DpOptions {
-            rtol: 0.0,
-            atol: 0.0,
-            ..DpOptions::default()
-        },
-        "simulation.atol",
-        "0",
-        "rtol + atol must be > 0",
-    );
-}
-
-#[test]
-fn dp_h_min() {
-    dp_err(
-        DpOptions {
-            h_min: -1e-3,
-            ..DpOptions::default()
-        },
-        "simulation.h_min",
-        "-0.001",
-        "≥ 0",
-    );
-    dp_err(
-        DpOptions {
-            h_min: f64::INFINITY,
-            ..DpOptions::default()
-        },
-        "simulation.h_min",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn dp_h_max() {
-    dp_err(
-        DpOptions {
-            h_max: 0.0,
-            ..DpOptions::default()
-        },
-        "simulation.h_max",
-        "0",
-        "> 0",
-    );
-    dp_err(
-        DpOptions {
-            h_max: f64::NAN,
-            ..DpOptions::default()
-        },
-        "simulation.h_max",
-        "NaN",
-        "> 0",
-    );
-    dp_err(
-        DpOptions {
-            h_min: 0.5,
-            h_max: 0.25,
-            ..DpOptions::default()
-        },
-        "simulation.h_max",
-        "0.25",
-        "≥ h_min",
-    );
-}
-
-#[test]
-fn dp_h_init() {
-    dp_err(
-        DpOptions {
-            h_init: Some(0.0),
-            ..DpOptions::default()
-        },
-        "simulation.h_init",
-        "0",
-        "> 0",
-    );
-    dp_err(
-        DpOptions {
-            h_init: Some(f64::INFINITY),
-            ..DpOptions::default()
-        },
-        "simulation.h_init",
-        "inf",
-        "finite",
-    );
-}
-
-#[test]
-fn dp_max_steps() {
-    dp_err(
-        DpOptions {
-            max_steps: 0,
-            ..DpOptions::default()
-        },
-        "simulation.max_steps",
-        "0",
-        "≥ 1",
-    );
+#[rustfmt::skip]
+fn dp_options_rules() {
+    let d = DpOptions::default;
+    let cases: &[(&str, DpOptions, &str, &str, &str)] = &[
+        ("rtol negative", DpOptions { rtol: -1e-6, ..d() }, "simulation.rtol", "-0.000001", "≥ 0"),
+        ("rtol NaN", DpOptions { rtol: f64::NAN, ..d() }, "simulation.rtol", "NaN", "finite"),
+        ("atol inf", DpOptions { atol: f64::INFINITY, ..d() }, "simulation.atol", "inf", "finite"),
+        ("atol negative", DpOptions { atol: -1.5, ..d() }, "simulation.atol", "-1.5", "≥ 0"),
+        ("both tolerances 0", DpOptions { rtol: 0.0, atol: 0.0, ..d() }, "simulation.atol", "0", "rtol + atol must be > 0"),
+        ("h_min negative", DpOptions { h_min: -1e-3, ..d() }, "simulation.h_min", "-0.001", "≥ 0"),
+        ("h_min inf", DpOptions { h_min: f64::INFINITY, ..d() }, "simulation.h_min", "inf", "finite"),
+        ("h_max 0", DpOptions { h_max: 0.0, ..d() }, "simulation.h_max", "0", "> 0"),
+        ("h_max NaN", DpOptions { h_max: f64::NAN, ..d() }, "simulation.h_max", "NaN", "> 0"),
+        ("h_max below h_min", DpOptions { h_min: 0.5, h_max: 0.25, ..d() }, "simulation.h_max", "0.25", "≥ h_min"),
+        ("h_init 0", DpOptions { h_init: Some(0.0), ..d() }, "simulation.h_init", "0", "> 0"),
+        ("h_init inf", DpOptions { h_init: Some(f64::INFINITY), ..d() }, "simulation.h_init", "inf", "finite"),
+        ("max_steps 0", DpOptions { max_steps: 0, ..d() }, "simulation.max_steps", "0", "≥ 1"),
+    ];
+    drive("dp_options", cases, |c| c.0, |(_, o, path, value, rule)| match o.validate("simulation") {
+        Ok(()) => Err(format!("{o:?} accepted")),
+        Err(e) => check_field(&ScenarioError::Field(e), path, value, rule),
+    });
 }
 
 // ---------------------------------------------------------------------------
-// Gaps: inputs that pass validation but cannot run
+// Regression tests: inputs that once passed validation but could not run
 // ---------------------------------------------------------------------------
 
-/// GAP: continuous mode bounds nothing like `t_end / output_interval`
-/// (sampled mode bounds `t_end / sample_period`): this run would log
-/// ~1e300 rows, i.e. never finish.
+/// The run would log ~1e300 rows (`t_end / output_interval`), i.e. never
+/// finish; sampled mode bounds `t_end / sample_period` likewise.
 #[test]
-fn gap_continuous_output_interval_count_is_unbounded() {
+fn continuous_output_interval_count_is_bounded() {
     let text = edited(BASE, &[set("simulation.output_interval", f(1e-300))]);
     assert!(
         Scenario::from_toml_str(&text).is_err(),
@@ -2663,10 +1030,10 @@ fn gap_continuous_output_interval_count_is_unbounded() {
     );
 }
 
-/// GAP: likewise `t_end` itself (continuous: `t_end = 1e300` with the
-/// default output interval of 1e-3).
+/// Likewise `t_end` itself (continuous: `t_end = 1e300` with the default
+/// output interval of 1e-3).
 #[test]
-fn gap_continuous_t_end_is_unbounded() {
+fn continuous_t_end_is_bounded() {
     let text = edited(
         BASE,
         &[
@@ -2680,9 +1047,9 @@ fn gap_continuous_t_end_is_unbounded() {
     );
 }
 
-/// GAP: RK4 `step` has no lower bound relative to `t_end`: ~1e299 steps.
+/// A fixed RK4 `step` is bounded below relative to `t_end` (not ~1e299 steps).
 #[test]
-fn gap_rk4_step_count_is_unbounded() {
+fn rk4_step_count_is_bounded() {
     let text = edited(
         BASE,
         &[
@@ -2696,13 +1063,12 @@ fn gap_rk4_step_count_is_unbounded() {
     );
 }
 
-/// GAP/BUG: `t_end / sample_period <= 1e10` admits 1e10 samples; with
-/// `phi_d = "table"` `simulate` then allocates `1e10 · p` f64 (320 GB for
-/// p = 4) in sim.rs (`vec![0.0; k_total * p]`) and the process aborts
-/// instead of returning an error. Validation should refuse it (or the table
-/// size should be checked).
+/// `t_end / sample_period <= 1e10` admits 1e10 samples; with
+/// `phi_d = "table"` `simulate` would then allocate `1e10 · p` f64 (320 GB
+/// for p = 4) and the process abort instead of returning an error: the
+/// table's size is bounded by validation.
 #[test]
-fn gap_sampled_phi_d_table_size_is_unbounded() {
+fn sampled_phi_d_table_size_is_bounded() {
     let text = edited(
         BASE_SAMPLED,
         &[
@@ -2717,11 +1083,10 @@ fn gap_sampled_phi_d_table_size_is_unbounded() {
     );
 }
 
-/// GAP: the `substeps` rule only runs in sampled mode, while the mirror case
-/// (`sample_period` in continuous mode) is refused: `substeps = 0` in
-/// continuous mode is silently accepted and ignored.
+/// The mirror of `sample_period` in continuous mode (refused): `substeps`
+/// is checked in continuous mode too, not silently ignored.
 #[test]
-fn gap_substeps_zero_in_continuous_mode_is_accepted() {
+fn substeps_zero_in_continuous_mode_is_refused() {
     let text = edited(BASE, &[set("simulation.substeps", i(0))]);
     assert!(
         Scenario::from_toml_str(&text).is_err(),
