@@ -33,6 +33,11 @@ use dcarc_sim::{simulate, Scenario, Setup};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+#[path = "support/toml_edit.rs"]
+mod toml_edit;
+
+use toml_edit::{del, edited, f, i, s, set, tbl, Edit};
+
 // ---------------------------------------------------------------------------
 // The counting allocator
 // ---------------------------------------------------------------------------
@@ -415,41 +420,30 @@ fn normal_form_steps_allocate_nothing_dyn_dims() {
 // The simulator's loops, through the public API
 // ---------------------------------------------------------------------------
 
-const FIRST_ORDER: &str = r#"
-name = "no_alloc_first_order"
-[plant]
-order = 1
-regressor = [
-    { kind = "constant" },
-    { kind = "sin", omega = 2.0 },
-    { kind = "tanh", c = 0.05 },
-    { kind = "signed_square" },
-]
-theta = [0.5, 1.0, -0.8, -0.3]
-theta_min = [-1.0, 0.0, -2.0, -1.0]
-theta_max = [1.0, 2.0, 0.0, 0.5]
-x0 = [0.3]
-disturbance = { kind = "random_smooth", amplitude = 0.2, knot_period = 0.1, seed = 7 }
-[reference]
-kind = "sinusoids"
-terms = [{ amplitude = 1.0, frequency_hz = 0.25 }, { amplitude = 0.3, frequency_hz = 0.7, phase_rad = 1.0 }]
-[controller]
-law = "dcarc"
-k = 10.0
-epsilon = 0.005
-gamma = [20.0, 20.0, 20.0, 20.0]
-delta_phi = "catalogue"
-u_limits = [-20.0, 20.0]
-[simulation]
-mode = "sampled"
-sample_period = 1e-4
-substeps = 2
-t_end = 1.0
-[sensor]
-noise_std = [0.001]
-quantum = [0.0005]
-seed = 42
-"#;
+/// The shared sampled first-order scenario (sensor noise, quantisation, a
+/// random disturbance, input limits), run for 1 s at T_s = 0.1 ms with 2
+/// sub-steps per sample and a two-term reference; the tests below vary it
+/// by TOML edits (`support/toml_edit.rs`), so they do not depend on how the
+/// simulator stores a scenario.
+fn first_order_scenario(edits: &[Edit<'_>]) -> String {
+    let mut all = vec![
+        set(
+            "reference.terms[1]",
+            tbl(&[
+                ("amplitude", f(0.3)),
+                ("frequency_hz", f(0.7)),
+                ("phase_rad", f(1.0)),
+            ]),
+        ),
+        del("controller.phi_d"),
+        set("simulation.sample_period", f(1e-4)),
+        set("simulation.substeps", i(2)),
+        set("simulation.t_end", f(1.0)),
+        del("simulation.output_interval"),
+    ];
+    all.extend_from_slice(edits);
+    edited(include_str!("fixtures/first_order_sampled.toml"), &all)
+}
 
 fn scenario(text: &str) -> Scenario {
     Scenario::from_toml_str(text).expect("test scenario parses")
@@ -481,14 +475,14 @@ fn assert_independent_of_length(what: &str, short: &Scenario, long: &Scenario) {
 #[test]
 fn sampled_loop_allocations_do_not_grow_with_samples() {
     for (phi_d, output_interval) in [("online", 1e-3), ("table", 1e-3), ("online", 1e-4)] {
-        let mut short = scenario(FIRST_ORDER);
-        short.controller.phi_d = match phi_d {
-            "table" => dcarc_sim::scenario::PhiDSource::Table,
-            _ => dcarc_sim::scenario::PhiDSource::Online,
-        };
-        short.simulation.output_interval = Some(output_interval);
-        let mut long = short.clone();
-        long.simulation.t_end = 2.0 * short.simulation.t_end;
+        let edits = [
+            set("controller.phi_d", s(phi_d)),
+            set("simulation.output_interval", f(output_interval)),
+        ];
+        let short = scenario(&first_order_scenario(&edits));
+        let long = scenario(&first_order_scenario(
+            &[&edits[..], &[set("simulation.t_end", f(2.0))]].concat(),
+        ));
         assert_independent_of_length(
             &format!("sampled, phi_d {phi_d}, output every {output_interval} s"),
             &short,
@@ -497,44 +491,61 @@ fn sampled_loop_allocations_do_not_grow_with_samples() {
     }
 }
 
+/// `example` switched to sampled mode (T_s = 1 ms) with the edits; the
+/// continuous-mode integrator settings are refused in sampled mode.
+fn sampled_example(example: &str, edits: &[Edit<'_>]) -> Scenario {
+    let mut all = vec![
+        set("simulation.mode", s("sampled")),
+        set("simulation.sample_period", f(1e-3)),
+        del("simulation.rtol"),
+        del("simulation.atol"),
+    ];
+    all.extend_from_slice(edits);
+    scenario(&edited(example, &all))
+}
+
 #[test]
 fn sampled_normal_form_loop_allocations_do_not_grow_with_samples() {
-    let mut short = scenario(include_str!("../../../examples/positioning_dcarc.toml"));
-    short.simulation.mode = dcarc_sim::scenario::Mode::Sampled;
-    short.simulation.sample_period = Some(1e-3);
-    // Continuous-mode integrator settings are refused in sampled mode.
-    short.simulation.rtol = None;
-    short.simulation.atol = None;
-    short.simulation.t_end = 1.0;
-    short.simulation.output_interval = Some(1e-2);
-    let mut long = short.clone();
-    long.simulation.t_end = 2.0;
+    let example = include_str!("../../../examples/positioning_dcarc.toml");
+    let edits = [
+        set("simulation.t_end", f(1.0)),
+        set("simulation.output_interval", f(1e-2)),
+    ];
+    let short = sampled_example(example, &edits);
+    let long = sampled_example(
+        example,
+        &[&edits[..], &[set("simulation.t_end", f(2.0))]].concat(),
+    );
     assert_independent_of_length("sampled normal form", &short, &long);
 }
 
 #[test]
 fn continuous_loop_allocations_do_not_grow_with_integrator_steps() {
+    // The sampled scenario in continuous mode, without the sensor models.
+    let continuous = |edits: &[Edit<'_>]| {
+        let mut all = vec![
+            set("simulation.mode", s("continuous")),
+            del("simulation.sample_period"),
+            del("simulation.substeps"),
+            del("sensor"),
+            set("simulation.integrator", s("rk4")),
+            set("simulation.step", f(2e-4)),
+            set("simulation.output_interval", f(1e-2)),
+        ];
+        all.extend_from_slice(edits);
+        scenario(&first_order_scenario(&all))
+    };
+    let short = continuous(&[]);
     // Same rows, twice the RK4 steps.
-    let mut short = scenario(FIRST_ORDER);
-    short.simulation.mode = dcarc_sim::scenario::Mode::Continuous;
-    short.simulation.sample_period = None;
-    short.simulation.substeps = None;
-    short.sensor = Default::default();
-    short.simulation.integrator = dcarc_sim::scenario::IntegratorKind::Rk4;
-    short.simulation.step = Some(2e-4);
-    short.simulation.output_interval = Some(1e-2);
-    let mut long = short.clone();
-    long.simulation.step = Some(1e-4);
+    let long = continuous(&[set("simulation.step", f(1e-4))]);
     assert_independent_of_length("continuous rk4, steps", &short, &long);
     // Twice the rows (and steps).
-    let mut long = short.clone();
-    long.simulation.t_end = 2.0;
+    let long = continuous(&[set("simulation.t_end", f(2.0))]);
     assert_independent_of_length("continuous rk4, rows", &short, &long);
     // Dormand–Prince: twice the simulated time.
-    let mut short = short.clone();
-    short.simulation.integrator = dcarc_sim::scenario::IntegratorKind::Dopri5;
-    let mut long = short.clone();
-    long.simulation.t_end = 2.0;
+    let dopri5 = || set("simulation.integrator", s("dopri5"));
+    let short = continuous(&[dopri5()]);
+    let long = continuous(&[dopri5(), set("simulation.t_end", f(2.0))]);
     assert_independent_of_length("continuous dopri5", &short, &long);
 }
 
@@ -596,19 +607,17 @@ fn dense_output_integration_allocates_nothing() {
 #[test]
 fn backstepping_loops_allocations_do_not_grow() {
     // The §5 law (motor with input dynamics), continuous as shipped …
-    let mut short = scenario(include_str!("../../../examples/motor_backstepping.toml"));
-    short.simulation.t_end = 1.0;
-    short.simulation.output_interval = Some(1e-2);
-    let mut long = short.clone();
-    long.simulation.t_end = 2.0;
+    let example = include_str!("../../../examples/motor_backstepping.toml");
+    let edits = [
+        set("simulation.t_end", f(1.0)),
+        set("simulation.output_interval", f(1e-2)),
+    ];
+    let long_edits = [&edits[..], &[set("simulation.t_end", f(2.0))]].concat();
+    let short = scenario(&edited(example, &edits));
+    let long = scenario(&edited(example, &long_edits));
     assert_independent_of_length("backstepping, continuous dopri5", &short, &long);
     // … and sampled.
-    let mut short = short.clone();
-    short.simulation.mode = dcarc_sim::scenario::Mode::Sampled;
-    short.simulation.sample_period = Some(1e-3);
-    short.simulation.rtol = None;
-    short.simulation.atol = None;
-    let mut long = short.clone();
-    long.simulation.t_end = 2.0;
+    let short = sampled_example(example, &edits);
+    let long = sampled_example(example, &long_edits);
     assert_independent_of_length("backstepping, sampled", &short, &long);
 }
