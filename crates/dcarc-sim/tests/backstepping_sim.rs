@@ -7,6 +7,10 @@ use dcarc_sim::sim::{simulate, Recording, Setup};
 use dcarc_sim::{Scenario, ScenarioError};
 use std::path::PathBuf;
 use toml::Value;
+use toml_edit::Edit;
+
+#[path = "support/toml_edit.rs"]
+mod toml_edit;
 
 fn example_text() -> String {
     let path =
@@ -14,30 +18,10 @@ fn example_text() -> String {
     std::fs::read_to_string(path).unwrap()
 }
 
-/// The example with `edits` applied: `("a.b.c", Some(v))` sets, `None` removes.
-fn edited(edits: &[(&str, Option<Value>)]) -> Result<Scenario, ScenarioError> {
-    let mut doc: toml::Table = example_text().parse().unwrap();
-    for (path, v) in edits {
-        let parts: Vec<&str> = path.split('.').collect();
-        let mut t = &mut doc;
-        for p in &parts[..parts.len() - 1] {
-            t = t
-                .entry(p.to_string())
-                .or_insert_with(|| Value::Table(Default::default()))
-                .as_table_mut()
-                .unwrap();
-        }
-        let last = parts[parts.len() - 1];
-        match v {
-            Some(v) => {
-                t.insert(last.to_string(), v.clone());
-            }
-            None => {
-                t.remove(last);
-            }
-        }
-    }
-    let s = Scenario::from_toml_str(&toml::to_string(&doc).unwrap())?;
+/// The example with `edits` applied (`support/toml_edit.rs`: `("a.b.c",
+/// Some(v))` sets, `None` removes), parsed and designed.
+fn edited(edits: &[Edit<'_>]) -> Result<Scenario, ScenarioError> {
+    let s = Scenario::from_toml_str(&toml_edit::edited(&example_text(), edits))?;
     Setup::new(&s)?;
     Ok(s)
 }
@@ -173,7 +157,7 @@ fn sampled_mode_converges_to_continuous_as_the_period_shrinks() {
 }
 
 /// Key edits: `("a.b", Some(v))` sets, `None` removes.
-type Edits<'a> = Vec<(&'a str, Option<Value>)>;
+type Edits<'a> = Vec<Edit<'a>>;
 
 fn field_of(e: ScenarioError) -> String {
     match e {
