@@ -1,25 +1,17 @@
 //! `dcarc design --json` and `dcarc run` on the backstepping example (§5).
 
+mod support;
+
 use std::path::PathBuf;
-use std::process::Command;
+use support::{assert_success, dcarc_on, design_json, read_json};
 
 fn example() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/motor_backstepping.toml")
+    support::example("motor_backstepping.toml")
 }
 
 #[test]
 fn design_json_lists_condition_55_and_theorem4_bounds() {
-    let out = Command::new(env!("CARGO_BIN_EXE_dcarc"))
-        .args(["design", "--json"])
-        .arg(example())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let j = design_json(&example());
     let conds = j["conditions"].as_array().unwrap();
     let c55 = conds
         .iter()
@@ -45,19 +37,8 @@ fn design_json_lists_condition_55_and_theorem4_bounds() {
 #[test]
 fn run_writes_z_u_column_and_the_theorem4_check() {
     let dir = std::env::temp_dir().join(format!("dcarc_bs_cli_{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_dcarc"))
-        .arg("run")
-        .arg(example())
-        .arg("--out")
-        .arg(&dir)
-        .args(["--force", "--quiet"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = dcarc_on(&["run", "--force", "--quiet"], &example(), &dir);
+    assert_success(&out);
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -84,8 +65,7 @@ fn run_writes_z_u_column_and_the_theorem4_check() {
     assert!(rows
         .iter()
         .any(|r| r[iz].parse::<f64>().unwrap().abs() > 1e-6));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let s = read_json(&dir.join("summary.json"));
     assert_eq!(s["envelope_quantity"], "V_st");
     assert_eq!(s["envelope_held"], true);
     assert_eq!(s["final_error_within_bound"], true);

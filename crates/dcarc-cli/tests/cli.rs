@@ -1,37 +1,21 @@
 //! End-to-end tests of the `dcarc` binary: outputs, exit codes, messages,
 //! and that a failed run leaves nothing that looks complete.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod support;
 
-fn dcarc() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dcarc"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name)
-}
+use support::{assert_success, dcarc_on, design_json, example, example_text, read_json};
 
 #[test]
 fn run_writes_every_output_and_the_bound_holds() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    let o = dcarc()
-        .args(["run"])
-        .arg(example("first_order_dcarc.toml"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = dcarc_on(&["run"], &example("first_order_dcarc.toml"), &out);
+    assert_success(&o);
     for f in ["trajectory.csv", "summary.json", "plot.png", "plot.svg"] {
         let m = std::fs::metadata(out.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
         assert!(m.len() > 100, "{f} is nearly empty");
     }
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = read_json(&out.join("summary.json"));
     assert_eq!(s["status"], "completed");
     assert_eq!(s["envelope_held"], true);
     assert_eq!(s["final_error_within_bound"], true);
@@ -68,22 +52,14 @@ fn run_writes_every_output_and_the_bound_holds() {
         .unwrap()
         .contains("theta_hat1"));
     // A second run into the same directory is refused without --force, accepted with it.
-    let o = dcarc()
-        .args(["run"])
-        .arg(example("first_order_dcarc.toml"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = dcarc_on(&["run"], &example("first_order_dcarc.toml"), &out);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
-    let o = dcarc()
-        .args(["run", "--quiet", "--force"])
-        .arg(example("first_order_arc.toml"))
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = dcarc_on(
+        &["run", "--quiet", "--force"],
+        &example("first_order_arc.toml"),
+        &out,
+    );
     assert!(o.status.success());
     let s = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(s.contains("\"controller\": \"arc\""));
@@ -94,13 +70,7 @@ fn run_bad(doc: &str) -> (i32, String, bool) {
     let scn = tmp.path().join("bad.toml");
     std::fs::write(&scn, doc).unwrap();
     let out = tmp.path().join("out");
-    let o = dcarc()
-        .args(["run"])
-        .arg(&scn)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = dcarc_on(&["run"], &scn, &out);
     let leftovers = std::fs::read_dir(tmp.path()).unwrap().count() > 1;
     (
         o.status.code().unwrap_or(-1),
@@ -111,7 +81,7 @@ fn run_bad(doc: &str) -> (i32, String, bool) {
 
 #[test]
 fn invalid_scenarios_exit_non_zero_with_field_value_rule_and_no_output() {
-    let base = std::fs::read_to_string(example("first_order_dcarc.toml")).unwrap();
+    let base = example_text("first_order_dcarc.toml");
     let cases: &[(&str, &str, &[&str])] = &[
         (
             "epsilon = 0.005",
@@ -181,13 +151,7 @@ fn invalid_scenarios_exit_non_zero_with_field_value_rule_and_no_output() {
 
 #[test]
 fn design_prints_conditions() {
-    let o = dcarc()
-        .args(["design", "--json"])
-        .arg(example("first_order_dcarc.toml"))
-        .output()
-        .unwrap();
-    assert!(o.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = design_json(&example("first_order_dcarc.toml"));
     assert_eq!(v["lambda_v"], 20.0);
     assert!(v["conditions"]
         .as_array()

@@ -3,21 +3,15 @@
 //! results do not depend on the number of threads, and merged shards equal
 //! the unsharded sweep.
 
+mod support;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn dcarc() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dcarc"))
-}
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
-}
+use support::{assert_success, dcarc, dcarc_on, example};
 
 /// A small study over the sampled first-order example: five controllers,
 /// two conditions, two seeds, one second each.
 fn write_study(dir: &Path) -> PathBuf {
-    let base = examples().join("first_order_dcarc_sampled.toml");
+    let base = example("first_order_dcarc_sampled.toml");
     let text = format!(
         r#"
 name = "small"
@@ -72,14 +66,7 @@ axes = [
 }
 
 fn run(args: &[&str], study: &Path, out: &Path) {
-    let o = dcarc()
-        .args(args)
-        .arg(study)
-        .arg("--out")
-        .arg(out)
-        .arg("--quiet")
-        .output()
-        .unwrap();
+    let o = dcarc_on(&[args, &["--quiet"]].concat(), study, out);
     assert!(
         o.status.success(),
         "{args:?}: {}",
@@ -168,7 +155,7 @@ fn merged_shards_equal_the_unsharded_sweep() {
         .arg(&merged)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_success(&o);
     for f in ["results.csv", "summary.csv"] {
         assert!(
             std::fs::read(full.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
@@ -218,13 +205,7 @@ fn bad_studies_are_refused_with_the_field() {
     ] {
         let bad = tmp.path().join("bad.toml");
         std::fs::write(&bad, text.replacen(from, to, 1)).unwrap();
-        let o = dcarc()
-            .arg("compare")
-            .arg(&bad)
-            .arg("--out")
-            .arg(tmp.path().join("o"))
-            .output()
-            .unwrap();
+        let o = dcarc_on(&["compare"], &bad, &tmp.path().join("o"));
         assert_eq!(o.status.code(), Some(2), "{to}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(needle), "{to}: {err}");

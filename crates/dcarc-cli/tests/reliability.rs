@@ -3,28 +3,14 @@
 //! trajectory whose every line is complete); the same scenario and seed give
 //! bit-identical outputs on every run.
 
+mod support;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn dcarc() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dcarc"))
-}
-
-fn example_text(name: &str) -> String {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name);
-    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
+use std::process::Output;
+use support::{assert_success, dcarc_on, example_text, read_json};
 
 fn run(scenario: &Path, out: &Path) -> Output {
-    dcarc()
-        .args(["run", "--quiet"])
-        .arg(scenario)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap()
+    dcarc_on(&["run", "--quiet"], scenario, out)
 }
 
 /// The sampled example (noise, quantisation, random disturbance, φ_d table,
@@ -63,9 +49,7 @@ fn a_diverging_run_exits_non_zero_and_leaves_valid_complete_output() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
 
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
-            .expect("summary.json is valid JSON");
+    let s = read_json(&out.join("summary.json"));
     assert_eq!(s["status"], "diverged");
     let err = s["error"].as_str().expect("error message");
     assert!(
@@ -124,8 +108,7 @@ fn run_copies(
     outs.iter()
         .map(|o| {
             let out = dir.join(o);
-            let r = run(&scn, &out);
-            assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+            assert_success(&run(&scn, &out));
             out
         })
         .collect()
@@ -134,8 +117,7 @@ fn run_copies(
 /// `summary.json` without the one field that measures the machine, not the
 /// run (`run.wall_time_s`).
 fn summary_without_wall_time(dir: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let mut v = read_json(&dir.join("summary.json"));
     let run = v["run"].as_object_mut().expect("run present");
     assert!(run.remove("wall_time_s").is_some());
     v
@@ -145,9 +127,8 @@ fn summary_without_wall_time(dir: &Path) -> serde_json::Value {
 /// float printed in full precision), summary and plots. Sampled mode with
 /// Gaussian noise, quantisation, a random smooth disturbance and a φ_d
 /// table; continuous mode with the adaptive integrator.
-///
-/// Future work: once a parallel sweep exists, the same check across thread
-/// counts (e.g. `RAYON_NUM_THREADS=1` against 2 and 8).
+/// (Independence of the number of threads is checked by
+/// `compare_writes_every_run_and_is_independent_of_threads` in compare.rs.)
 #[test]
 fn same_scenario_and_seed_give_bit_identical_outputs() {
     for name in ["first_order_dcarc_sampled.toml", "first_order_dcarc.toml"] {
