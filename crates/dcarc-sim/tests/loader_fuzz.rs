@@ -61,7 +61,7 @@ const TERM_LEAF: &[(&str, &[Key])] = &[
     ("tanh", &[X, ("c", Ty::F, true)]),
 ];
 /// Product factors are generated one level deep (deeper nesting comes from
-/// the mutation strategy, capped in `avoid_known_bugs`).
+/// the mutation strategy).
 const TERM: &[(&str, &[Key])] = &[
     ("constant", &[]),
     ("power", &[X, ("k", Ty::U, true)]),
@@ -238,8 +238,8 @@ fn all_key_names() -> Vec<&'static str> {
 // ---------------------------------------------------------------------------
 
 /// Floats that exercise the rules: ordinary values, zero, signs, tiny, huge,
-/// non-finite. (Periods and frequencies that are both tiny are kept apart:
-/// see `avoid_known_bugs`.)
+/// non-finite. (Tiny square-wave periods, which once hung the run, are
+/// refused by validation: see the regression tests at the end.)
 fn float() -> impl Strategy<Value = f64> {
     prop_oneof![
         6 => -10.0f64..10.0,
@@ -626,14 +626,6 @@ fn text_mutate(text: &str, edits: &[TextEdit]) -> String {
 // The property
 // ---------------------------------------------------------------------------
 
-/// Inputs that hit an open bug listed in docs/RELIABILITY.md would be
-/// skipped here (each with its own `known_bug_*` test). There is none open:
-/// bug 1 (tiny square-wave periods) is now refused by validation and is
-/// covered by a regression test below.
-fn avoid_known_bugs(_s: &Scenario) -> bool {
-    false
-}
-
 /// The loader, the design and a short run: `Ok` or a clean error.
 fn check_document(text: &str) -> Result<(), TestCaseError> {
     let scenario = match Scenario::from_toml_str(text) {
@@ -644,9 +636,6 @@ fn check_document(text: &str) -> Result<(), TestCaseError> {
         }
     };
     prop_assert!(scenario.validate().is_ok(), "loaded but invalid");
-    if avoid_known_bugs(&scenario) {
-        return Ok(());
-    }
     let setup = match Setup::new(&scenario) {
         Ok(s) => s,
         Err(e) => {
@@ -748,7 +737,7 @@ fn examples_pass_the_pipeline() {
 
 fn first_order_doc(regressor: &str, reference: &str, delta_phi: &str) -> String {
     format!(
-        r#"name = "known_bug"
+        r#"name = "regression"
 [plant]
 order = 1
 regressor = [{regressor}]
@@ -772,26 +761,23 @@ t_end = 0.01
     )
 }
 
-/// Bug 1 (reference.rs, `FilteredSquare::eval`), with scenarios that pass
-/// validation:
-/// - `t / (period/2) ≥ 2^64`: the switching index saturates at `u64::MAX`.
-///   Before 73e5c32 `last + 1` then overflowed (a panic in debug builds);
-///   since, the overflow is guarded but the backward sum over past switchings
-///   starts at index 2^64 − 1 and walks down all of them: an endless loop;
+/// Regression (bug 1 of docs/RELIABILITY.md, reference.rs,
+/// `FilteredSquare::eval`). Scenarios that passed validation hung the run:
+/// - `t / (period/2) ≥ 2^64`: the switching index saturated at `u64::MAX`;
+///   before 73e5c32 `last + 1` then overflowed (a panic in debug builds),
+///   after it the backward sum over past switchings started at index
+///   2^64 − 1 and walked down all of them: an endless loop;
 /// - many switchings within one filter time constant (`period · omega`
-///   tiny): the backward sum never meets its stopping test (`u ≥ r` needs
-///   `ω (t − t_j) ≥ r`) and walks all `t / (period/2)` switchings — 2·10^9
+///   tiny): the backward sum never met its stopping test (`u ≥ r` needs
+///   `ω (t − t_j) ≥ r`) and walked all `t / (period/2)` switchings — 2·10^9
 ///   for the values below at t = 1 s, at every evaluation (the simulator
 ///   evaluates the reference at every step, `Setup::new` 20 001 times for a
 ///   catalogue δ_φ).
 ///
-/// A fix: refuse `t_end / (period/2)` and `1/(period·omega)` above a limit in
-/// `ReferenceSpec::validate`, or sum the settled transients in closed form
-/// (a geometric series in `e^{−ω P/2}`).
-/// Regression (was known bug 1): such periods are now refused by validation
-/// (`period · omega >= 1` in `ReferenceSpec::validate`, at most 1e9 switchings
-/// per run in `Scenario::validate`), and evaluation at the smallest accepted
-/// period is fast.
+/// Such periods are refused by validation now (`period · omega >= 1` in
+/// `ReferenceSpec::validate`, at most 1e9 switchings per run in
+/// `Scenario::validate`), and evaluation at the smallest accepted period is
+/// fast.
 #[test]
 fn filtered_square_tiny_period_is_refused_and_the_smallest_accepted_is_fast() {
     use dcarc_sim::reference::ReferenceSpec;

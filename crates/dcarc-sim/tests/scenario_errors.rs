@@ -23,7 +23,6 @@ mod toml_edit;
 use dcarc_sim::error::FieldError;
 use dcarc_sim::integrate::DpOptions;
 use dcarc_sim::noise::GaussianNoise;
-use dcarc_sim::reference::ReferenceSpec;
 use dcarc_sim::scenario::{IntegratorKind, Mode};
 use dcarc_sim::sim::{simulate, Observer, Row, Setup};
 use dcarc_sim::{Scenario, ScenarioError};
@@ -450,51 +449,6 @@ fn missing_controller_gains() {
     }
 }
 
-/// Regression (reference.rs, `FilteredSquare::eval`): one evaluation summed
-/// every past switching whose transient was not yet below 1e-300, i.e. all
-/// those of the last ~700/omega seconds: O(t / period) work per call. Found
-/// by the property test below: `period = 1e-300` first overflowed `last + 1`
-/// (panic), then hung once that was guarded. Here (4e8 switchings) the
-/// period must either be refused at `reference.period` or evaluate within a
-/// second. The evaluation runs on a watchdog thread so that a hang fails the
-/// test instead of blocking the suite.
-#[test]
-fn filtered_square_tiny_period_evaluates_promptly() {
-    let text = edited(
-        BASE,
-        &[fsq(&[
-            ("period", f(1e-9)),
-            ("omega", f(1.0)),
-            ("order", i(8)),
-        ])],
-    );
-    let scn = match Scenario::from_toml_str(&text) {
-        Ok(scn) => scn,
-        // Refusing the period is a fix too.
-        Err(ScenarioError::Field(e)) if e.path == "reference.period" => return,
-        Err(e) => panic!("refused for another reason: {e}"),
-    };
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let r = std::panic::catch_unwind(|| {
-            let reference = scn.reference.build();
-            let mut out = [0.0; 2];
-            reference.eval(0.2, &mut out);
-            out
-        });
-        let _ = tx.send(r.is_ok());
-    });
-    match rx.recv_timeout(Duration::from_secs(1)) {
-        Ok(true) => {}
-        Ok(false) => {
-            panic!("reference.period = 1e-9 is accepted but FilteredSquare::eval panics")
-        }
-        Err(_) => panic!(
-            "reference.period = 1e-9 (t_end = 0.2) is accepted but one FilteredSquare::eval takes more than 1 s"
-        ),
-    }
-}
-
 fn parse_error_text(text: &str, path: &str, words: &[&str]) {
     match Scenario::from_toml_str(text) {
         Ok(_) => panic!("accepted, expected a parse error at `{path}`:\n{text}"),
@@ -781,6 +735,11 @@ fn reference_rules() {
         refused("square amplitude inf", BASE, &[fsq(&[("amplitude", f(f64::INFINITY))])], "reference.amplitude", "inf", "finite"),
         refused("square period 0", BASE, &[fsq(&[("period", f(0.0))])], "reference.period", "0", "> 0"),
         refused("square period negative", BASE, &[fsq(&[("period", f(-2.5))])], "reference.period", "-2.5", "> 0"),
+        // Regression: one evaluation of the filtered square summed every past
+        // switching whose transient was not yet below 1e-300, i.e. O(t / period)
+        // work per call; this period (4e8 switchings in the run) was accepted
+        // and one evaluation took seconds (a smaller one overflowed or hung).
+        refused("square period far below 1/omega", BASE, &[fsq(&[("period", f(1e-9)), ("omega", f(1.0)), ("order", i(8))])], "reference.period", "0.000000001", "period · omega >= 1"),
         refused("square omega 0", BASE, &[fsq(&[("omega", f(0.0))])], "reference.omega", "0", "> 0"),
         refused("square omega negative", BASE, &[fsq(&[("omega", f(-2.0))])], "reference.omega", "-2", "> 0"),
         refused("square omega NaN", BASE, &[fsq(&[("omega", f(f64::NAN))])], "reference.omega", "NaN", "finite"),
@@ -1723,16 +1682,6 @@ fn shortened(scn: &Scenario) -> Scenario {
     s
 }
 
-/// Inputs that hit the known `FilteredSquare` hang (see
-/// `filtered_square_tiny_period_evaluates_promptly`): not run, so the property
-/// test stays bounded in time.
-fn known_hang(s: &Scenario) -> bool {
-    match s.reference {
-        ReferenceSpec::FilteredSquare { period, .. } => s.simulation.t_end / (0.5 * period) > 1e4,
-        _ => false,
-    }
-}
-
 /// Parses, designs and (shortened) runs; anything but a panic is fine.
 fn exercise(text: &str) {
     let Ok(scn) = Scenario::from_toml_str(text) else {
@@ -1744,9 +1693,6 @@ fn exercise(text: &str) {
         assert!(!e.to_string().is_empty());
     }
     let short = shortened(&scn);
-    if known_hang(&short) {
-        return;
-    }
     if let Ok(setup) = Setup::new(&short) {
         let mut obs = Budget {
             start: Instant::now(),
