@@ -141,7 +141,7 @@ enum Expect {
     Field {
         path: String,
         value: String,
-        rule: &'static str,
+        rule: String,
     },
     /// Refused by the schema: a parse error at `path` whose message contains
     /// every word (see [`check_parse`]).
@@ -173,7 +173,7 @@ fn refused(
     edits: &[Edit<'static>],
     path: &str,
     value: &str,
-    rule: &'static str,
+    rule: &str,
 ) -> Case {
     Case {
         name: name.into(),
@@ -182,7 +182,7 @@ fn refused(
         expect: Expect::Field {
             path: path.into(),
             value: value.into(),
-            rule,
+            rule: rule.into(),
         },
     }
 }
@@ -522,7 +522,7 @@ fn io_error_display_names_the_file() {
 #[test]
 #[rustfmt::skip]
 fn plant_rules() {
-    run("plant", &[
+    let mut cases = vec![
         refused("order 0", BASE, &[set("plant.order", i(0))], "plant.order", "0", "1..=6"),
         refused("order 7", BASE, &[set("plant.order", i(7))], "plant.order", "7", "1..=6"),
         refused("order i64::MAX", BASE, &[set("plant.order", i(i64::MAX))], "plant.order", "9223372036854775807", "1..=6"),
@@ -548,25 +548,12 @@ fn plant_rules() {
         refused("delta negative", BASE, &[set("plant.delta", f(-0.5))], "plant.delta", "-0.5", ">= 0"),
         refused("delta inf", BASE, &[set("plant.delta", f(f64::INFINITY))], "plant.delta", "inf", "finite"),
         ok("delta 0", BASE, &[set("plant.delta", f(0.0))]),
-    ]);
-}
-
-/// This version designs first-order plants only (`order = 1`); a plant of
-/// order 2..=6 is refused either by that rule or (when higher orders are
-/// supported) by the length of `x0` (one per state).
-#[test]
-fn plant_order_above_one_is_not_supported() {
+    ];
+    // A plant of order n needs n initial states (the base has one).
     for n in 2..=6 {
-        let e = Scenario::from_toml_str(&edited(BASE, &[set("plant.order", i(n))])).unwrap_err();
-        let ScenarioError::Field(fe) = &e else {
-            panic!("{e:?}")
-        };
-        must(if fe.path == "plant.order" {
-            check_field(&e, "plant.order", &n.to_string(), "first-order")
-        } else {
-            check_field(&e, "plant.x0", "length 1", &format!("{n} entries"))
-        });
+        cases.push(refused(&format!("order {n} with one initial state"), BASE, &[set("plant.order", i(n))], "plant.x0", "length 1", &format!("{n} entries")));
     }
+    run("plant", &cases);
 }
 
 // ---------------------------------------------------------------------------
