@@ -23,7 +23,6 @@ mod toml_edit;
 use dcarc_sim::error::FieldError;
 use dcarc_sim::integrate::DpOptions;
 use dcarc_sim::noise::GaussianNoise;
-use dcarc_sim::scenario::{IntegratorKind, Mode};
 use dcarc_sim::sim::{simulate, Observer, Row, Setup};
 use dcarc_sim::{Scenario, ScenarioError};
 use proptest::prelude::*;
@@ -1640,33 +1639,46 @@ impl Observer for Budget {
     }
 }
 
-/// The scenario with a very short horizon and bounded step/sample counts.
-fn shortened(scn: &Scenario) -> Scenario {
-    let mut s = scn.clone();
-    let sm = &mut s.simulation;
-    let t_end = sm.t_end.min(0.05);
-    sm.t_end = t_end;
-    sm.final_window = sm.final_window.map(|w| w.min(t_end));
-    match sm.mode {
-        Mode::Continuous => {
-            sm.output_interval = Some(t_end / 10.0);
-            if sm.integrator == IntegratorKind::Rk4 {
-                sm.step = Some(sm.step.unwrap_or(1e-4).clamp(t_end * 1e-4, t_end));
-            } else {
-                sm.step = sm.step.map(|h| h.min(t_end));
+/// `text`, a document that loaded, with a very short horizon and bounded
+/// step and sample counts. Edited as TOML (not as a `Scenario`), so that the
+/// property does not depend on how the simulator stores a scenario; the
+/// defaults are the documented ones (`step` 1e-4, `sample_period` 1e-3,
+/// `substeps` 10). `None` if `[simulation]` lacks `t_end` or `mode`.
+fn shortened(text: &str) -> Option<String> {
+    let mut doc: Table = toml::from_str(text).ok()?;
+    let sim = doc.get_mut("simulation")?.as_table_mut()?;
+    let num = |sim: &Table, key: &str| {
+        let v = sim.get(key)?;
+        v.as_float().or(v.as_integer().map(|n| n as f64))
+    };
+    let t_end = num(sim, "t_end")?.min(0.05);
+    sim.insert("t_end".into(), f(t_end));
+    if let Some(w) = num(sim, "final_window") {
+        sim.insert("final_window".into(), f(w.min(t_end)));
+    }
+    match sim.get("mode")?.as_str()? {
+        "continuous" => {
+            sim.insert("output_interval".into(), f(t_end / 10.0));
+            let step = num(sim, "step");
+            if sim.get("integrator").and_then(Value::as_str) == Some("rk4") {
+                let h = step.unwrap_or(1e-4).clamp(t_end * 1e-4, t_end);
+                sim.insert("step".into(), f(h));
+            } else if let Some(h) = step {
+                sim.insert("step".into(), f(h.min(t_end)));
             }
         }
-        Mode::Sampled => {
-            let ts = sm
-                .sample_period
+        "sampled" => {
+            let ts = num(sim, "sample_period")
                 .unwrap_or(1e-3)
                 .clamp(t_end / 2000.0, t_end);
-            sm.sample_period = Some(ts);
-            sm.output_interval = Some(ts);
-            sm.substeps = Some(sm.substeps.unwrap_or(10).clamp(1, 50));
+            sim.insert("sample_period".into(), f(ts));
+            sim.insert("output_interval".into(), f(ts));
+            let substeps = sim.get("substeps").and_then(Value::as_integer);
+            sim.insert("substeps".into(), i(substeps.unwrap_or(10).clamp(1, 50)));
         }
+        _ => return None,
     }
-    s
+    toml::to_string(&doc).ok()
 }
 
 /// Parses, designs and (shortened) runs; anything but a panic is fine.
@@ -1679,7 +1691,10 @@ fn exercise(text: &str) {
     if let Err(e) = Setup::new(&scn) {
         assert!(!e.to_string().is_empty());
     }
-    let short = shortened(&scn);
+    let short = shortened(text).expect("a loaded scenario has simulation.t_end and mode");
+    let Ok(short) = Scenario::from_toml_str(&short) else {
+        return;
+    };
     if let Ok(setup) = Setup::new(&short) {
         let mut obs = Budget {
             start: Instant::now(),
