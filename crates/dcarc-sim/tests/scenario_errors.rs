@@ -967,45 +967,30 @@ fn dp_options_rules() {
 /// The run would log ~1e300 rows (`t_end / output_interval`), i.e. never
 /// finish; sampled mode bounds `t_end / sample_period` likewise.
 #[test]
+#[rustfmt::skip]
 fn continuous_output_interval_count_is_bounded() {
-    let text = edited(BASE, &[set("simulation.output_interval", f(1e-300))]);
-    assert!(
-        Scenario::from_toml_str(&text).is_err(),
-        "t_end / output_interval = 2e299 rows accepted"
-    );
+    run("regression", &[
+        refused("2e299 rows", BASE, &[set("simulation.output_interval", f(1e-300))], "simulation.output_interval", "0.000000000000000", "logged rows; at most 1e8"),
+    ]);
 }
 
 /// Likewise `t_end` itself (continuous: `t_end = 1e300` with the default
 /// output interval of 1e-3).
 #[test]
+#[rustfmt::skip]
 fn continuous_t_end_is_bounded() {
-    let text = edited(
-        BASE,
-        &[
-            set("simulation.t_end", f(1e300)),
-            del("simulation.output_interval"),
-        ],
-    );
-    assert!(
-        Scenario::from_toml_str(&text).is_err(),
-        "t_end = 1e300 accepted"
-    );
+    run("regression", &[
+        refused("t_end 1e300", BASE, &[set("simulation.t_end", f(1e300)), del("simulation.output_interval")], "simulation.output_interval", "0.001", "logged rows; at most 1e8"),
+    ]);
 }
 
 /// A fixed RK4 `step` is bounded below relative to `t_end` (not ~1e299 steps).
 #[test]
+#[rustfmt::skip]
 fn rk4_step_count_is_bounded() {
-    let text = edited(
-        BASE,
-        &[
-            set("simulation.integrator", s("rk4")),
-            set("simulation.step", f(1e-300)),
-        ],
-    );
-    assert!(
-        Scenario::from_toml_str(&text).is_err(),
-        "t_end / step = 2e299 steps accepted"
-    );
+    run("regression", &[
+        refused("2e299 steps", BASE, &[set("simulation.integrator", s("rk4")), set("simulation.step", f(1e-300))], "simulation.step", "0.000000000000000", "t_end / step must be <= 1e10"),
+    ]);
 }
 
 /// `t_end / sample_period <= 1e10` admits 1e10 samples; with
@@ -1013,30 +998,21 @@ fn rk4_step_count_is_bounded() {
 /// for p = 4) and the process abort instead of returning an error: the
 /// table's size is bounded by validation.
 #[test]
+#[rustfmt::skip]
 fn sampled_phi_d_table_size_is_bounded() {
-    let text = edited(
-        BASE_SAMPLED,
-        &[
-            set("simulation.t_end", f(1e4)),
-            set("simulation.sample_period", f(1e-6)),
-        ],
-    );
-    let scn = Scenario::from_toml_str(&text);
-    assert!(
-        scn.is_err(),
-        "1e10 samples with a 4e10-entry phi_d table accepted"
-    );
+    run("regression", &[
+        refused("4e10 table entries", BASE_SAMPLED, &[set("simulation.t_end", f(1e4)), set("simulation.sample_period", f(1e-6))], "controller.phi_d", "table", "at most 1e8 per run"),
+    ]);
 }
 
 /// The mirror of `sample_period` in continuous mode (refused): `substeps`
 /// is checked in continuous mode too, not silently ignored.
 #[test]
+#[rustfmt::skip]
 fn substeps_zero_in_continuous_mode_is_refused() {
-    let text = edited(BASE, &[set("simulation.substeps", i(0))]);
-    assert!(
-        Scenario::from_toml_str(&text).is_err(),
-        "substeps = 0 accepted in continuous mode"
-    );
+    run("regression", &[
+        refused("substeps 0 in continuous mode", BASE, &[set("simulation.substeps", i(0))], "simulation.substeps", "0", "only used in sampled mode"),
+    ]);
 }
 
 // ---------------------------------------------------------------------------
