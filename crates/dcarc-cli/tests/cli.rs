@@ -141,6 +141,7 @@ fn invalid_scenarios_exit_non_zero_with_field_value_rule_and_no_output() {
         "regressor = [\n    { kind = \"constant\" },\n    { kind = \"sin\", omega = 2.0 },\n    { kind = \"tanh\", c = 0.05 },\n    { kind = \"signed_square\" },\n]",
         "regressor = []",
     );
+    assert_ne!(doc, base, "test setup: the example's four-term regressor");
     let (code, err, _) = run_bad(&doc);
     assert_eq!(code, 2);
     assert!(
