@@ -176,35 +176,29 @@ impl Default for DpOptions {
 impl DpOptions {
     /// Checks the options; errors name `{path}.{field}`.
     pub fn validate(&self, path: &str) -> Result<(), FieldError> {
-        let err = |field: &str, v: f64, rule: &str| {
-            Err(FieldError::new(format!("{path}.{field}"), v, rule))
-        };
-        if !(self.rtol.is_finite() && self.rtol >= 0.0) {
-            return err("rtol", self.rtol, "must be finite and ≥ 0");
-        }
-        if !(self.atol.is_finite() && self.atol >= 0.0) {
-            return err("atol", self.atol, "must be finite and ≥ 0");
-        }
+        use crate::rules::{at, non_negative, positive};
+        non_negative(&at(path, "rtol"), self.rtol)?;
+        non_negative(&at(path, "atol"), self.atol)?;
         if self.rtol + self.atol <= 0.0 {
-            return err("atol", self.atol, "rtol + atol must be > 0");
+            return Err(FieldError::new(
+                at(path, "atol"),
+                self.atol,
+                "rtol + atol must be > 0",
+            ));
         }
-        if !(self.h_min.is_finite() && self.h_min >= 0.0) {
-            return err("h_min", self.h_min, "must be finite and ≥ 0");
-        }
+        non_negative(&at(path, "h_min"), self.h_min)?;
         if !(self.h_max > 0.0 && self.h_max >= self.h_min) {
-            return err("h_max", self.h_max, "must be > 0 and ≥ h_min");
+            return Err(FieldError::new(
+                at(path, "h_max"),
+                self.h_max,
+                "must be > 0 and >= h_min",
+            ));
         }
         if let Some(h) = self.h_init {
-            if !(h.is_finite() && h > 0.0) {
-                return err("h_init", h, "must be finite and > 0");
-            }
+            positive(&at(path, "h_init"), h)?;
         }
         if self.max_steps == 0 {
-            return Err(FieldError::new(
-                format!("{path}.max_steps"),
-                0,
-                "must be ≥ 1",
-            ));
+            return Err(FieldError::new(at(path, "max_steps"), 0, "must be >= 1"));
         }
         Ok(())
     }

@@ -16,6 +16,7 @@ pub mod noise;
 pub mod plan;
 pub mod reference;
 pub mod regressor;
+pub mod rules;
 pub mod scenario;
 pub mod sim;
 pub mod study;

@@ -11,6 +11,7 @@
 //! bit-identical runs.
 
 use crate::error::FieldError;
+use crate::rules::{at, finite, non_negative, positive};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -41,9 +42,7 @@ impl GaussianNoise {
     /// Like [`new`](Self::new), but returns an error naming `path` if `std`
     /// is negative or not finite.
     pub fn try_new(std: f64, seed: u64, path: &str) -> Result<Self, FieldError> {
-        if !(std.is_finite() && std >= 0.0) {
-            return Err(FieldError::new(path, std, "must be finite and ≥ 0"));
-        }
+        non_negative(path, std)?;
         Ok(Self {
             std,
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -129,52 +128,37 @@ pub enum DisturbanceSpec {
     },
 }
 
-fn check(path: &str, field: &str, v: f64, ok: bool, rule: &str) -> Result<(), FieldError> {
-    if v.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(FieldError::new(format!("{path}.{field}"), v, rule))
-    }
-}
-
 impl DisturbanceSpec {
     /// Checks every field; errors name `{path}.{field}` (e.g. `plant.delta.knot_period`).
     pub fn validate(&self, path: &str) -> Result<(), FieldError> {
-        const NN: &str = "must be finite and ≥ 0";
         match *self {
             Self::Zero {} => Ok(()),
-            Self::Constant { value } => check(path, "value", value, true, "must be finite"),
+            Self::Constant { value } => finite(&at(path, "value"), value),
             Self::Sinusoid {
                 amplitude,
                 frequency_hz,
                 phase_rad,
             } => {
-                check(path, "amplitude", amplitude, amplitude >= 0.0, NN)?;
-                check(path, "frequency_hz", frequency_hz, frequency_hz >= 0.0, NN)?;
-                check(path, "phase_rad", phase_rad, true, "must be finite")
+                non_negative(&at(path, "amplitude"), amplitude)?;
+                non_negative(&at(path, "frequency_hz"), frequency_hz)?;
+                finite(&at(path, "phase_rad"), phase_rad)
             }
             Self::RandomSmooth {
                 amplitude,
                 knot_period,
                 ..
             } => {
-                check(path, "amplitude", amplitude, amplitude >= 0.0, NN)?;
-                check(
-                    path,
-                    "knot_period",
-                    knot_period,
-                    knot_period > 0.0,
-                    "must be finite and > 0",
-                )
+                non_negative(&at(path, "amplitude"), amplitude)?;
+                positive(&at(path, "knot_period"), knot_period)
             }
             Self::StateDependent {
                 amplitude,
                 gain,
                 frequency_hz,
             } => {
-                check(path, "amplitude", amplitude, amplitude >= 0.0, NN)?;
-                check(path, "gain", gain, true, "must be finite")?;
-                check(path, "frequency_hz", frequency_hz, frequency_hz >= 0.0, NN)
+                non_negative(&at(path, "amplitude"), amplitude)?;
+                finite(&at(path, "gain"), gain)?;
+                non_negative(&at(path, "frequency_hz"), frequency_hz)
             }
         }
     }
@@ -448,6 +432,6 @@ mod tests {
         .validate("d")
         .unwrap_err();
         assert_eq!(e.path, "d.amplitude");
-        assert_eq!(e.to_string(), "d.amplitude = -1: must be finite and ≥ 0");
+        assert_eq!(e.to_string(), "d.amplitude = -1: must be finite and >= 0");
     }
 }

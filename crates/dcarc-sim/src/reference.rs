@@ -18,6 +18,7 @@
 //! `out.len()` (any number of derivatives, including zero).
 
 use crate::error::FieldError;
+use crate::rules::{at, finite, non_negative, positive};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -437,50 +438,14 @@ pub enum ReferenceSpec {
     },
 }
 
-fn finite(path: &str, field: &str, v: f64) -> Result<(), FieldError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(FieldError::new(
-            format!("{path}.{field}"),
-            v,
-            "must be a finite number",
-        ))
-    }
-}
-
-fn positive(path: &str, field: &str, v: f64) -> Result<(), FieldError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(FieldError::new(
-            format!("{path}.{field}"),
-            v,
-            "must be finite and > 0",
-        ))
-    }
-}
-
-fn non_negative(path: &str, field: &str, v: f64) -> Result<(), FieldError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(FieldError::new(
-            format!("{path}.{field}"),
-            v,
-            "must be finite and ≥ 0",
-        ))
-    }
-}
-
 impl ReferenceSpec {
     /// Checks every field; `path` is the dotted path of this reference in the
     /// scenario (e.g. `reference`), and the error names `{path}.{field}`.
     pub fn validate(&self, path: &str) -> Result<(), FieldError> {
         match self {
-            Self::Constant { value } => finite(path, "value", *value),
+            Self::Constant { value } => finite(&at(path, "value"), *value),
             Self::Sinusoids { offset, terms } => {
-                finite(path, "offset", *offset)?;
+                finite(&at(path, "offset"), *offset)?;
                 if terms.is_empty() {
                     return Err(FieldError::new(
                         format!("{path}.terms"),
@@ -490,9 +455,9 @@ impl ReferenceSpec {
                 }
                 for (i, term) in terms.iter().enumerate() {
                     let p = format!("{path}.terms[{i}]");
-                    finite(&p, "amplitude", term.amplitude)?;
-                    non_negative(&p, "frequency_hz", term.frequency_hz)?;
-                    finite(&p, "phase_rad", term.phase_rad)?;
+                    finite(&at(&p, "amplitude"), term.amplitude)?;
+                    non_negative(&at(&p, "frequency_hz"), term.frequency_hz)?;
+                    finite(&at(&p, "phase_rad"), term.phase_rad)?;
                 }
                 Ok(())
             }
@@ -504,10 +469,10 @@ impl ReferenceSpec {
                 smoothness,
                 return_after,
             } => {
-                finite(path, "y0", *y0)?;
-                finite(path, "y1", *y1)?;
-                finite(path, "t0", *t0)?;
-                positive(path, "duration", *duration)?;
+                finite(&at(path, "y0"), *y0)?;
+                finite(&at(path, "y1"), *y1)?;
+                finite(&at(path, "t0"), *t0)?;
+                positive(&at(path, "duration"), *duration)?;
                 if *smoothness > MAX_SMOOTHNESS {
                     return Err(FieldError::new(
                         format!("{path}.smoothness"),
@@ -516,7 +481,7 @@ impl ReferenceSpec {
                     ));
                 }
                 if let Some(dwell) = return_after {
-                    non_negative(path, "return_after", *dwell)?;
+                    non_negative(&at(path, "return_after"), *dwell)?;
                 }
                 Ok(())
             }
@@ -527,10 +492,10 @@ impl ReferenceSpec {
                 omega,
                 order,
             } => {
-                finite(path, "offset", *offset)?;
-                finite(path, "amplitude", *amplitude)?;
-                positive(path, "period", *period)?;
-                positive(path, "omega", *omega)?;
+                finite(&at(path, "offset"), *offset)?;
+                finite(&at(path, "amplitude"), *amplitude)?;
+                positive(&at(path, "period"), *period)?;
+                positive(&at(path, "omega"), *omega)?;
                 // An evaluation sums the switchings whose transients are still
                 // alive (about 700/ω s back): a period far below 1/ω would make
                 // that sum huge (and such a square wave is filtered to its mean).

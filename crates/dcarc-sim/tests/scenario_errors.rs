@@ -618,19 +618,19 @@ fn disturbance_rules() {
     run("disturbance", &[
         refused("constant value NaN", BASE, &[disturbance(&[("kind", s("constant")), ("value", f(f64::NAN))])], "plant.disturbance.value", "NaN", "finite"),
         ok("constant value negative", BASE, &[disturbance(&[("kind", s("constant")), ("value", f(-0.3))])]),
-        refused("sinusoid amplitude negative", BASE, &[set("plant.disturbance.amplitude", f(-0.2))], "plant.disturbance.amplitude", "-0.2", "≥ 0"),
+        refused("sinusoid amplitude negative", BASE, &[set("plant.disturbance.amplitude", f(-0.2))], "plant.disturbance.amplitude", "-0.2", ">= 0"),
         refused("sinusoid amplitude inf", BASE, &[set("plant.disturbance.amplitude", f(f64::INFINITY))], "plant.disturbance.amplitude", "inf", "finite"),
-        refused("sinusoid frequency negative", BASE, &[set("plant.disturbance.frequency_hz", f(-2.0))], "plant.disturbance.frequency_hz", "-2", "≥ 0"),
+        refused("sinusoid frequency negative", BASE, &[set("plant.disturbance.frequency_hz", f(-2.0))], "plant.disturbance.frequency_hz", "-2", ">= 0"),
         ok("sinusoid frequency 0", BASE, &[set("plant.disturbance.frequency_hz", f(0.0))]),
         refused("sinusoid phase NaN", BASE, &[set("plant.disturbance.phase_rad", f(f64::NAN))], "plant.disturbance.phase_rad", "NaN", "finite"),
-        refused("random_smooth amplitude negative", BASE_SAMPLED, &[set("plant.disturbance.amplitude", f(-1.5))], "plant.disturbance.amplitude", "-1.5", "≥ 0"),
+        refused("random_smooth amplitude negative", BASE_SAMPLED, &[set("plant.disturbance.amplitude", f(-1.5))], "plant.disturbance.amplitude", "-1.5", ">= 0"),
         refused("random_smooth knot_period 0", BASE_SAMPLED, &[set("plant.disturbance.knot_period", f(0.0))], "plant.disturbance.knot_period", "0", "> 0"),
         refused("random_smooth knot_period negative", BASE_SAMPLED, &[set("plant.disturbance.knot_period", f(-0.1))], "plant.disturbance.knot_period", "-0.1", "> 0"),
         refused("random_smooth knot_period inf", BASE_SAMPLED, &[set("plant.disturbance.knot_period", f(f64::INFINITY))], "plant.disturbance.knot_period", "inf", "finite"),
-        refused("state_dependent amplitude negative", BASE, &[state_dependent(-0.5, 1.0, 1.0)], "plant.disturbance.amplitude", "-0.5", "≥ 0"),
+        refused("state_dependent amplitude negative", BASE, &[state_dependent(-0.5, 1.0, 1.0)], "plant.disturbance.amplitude", "-0.5", ">= 0"),
         refused("state_dependent gain -inf", BASE, &[state_dependent(0.5, f64::NEG_INFINITY, 1.0)], "plant.disturbance.gain", "-inf", "finite"),
         ok("state_dependent gain negative", BASE, &[state_dependent(0.5, -3.0, 1.0)]),
-        refused("state_dependent frequency negative", BASE, &[state_dependent(0.5, 1.0, -1.25)], "plant.disturbance.frequency_hz", "-1.25", "≥ 0"),
+        refused("state_dependent frequency negative", BASE, &[state_dependent(0.5, 1.0, -1.25)], "plant.disturbance.frequency_hz", "-1.25", ">= 0"),
     ]);
 }
 
@@ -639,7 +639,7 @@ fn gaussian_noise_std() {
     let e = GaussianNoise::try_new(-0.5, 1, "sensor.noise_std[0]").unwrap_err();
     assert_eq!(
         e.to_string(),
-        "sensor.noise_std[0] = -0.5: must be finite and ≥ 0"
+        "sensor.noise_std[0] = -0.5: must be finite and >= 0"
     );
     let e = GaussianNoise::try_new(f64::NAN, 1, "s").unwrap_err();
     assert_eq!((e.path.as_str(), e.value.as_str()), ("s", "NaN"));
@@ -702,7 +702,7 @@ fn reference_rules() {
         refused("sinusoids offset NaN", BASE, &[set("reference.offset", f(f64::NAN))], "reference.offset", "NaN", "finite"),
         refused("sinusoids without terms", BASE, &[set("reference.terms", Value::Array(vec![]))], "reference.terms", "[]", "at least one term"),
         refused("term amplitude -inf", BASE, &[set("reference.terms[1].amplitude", f(f64::NEG_INFINITY))], "reference.terms[1].amplitude", "-inf", "finite"),
-        refused("term frequency negative", BASE, &[set("reference.terms[0].frequency_hz", f(-0.25))], "reference.terms[0].frequency_hz", "-0.25", "≥ 0"),
+        refused("term frequency negative", BASE, &[set("reference.terms[0].frequency_hz", f(-0.25))], "reference.terms[0].frequency_hz", "-0.25", ">= 0"),
         refused("term frequency NaN", BASE, &[set("reference.terms[0].frequency_hz", f(f64::NAN))], "reference.terms[0].frequency_hz", "NaN", "finite"),
         refused("term phase inf", BASE, &[set("reference.terms[1].phase_rad", f(f64::INFINITY))], "reference.terms[1].phase_rad", "inf", "finite"),
         refused("p2p y0 NaN", BASE, &[p2p(&[("y0", f(f64::NAN))])], "reference.y0", "NaN", "finite"),
@@ -714,7 +714,7 @@ fn reference_rules() {
         refused("p2p smoothness 33", BASE, &[p2p(&[("smoothness", i(33))])], "reference.smoothness", "33", "≤ 32"),
         ok("p2p smoothness 32", BASE, &[p2p(&[("smoothness", i(32))])]),
         ok("p2p smoothness 0", BASE, &[p2p(&[("smoothness", i(0))])]),
-        refused("p2p return_after negative", BASE, &[p2p(&[("return_after", f(-0.5))])], "reference.return_after", "-0.5", "≥ 0"),
+        refused("p2p return_after negative", BASE, &[p2p(&[("return_after", f(-0.5))])], "reference.return_after", "-0.5", ">= 0"),
         refused("p2p return_after NaN", BASE, &[p2p(&[("return_after", f(f64::NAN))])], "reference.return_after", "NaN", "finite"),
         ok("p2p return_after 0", BASE, &[p2p(&[("return_after", f(0.0))])]),
         refused("square offset NaN", BASE, &[fsq(&[("offset", f(f64::NAN))])], "reference.offset", "NaN", "finite"),
@@ -940,19 +940,19 @@ fn dp_options_default_is_valid() {
 fn dp_options_rules() {
     let d = DpOptions::default;
     let cases: &[(&str, DpOptions, &str, &str, &str)] = &[
-        ("rtol negative", DpOptions { rtol: -1e-6, ..d() }, "simulation.rtol", "-0.000001", "≥ 0"),
+        ("rtol negative", DpOptions { rtol: -1e-6, ..d() }, "simulation.rtol", "-0.000001", ">= 0"),
         ("rtol NaN", DpOptions { rtol: f64::NAN, ..d() }, "simulation.rtol", "NaN", "finite"),
         ("atol inf", DpOptions { atol: f64::INFINITY, ..d() }, "simulation.atol", "inf", "finite"),
-        ("atol negative", DpOptions { atol: -1.5, ..d() }, "simulation.atol", "-1.5", "≥ 0"),
+        ("atol negative", DpOptions { atol: -1.5, ..d() }, "simulation.atol", "-1.5", ">= 0"),
         ("both tolerances 0", DpOptions { rtol: 0.0, atol: 0.0, ..d() }, "simulation.atol", "0", "rtol + atol must be > 0"),
-        ("h_min negative", DpOptions { h_min: -1e-3, ..d() }, "simulation.h_min", "-0.001", "≥ 0"),
+        ("h_min negative", DpOptions { h_min: -1e-3, ..d() }, "simulation.h_min", "-0.001", ">= 0"),
         ("h_min inf", DpOptions { h_min: f64::INFINITY, ..d() }, "simulation.h_min", "inf", "finite"),
         ("h_max 0", DpOptions { h_max: 0.0, ..d() }, "simulation.h_max", "0", "> 0"),
         ("h_max NaN", DpOptions { h_max: f64::NAN, ..d() }, "simulation.h_max", "NaN", "> 0"),
-        ("h_max below h_min", DpOptions { h_min: 0.5, h_max: 0.25, ..d() }, "simulation.h_max", "0.25", "≥ h_min"),
+        ("h_max below h_min", DpOptions { h_min: 0.5, h_max: 0.25, ..d() }, "simulation.h_max", "0.25", ">= h_min"),
         ("h_init 0", DpOptions { h_init: Some(0.0), ..d() }, "simulation.h_init", "0", "> 0"),
         ("h_init inf", DpOptions { h_init: Some(f64::INFINITY), ..d() }, "simulation.h_init", "inf", "finite"),
-        ("max_steps 0", DpOptions { max_steps: 0, ..d() }, "simulation.max_steps", "0", "≥ 1"),
+        ("max_steps 0", DpOptions { max_steps: 0, ..d() }, "simulation.max_steps", "0", ">= 1"),
     ];
     drive("dp_options", cases, |c| c.0, |(_, o, path, value, rule)| match o.validate("simulation") {
         Ok(()) => Err(format!("{o:?} accepted")),

@@ -1,7 +1,6 @@
 //! `[controller]`: the rules of every law and its resolution into a
 //! law-tagged [`ControllerPlan`].
 
-use super::rules::*;
 use super::{
     design_field_error, CompensatorSpec, ControllerSpec, DeltaPhiSpec, HBoundSpec, LawKind,
     PartialsSpec, PhiDSource, PlantSpec, RobustFormSpec,
@@ -11,6 +10,7 @@ use crate::plan::{
     BacksteppingPlan, CompensatorPlan, ControllerPlan, DeltaPhiPlan, InputPlan, LawPlan,
     NormalFormPlan, PidPlan, PlantPlan, Structure,
 };
+use crate::rules::*;
 use dcarc::pid::PidGains;
 use dcarc::{DeltaPhi, Gains, HBound, RegressorSource, RobustForm};
 

@@ -39,6 +39,7 @@ use crate::plan::Plan;
 pub use crate::plan::{LawKind, Mode, PartialsSpec, PhiDSource};
 use crate::reference::ReferenceSpec;
 use crate::regressor::TermSpec;
+pub use crate::rules;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -542,7 +543,6 @@ fn refine_path(text: &str, path: &str, message: &str) -> String {
 
 mod controller;
 mod plant;
-pub mod rules;
 mod simulation;
 
 /// Largest plant order supported by scenario files.

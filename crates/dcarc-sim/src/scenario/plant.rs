@@ -1,10 +1,10 @@
 //! `[plant]` and `[reference]`: the rules of A1 and of a usable reference.
 
-use super::rules::*;
 use super::{ControllerSpec, LawKind, PlantSpec, MAX_ORDER};
 use crate::error::FieldError;
 use crate::plan::PlantPlan;
 use crate::reference::ReferenceSpec;
+use crate::rules::*;
 
 /// Checks `[plant]` (without `[plant.input]`, which the backstepping law's
 /// rules check) and returns it resolved.

@@ -1,12 +1,12 @@
 //! `[simulation]` and `[sensor]`: continuous or sampled timing, the run's
 //! horizon and the sensor models.
 
-use super::rules::*;
 use super::{ControllerSpec, IntegratorKind, Mode, PhiDSource, SensorSpec, SimulationSpec};
 use crate::error::FieldError;
 use crate::integrate::DpOptions;
 use crate::plan::{Horizon, Integrator, PlantPlan, Sampling, Sensor, Timing};
 use crate::reference::ReferenceSpec;
+use crate::rules::*;
 
 /// Checks `[simulation]` and `[sensor]` and returns the resolved timing and
 /// horizon. `c.phi_d` is checked here because a table is indexed by sample.

@@ -1,5 +1,6 @@
-//! Rule helpers shared by every validation in the crate: each names the
-//! key path, the value and the rule it breaks.
+//! Rule helpers shared by every validation in the crate — scenarios,
+//! references, disturbances, integrator options — so that one rule is
+//! worded one way: each error names the key path, the value and the rule.
 
 use crate::error::FieldError;
 
@@ -53,4 +54,9 @@ pub fn len(path: &str, v: &[f64], expected: usize, what: &str) -> Result<(), Fie
             format!("must have {expected} entries ({what})"),
         ))
     }
+}
+
+/// The key path of `field` inside the table at `path`: `{path}.{field}`.
+pub fn at(path: &str, field: &str) -> String {
+    format!("{path}.{field}")
 }
