@@ -24,11 +24,10 @@
 //! 4. **log** (every `m`-th sample) and update the metrics (every sample),
 //!    with the true error `x(t_k) − x_d(t_k)` and the state `(θ̂_k, x_c,k)`
 //!    the law used (V is computed from them before the update);
-//! 5. (nothing: the update was part of step 3);
-//! 6. **hold and integrate**: `u_k` is held constant (zero-order hold) while
+//! 5. **hold and integrate**: `u_k` is held constant (zero-order hold) while
 //!    the plant is integrated from `t_k` to `t_{k+1}` with `substeps` RK4
 //!    steps (Δ(x,t) varies continuously inside the interval);
-//! 7. **divergence check** of the plant state.
+//! 6. **divergence check** of the plant state.
 //!
 //! A final row at `t_K = t_end` is logged after the last interval.
 //!
@@ -41,7 +40,7 @@
 //! measurement of `u` is exact (sensor models act on `x` only); in step 3
 //! the core's discrete step makes the held `v_k` carry
 //! `v_s3 = −φ_dᵀ(θ̂_{k+1} − θ̂_k)/T_s` of the clamped update; step 4 logs
-//! with `θ̂_k`; step 6 holds `v_k`.
+//! with `θ̂_k`; step 5 holds `v_k`.
 //! The logged `V` is `V_st` of (49) from the TRUE state (the law is evaluated
 //! once more at the true `x, u` to get `z_u`), against the Theorem 4 envelope (56).
 

@@ -108,7 +108,7 @@ pub(super) fn run(
         run.evals += 1;
         // 4. log and metrics
         run.record(tk, &x, &y_meas, v, k.is_multiple_of(decim), obs)?;
-        // 6. hold u_k (v_k with input dynamics) and integrate the plant over [t_k, t_{k+1}]
+        // 5. hold u_k (v_k with input dynamics) and integrate the plant over [t_k, t_{k+1}]
         let u = run.drive();
         let mut held = HeldPlant {
             plant: &mut run.plant,
@@ -127,7 +127,7 @@ pub(super) fn run(
             t_next,
             ts / sampling.substeps as f64,
         );
-        // 7. divergence check
+        // 6. divergence check
         check_divergence(t, &x, bound)?;
     }
     // Final row at t_end, with the law evaluated (not applied) there.
