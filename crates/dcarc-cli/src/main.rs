@@ -130,11 +130,11 @@ fn main() -> ExitCode {
 fn design(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
     let scenario = dcarc_sim::Scenario::from_file(path)?;
     let setup = dcarc_sim::Setup::new(&scenario)?;
-    let d = run::design_json(&setup);
     if json {
+        let d = run::design_json(&setup);
         println!("{}", serde_json::to_string_pretty(&d)?);
     } else {
-        run::print_design(&scenario.name, &d);
+        run::print_design(&scenario.name, &setup);
     }
     Ok(())
 }

@@ -39,6 +39,7 @@ fn status_name(s: dcarc::Status) -> &'static str {
         dcarc::Status::Ok => "ok",
         dcarc::Status::Saturated => "saturated",
         dcarc::Status::Fault(_) => "fault",
+        _ => "other",
     }
 }
 
@@ -149,19 +150,18 @@ pub struct Summary<'a> {
     pub envelope_held: Option<bool>,
     /// Tolerance used for `envelope_held` (integration error allowance).
     pub envelope_tolerance: f64,
-    /// The design report (gains, λ_V, conditions).
-    pub design: DesignJson,
+    /// The design report (gains, λ_V, conditions): [`design_json`].
+    pub design: serde_json::Value,
     /// Metrics and run statistics.
     pub run: Option<RunSummary>,
 }
 
-/// The design report as JSON (what `dcarc design --json` prints).
+/// The error system of (28)–(30) as plain rows (`XiSystem` holds nalgebra
+/// matrices), with the eigenvalues of `A_ξ` that the `no_std` core does not
+/// compute. λ(P_ξ) and k_Q are `None` when `x_ξ` is empty (n = 1 without
+/// compensator).
 #[derive(Debug, Serialize)]
-pub struct DesignJson {
-    /// Plant order n.
-    pub n: usize,
-    /// Compensator order n_c.
-    pub n_c: usize,
+pub struct XiJson {
     /// `A_ξ` of (29), rows.
     pub a_xi: Vec<Vec<f64>>,
     /// Eigenvalues of `A_ξ` as `[re, im]` pairs.
@@ -174,89 +174,16 @@ pub struct DesignJson {
     pub p_xi: Vec<Vec<f64>>,
     /// `‖A_ξᵀP_ξ + P_ξA_ξ + Q_ξ‖_F/‖Q_ξ‖_F`.
     pub lyapunov_residual: f64,
-    /// λ_min(P_ξ) (null for n = 1 without compensator).
+    /// λ_min(P_ξ).
     pub lambda_min_p: Option<f64>,
     /// λ_max(P_ξ).
     pub lambda_max_p: Option<f64>,
     /// k_Q of (34).
     pub k_q: Option<f64>,
-    /// δ_φ of (23) used (normal form).
-    pub delta_phi: Vec<f64>,
     /// δ_ξ of (32).
     pub delta_xi: f64,
     /// δ_xξ of (32).
     pub delta_x_xi: f64,
-    /// Region of validity of a catalogue δ_φ.
-    pub operating_region: Option<Vec<f64>>,
-    /// k_s1 used.
-    pub k_s1: f64,
-    /// Smallest k_s1 allowed by (12)/(34).
-    pub k_s1_required: f64,
-    /// λ_V of (38).
-    pub lambda_v: f64,
-    /// ε.
-    pub epsilon: f64,
-    /// `V_s(∞) ≤ ε/λ_V`.
-    pub predicted_final_vs: f64,
-    /// Bound on `|e_1(∞)|`.
-    pub predicted_final_e1: f64,
-    /// Every condition checked, `{name, lhs, rhs, holds}` (for backstepping:
-    /// the α layer's, then the input layer's (51), (55)).
-    pub conditions: Vec<ConditionJson>,
-    /// Backstepping (§5) only: the input layer's design and Theorem 4 bounds.
-    /// The fields above then describe the α layer (33).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub backstepping: Option<BacksteppingJson>,
-}
-
-/// The §5 design: (55), λ_V and the Theorem 4 bounds (56).
-#[derive(Debug, Serialize)]
-pub struct BacksteppingJson {
-    /// k_su used.
-    pub k_su: f64,
-    /// The smallest k_su (55) allows.
-    pub k_su_required: f64,
-    /// d_1 of (55).
-    pub d_1: f64,
-    /// d_2 of (55).
-    pub d_2: f64,
-    /// d_3 of (55).
-    pub d_3: f64,
-    /// The bound on |∂α_s/∂ξ| used in (55).
-    pub alpha_s_xi_bound: f64,
-    /// δ_φu3 of (44)–(45).
-    pub delta_phi_u3: f64,
-    /// δ_φu4 of (44)–(45).
-    pub delta_phi_u4: f64,
-    /// δ_u the controller is told.
-    pub delta_u: f64,
-    /// ε_u of (51).
-    pub epsilon_u: f64,
-    /// λ_V of (56).
-    pub lambda_v: f64,
-    /// ε_V = ε + ε_u of (56).
-    pub epsilon_v: f64,
-    /// `V_st(∞) ≤ ε_V/λ_V`.
-    pub predicted_final_vst: f64,
-    /// The bound on |e_1(∞)| it implies.
-    pub predicted_final_e1: f64,
-    /// `"closed_form"` or `"autodiff"`.
-    pub partials: &'static str,
-    /// The input layer's conditions only ((51), (55)).
-    pub conditions: Vec<ConditionJson>,
-}
-
-/// One design condition.
-#[derive(Debug, Serialize)]
-pub struct ConditionJson {
-    /// Name with equation number.
-    pub name: String,
-    /// Left-hand side.
-    pub lhs: f64,
-    /// Right-hand side.
-    pub rhs: f64,
-    /// Whether it holds.
-    pub holds: bool,
 }
 
 fn rows(m: &dcarc::nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
@@ -265,95 +192,93 @@ fn rows(m: &dcarc::nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn condition_json(c: &dcarc::Condition) -> ConditionJson {
-    ConditionJson {
-        name: c.name.to_string(),
-        lhs: c.lhs,
-        rhs: c.rhs,
-        holds: c.holds,
+impl XiJson {
+    /// The error system of `setup` (the α layer's for backstepping).
+    pub fn new(setup: &Setup) -> Self {
+        let xi = &setup.xi;
+        let nx = xi.a_xi.nrows();
+        let eig = if nx == 0 {
+            Vec::new()
+        } else {
+            let mut v: Vec<[f64; 2]> = xi
+                .a_xi
+                .complex_eigenvalues()
+                .iter()
+                .map(|c| [c.re, c.im])
+                .collect();
+            v.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+            v
+        };
+        let some = |v: f64| (nx > 0).then_some(v);
+        Self {
+            a_xi: rows(&xi.a_xi),
+            a_xi_eigenvalues: eig,
+            b_xi: xi.b_xi.iter().copied().collect(),
+            q_xi: rows(&xi.q_xi),
+            p_xi: rows(&xi.p_xi),
+            lyapunov_residual: xi.lyapunov_residual,
+            lambda_min_p: some(xi.lambda_min_p),
+            lambda_max_p: some(xi.lambda_max_p),
+            k_q: some(xi.k_q),
+            delta_xi: xi.delta_xi,
+            delta_x_xi: xi.delta_x_xi,
+        }
     }
 }
 
-/// The design of a scenario as JSON.
-pub fn design_json(setup: &Setup) -> DesignJson {
-    let r = &setup.report;
-    let xi = &setup.xi;
-    let nx = xi.a_xi.nrows();
-    let eig = if nx == 0 {
-        Vec::new()
-    } else {
-        let mut v: Vec<[f64; 2]> = xi
-            .a_xi
-            .complex_eigenvalues()
-            .iter()
-            .map(|c| [c.re, c.im])
-            .collect();
-        v.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-        v
-    };
-    let some = |v: f64| (nx > 0).then_some(v);
-    DesignJson {
-        n: r.n,
-        n_c: r.n_c,
-        a_xi: rows(&xi.a_xi),
-        a_xi_eigenvalues: eig,
-        b_xi: xi.b_xi.iter().copied().collect(),
-        q_xi: rows(&xi.q_xi),
-        p_xi: rows(&xi.p_xi),
-        lyapunov_residual: xi.lyapunov_residual,
-        lambda_min_p: some(xi.lambda_min_p),
-        lambda_max_p: some(xi.lambda_max_p),
-        k_q: some(xi.k_q),
-        delta_phi: setup.delta_phi.clone(),
-        delta_xi: xi.delta_xi,
-        delta_x_xi: xi.delta_x_xi,
-        operating_region: setup.region.clone(),
-        k_s1: r.k_s1,
-        k_s1_required: r.k_s1_required,
-        lambda_v: r.lambda_v,
-        epsilon: r.epsilon,
-        predicted_final_vs: r.predicted_final_vs,
-        predicted_final_e1: r.predicted_final_e1,
-        conditions: match &setup.backstepping {
-            Some(b) => b.report.all_conditions().map(condition_json).collect(),
-            None => r.conditions.as_slice().iter().map(condition_json).collect(),
-        },
-        backstepping: setup.backstepping.as_ref().map(|b| {
-            let br = &b.report;
-            let c = &setup.scenario.controller;
-            BacksteppingJson {
-                k_su: br.k_su,
-                k_su_required: br.k_su_required,
-                d_1: br.d_1,
-                d_2: br.d_2,
-                d_3: br.d_3,
-                alpha_s_xi_bound: br.alpha_s_xi_bound,
-                delta_phi_u3: c.delta_phi_u3.unwrap_or(0.0),
-                delta_phi_u4: c.delta_phi_u4.unwrap_or(0.0),
-                delta_u: setup.scenario.delta_u(),
-                epsilon_u: br.epsilon_u,
-                lambda_v: br.lambda_v,
-                epsilon_v: br.epsilon_v,
-                predicted_final_vst: br.predicted_final_vst,
-                predicted_final_e1: br.predicted_final_e1,
-                partials: match br.partials {
-                    dcarc::backstepping::PartialsMethod::ClosedForm => "closed_form",
-                    dcarc::backstepping::PartialsMethod::AutoDiff => "autodiff",
-                },
-                conditions: br
-                    .conditions
-                    .as_slice()
-                    .iter()
-                    .map(condition_json)
-                    .collect(),
-            }
-        }),
+/// Every design condition of `setup`: for backstepping the α layer's, then
+/// the input layer's (51), (55).
+fn all_conditions(setup: &Setup) -> Vec<&dcarc::Condition> {
+    match &setup.backstepping {
+        Some(b) => b.report.all_conditions().collect(),
+        None => setup.report.conditions.as_slice().iter().collect(),
     }
+}
+
+fn object(v: impl Serialize) -> serde_json::Map<String, serde_json::Value> {
+    match serde_json::to_value(v) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => unreachable!("a struct serializes to a JSON object"),
+    }
+}
+
+/// The design of a scenario as JSON (what `dcarc design --json` prints and
+/// `summary.json` holds under `design`): the core's [`dcarc::DesignReport`]
+/// (serialized by dcarc's `serde` feature), the error system ([`XiJson`]),
+/// the δ_φ of (23) used and the region of a catalogue δ_φ. `conditions`
+/// lists every condition checked. For backstepping (§5) the fields above
+/// describe the α layer (33), and `backstepping` holds the core's
+/// [`dcarc::BacksteppingReport`] (without `alpha_layer`, which is the top
+/// level) with what the scenario told the controller: δ_φu3, δ_φu4, δ_u.
+pub fn design_json(setup: &Setup) -> serde_json::Value {
+    let mut j = object(setup.report);
+    j.extend(object(XiJson::new(setup)));
+    j.insert("delta_phi".into(), setup.delta_phi.clone().into());
+    j.insert(
+        "operating_region".into(),
+        serde_json::to_value(&setup.region).unwrap_or_default(),
+    );
+    if let Some(b) = &setup.backstepping {
+        let c = &setup.scenario.controller;
+        j.insert(
+            "conditions".into(),
+            serde_json::to_value(all_conditions(setup)).unwrap_or_default(),
+        );
+        let mut bj = object(b.report);
+        bj.remove("alpha_layer");
+        bj.insert("delta_phi_u3".into(), c.delta_phi_u3.unwrap_or(0.0).into());
+        bj.insert("delta_phi_u4".into(), c.delta_phi_u4.unwrap_or(0.0).into());
+        bj.insert("delta_u".into(), setup.scenario.delta_u().into());
+        j.insert("backstepping".into(), bj.into());
+    }
+    j.into()
 }
 
 /// Prints the design report for people.
-pub fn print_design(name: &str, d: &DesignJson) {
-    println!("design of {name}: n = {}, n_c = {}", d.n, d.n_c);
+pub fn print_design(name: &str, setup: &Setup) {
+    let r = &setup.report;
+    let d = XiJson::new(setup);
+    println!("design of {name}: n = {}, n_c = {}", r.n, r.n_c);
     if !d.a_xi.is_empty() {
         println!("  A_xi (29) = {:?}", d.a_xi);
         println!("  eigenvalues of A_xi = {:?}", d.a_xi_eigenvalues);
@@ -369,29 +294,39 @@ pub fn print_design(name: &str, d: &DesignJson) {
         );
         println!(
             "  delta_phi (23) = {:?} -> delta_xi = {:.6}, delta_xxi = {:.6} (32)",
-            d.delta_phi, d.delta_xi, d.delta_x_xi
+            setup.delta_phi, d.delta_xi, d.delta_x_xi
         );
-        if let Some(m) = &d.operating_region {
+        if let Some(m) = &setup.region {
             println!("  (delta_phi from the catalogue, valid while |x_j| <= {m:?})");
         }
     }
-    for c in &d.conditions {
+    for c in all_conditions(setup) {
         let tag = if c.holds { " ok " } else { "FAIL" };
         println!(
             "  [{tag}] {:<62} lhs = {:<12.6} rhs = {:<12.6}",
             c.name, c.lhs, c.rhs
         );
     }
-    println!("  k_s1 = {} (required >= {})", d.k_s1, d.k_s1_required);
+    println!("  k_s1 = {} (required >= {})", r.k_s1, r.k_s1_required);
     println!(
         "  lambda_V (38) = {:.6}; V_s(inf) <= eps/lambda_V = {:.4e}; |e_1(inf)| <= {:.4e}",
-        d.lambda_v, d.predicted_final_vs, d.predicted_final_e1
+        r.lambda_v, r.predicted_final_vs, r.predicted_final_e1
     );
-    if let Some(b) = &d.backstepping {
-        println!("  backstepping (46), partials of alpha_s: {}", b.partials);
+    if let Some(bs) = &setup.backstepping {
+        let b = &bs.report;
+        let c = &setup.scenario.controller;
+        // The core's serialized name ("closed_form", "autodiff").
+        let partials = serde_json::to_value(b.partials).unwrap_or_default();
+        println!(
+            "  backstepping (46), partials of alpha_s: {}",
+            partials.as_str().unwrap_or("?")
+        );
         println!(
             "  delta_phiu3 = {}, delta_phiu4 = {} (44)-(45); delta_u = {}; |d alpha_s/d xi| <= {:.6}",
-            b.delta_phi_u3, b.delta_phi_u4, b.delta_u, b.alpha_s_xi_bound
+            c.delta_phi_u3.unwrap_or(0.0),
+            c.delta_phi_u4.unwrap_or(0.0),
+            setup.scenario.delta_u(),
+            b.alpha_s_xi_bound
         );
         println!(
             "  d_1 = {}, d_2 = {}, d_3 = {}; k_su = {} (required >= {} by (55))",

@@ -6,8 +6,11 @@
 #![no_std]
 #![deny(missing_docs)]
 
-use dcarc::nalgebra::{Const, Vector2, U1};
-use dcarc::{design, AdaptationRate, DeltaPhi, Gains, Model, ParamBox, RegressorSource, StepInput};
+use dcarc::nalgebra::Vector2;
+use dcarc::{
+    design, AdaptationRate, DeltaPhi, FirstOrderController, Gains, Model, ParamBox,
+    RegressorSource, StepInput,
+};
 
 /// The firmware's plant model: φ(x) = [x, sin x], δ = 0.1.
 pub struct Axis;
@@ -26,7 +29,7 @@ impl Model<f32> for Axis {
 }
 
 /// The controller type firmware would keep in a static.
-pub type AxisController = dcarc::Controller<f32, Axis, U1, Const<2>, Const<0>>;
+pub type AxisController = FirstOrderController<f32, Axis, 2>;
 
 /// Designs the controller (at start-up; returns `None` if the design is refused).
 pub fn design_axis() -> Option<AxisController> {
@@ -37,9 +40,7 @@ pub fn design_axis() -> Option<AxisController> {
         gains: Gains::new(10.0, 0.01),
         delta_phi: DeltaPhi::Computed,
     };
-    design::first_order(Axis, spec, U1, Const::<0>)
-        .ok()
-        .map(|(c, _)| c)
+    design::first_order(Axis, spec).ok().map(|d| d.controller)
 }
 
 /// Runs `n` steps of the sampled-data loop against a crude plant model and

@@ -46,10 +46,10 @@
 //! the library path goes (reference, regressor, law, plant, the libm calls
 //! alone, the integrator around them) and prints a table.
 
-use dcarc::nalgebra::{Const, SVector, U1};
+use dcarc::nalgebra::SVector;
 use dcarc::{
-    design, AdaptationRate, Controller, ControllerState, DeltaPhi, Gains, HBound, Model, ParamBox,
-    RegressorSource, RobustForm, StepInput, StepOutput,
+    design, AdaptationRate, DeltaPhi, FirstOrderController, FirstOrderOutput, FirstOrderState,
+    Gains, HBound, Model, ParamBox, RegressorSource, RobustForm, StepInput,
 };
 use dcarc_sim::integrate::{DormandPrince54, DpOptions, OdeSystem, Rk4};
 use dcarc_sim::sim::Recording;
@@ -164,13 +164,13 @@ fn plant(t: f64, x: f64, u: f64) -> f64 {
     theta_phi + 0.2 * (W_DIST * t).sin() + u
 }
 
-type Ctrl = Controller<f64, PeerModel, U1, Const<4>, Const<0>>;
+type Ctrl = FirstOrderController<f64, PeerModel, 4>;
 
 /// The closed loop `z = [x | θ̂]` with the controller inside the right-hand side.
 struct Loop<'a> {
     ctrl: &'a Ctrl,
-    state: ControllerState<f64, Const<4>, Const<0>>,
-    out: StepOutput<f64, U1, Const<4>, Const<0>>,
+    state: FirstOrderState<f64, 4>,
+    out: FirstOrderOutput<f64, 4>,
 }
 
 impl Loop<'_> {
@@ -234,9 +234,9 @@ fn controller() -> Ctrl {
         },
         delta_phi: DeltaPhi::Constant(DELTA_PHI),
     };
-    design::first_order(PeerModel, spec, U1, Const::<0>)
+    design::first_order(PeerModel, spec)
         .expect("design")
-        .0
+        .controller
 }
 
 /// The output times `0, 0.01, …, 9.99, 10` (the last exactly `T_END`), as `T_OUT` in `peers.py`.

@@ -309,21 +309,13 @@ fn design_error(path: &str, e: dcarc::DesignError) -> ScenarioError {
     use dcarc::DesignError as D;
     // Name the scenario field the refused condition is about.
     let (field, value) = match &e {
-        D::Condition { name, lhs, .. } => {
-            let f = if name.contains("k_su") {
-                "controller.k_su".to_string()
-            } else if let Some(d) = ["d_1", "d_2", "d_3", "epsilon_u"].iter().find(|d| {
-                name.starts_with(&format!("(55) {d}")) || name.contains(&format!("{d} >"))
-            }) {
-                format!("controller.{d}")
-            } else if name.contains("k_s1") {
-                "controller.k_s1".to_string()
-            } else if name.contains("k_Q") {
-                "controller.k_q".to_string()
-            } else if name.contains("Q_xi") {
-                "controller.q_xi".to_string()
-            } else {
-                path.to_string()
+        D::Condition { param, lhs, .. } => {
+            use dcarc::Param as P;
+            let f = match param {
+                P::KSu | P::D1 | P::D2 | P::D3 | P::EpsilonU | P::KS1 | P::KQ | P::QXi => {
+                    format!("controller.{}", param.name())
+                }
+                _ => path.to_string(),
             };
             (f, lhs.to_string())
         }
@@ -386,9 +378,9 @@ fn design_backstepping(
     };
     let (controller, report) = match c.partials_method() {
         PartialsSpec::ClosedForm => backstepping(model, spec, Dyn(n), Dyn(nx))
-            .map(|(ctrl, r, _)| (BacksteppingController::ClosedForm(ctrl), r)),
+            .map(|d| (BacksteppingController::ClosedForm(d.controller), d.report)),
         PartialsSpec::Autodiff => backstepping_ad(model, spec, Dyn(n), Dyn(nx))
-            .map(|(ctrl, r, _)| (BacksteppingController::AutoDiff(ctrl), r)),
+            .map(|d| (BacksteppingController::AutoDiff(d.controller), d.report)),
     }
     .map_err(|e| design_error("controller", e))?;
     Ok(BacksteppingSetup { controller, report })
@@ -540,9 +532,14 @@ impl Setup {
                 gains,
                 delta_phi,
             };
-            let (ctrl, report) = dcarc::first_order(model, spec, Dyn(1), Dyn(0))
-                .map_err(|e| design_error("controller", e))?;
-            (ctrl, report, empty_xi(), None, Vec::new())
+            let d = dcarc::first_order(model, spec).map_err(|e| design_error("controller", e))?;
+            (
+                d.controller.into_dyn(),
+                d.report,
+                empty_xi(),
+                None,
+                Vec::new(),
+            )
         } else {
             let (a_rows, b, cc) = c.compensator.matrices();
             let comp = Compensator {
@@ -602,9 +599,9 @@ impl Setup {
             if is_bs {
                 bs_setup = Some(design_backstepping(scenario, &model, spec.clone(), n, nx)?);
             }
-            let (ctrl, report, xi) = dcarc::normal_form(model, spec, Dyn(n), Dyn(nx))
+            let d = dcarc::normal_form(model, spec, Dyn(n), Dyn(nx))
                 .map_err(|e| design_error("controller", e))?;
-            (ctrl, report, xi, region, dphi)
+            (d.controller, d.report, d.xi, region, dphi)
         };
         if plain_adaptive {
             controller = controller.without_projection();
@@ -1207,7 +1204,9 @@ impl Loop<'_> {
                 tm.tau.copy_from_slice(out.tau.as_slice());
             }
             Running::Pid { pid, state, out } => {
-                let o = pid.evaluate(state, x[0], self.y_d[0]);
+                let (y_d, phi_d) = (&self.y_d, None);
+                let mut o = pid.new_output();
+                pid.evaluate(state, &StepInput { t, x, y_d, phi_d }, &mut o);
                 tm.u = o.u;
                 tm.alpha = o.u_unsat;
                 tm.alpha_f = 0.0;

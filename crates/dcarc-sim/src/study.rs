@@ -856,11 +856,18 @@ pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64
         }
         crate::sim::LoopController::Pid(pid) => {
             let mut st = pid.initial_state(xs[0]);
+            let mut out = pid.new_output();
             for _ in 0..batches {
                 let start = std::time::Instant::now();
                 for i in 0..steps {
                     let k = i % m;
-                    std::hint::black_box(pid.step(&mut st, xs[k * n], yd[k * (n + 1)], ts));
+                    let input = StepInput {
+                        t: k as f64 * ts,
+                        x: &xs[k * n..(k + 1) * n],
+                        y_d: &yd[k * (n + 1)..(k + 1) * (n + 1)],
+                        phi_d: None,
+                    };
+                    std::hint::black_box(pid.step(&mut st, &input, ts, &mut out));
                 }
                 samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
             }

@@ -19,7 +19,7 @@
 //!   output times, with an active projection) allocates nothing at all.
 
 use dcarc::nalgebra::{
-    allocator::Allocator, Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1, U2, U3, U4,
+    allocator::Allocator, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U0, U1, U2, U3, U4,
 };
 use dcarc::scalar::c as cst;
 use dcarc::table::{fill_phi_table, PhiTable};
@@ -142,16 +142,23 @@ where
     OVector::from_iterator_generic(p, U1, v.iter().map(|&x| cst::<T>(x)))
 }
 
+/// The number of parameters and how the first-order controller (`n = 1`, no
+/// compensator) is sized: kept as designed, or with all dimensions `Dyn`.
+type FirstDims<T, N, P, NC> = (
+    P,
+    fn(Controller<T, Trig, U1, P, U0>) -> Controller<T, Trig, N, P, NC>,
+);
+
 fn first<T: Real, N: Dim, P: Dim, NC: Dim>(
     source: RegressorSource,
     adapt: bool,
     delta_phi: DeltaPhi<T>,
-    dims: (N, P, NC),
+    dims: FirstDims<T, N, P, NC>,
 ) -> Controller<T, Trig, N, P, NC>
 where
     DefaultAllocator: LawDims<N, P, NC>,
 {
-    let (n, p, nc) = dims;
+    let (p, sized) = dims;
     let gamma: &[f64] = if adapt { &[20.0; 4] } else { &[0.0; 4] };
     let spec = FirstOrderSpec {
         source,
@@ -164,7 +171,7 @@ where
         gains: Gains::new(cst(10.0), cst(0.01)),
         delta_phi,
     };
-    first_order(Trig, spec, n, nc).unwrap().0
+    sized(first_order(Trig, spec).unwrap().controller)
 }
 
 fn normal<T: Real, N: Dim, P: Dim, NC: Dim, NX: Dim>(
@@ -199,7 +206,7 @@ where
         k_q: None,
         delta_phi: &dphi,
     };
-    normal_form(Axis { n: nv }, spec, n, nx).unwrap().0
+    normal_form(Axis { n: nv }, spec, n, nx).unwrap().controller
 }
 
 const STEPS: usize = 2000;
@@ -328,7 +335,7 @@ fn assert_steps_allocate_nothing<T: Real, M: Model<T>, N: Dim, P: Dim, NC: Dim>(
 }
 
 /// All first-order variants for one scalar type and one kind of dimensions.
-fn first_order_variants<T: Real, N: Dim, P: Dim, NC: Dim>(label: &str, dims: (N, P, NC))
+fn first_order_variants<T: Real, N: Dim, P: Dim, NC: Dim>(label: &str, dims: FirstDims<T, N, P, NC>)
 where
     DefaultAllocator: LawDims<N, P, NC>,
 {
@@ -387,14 +394,14 @@ fn normal_form_variants<T: Real, N: Dim, P: Dim, NC: Dim, NX: Dim>(
 
 #[test]
 fn first_order_steps_allocate_nothing_const_dims() {
-    first_order_variants::<f64, _, _, _>("f64 const", (U1, U4, Const::<0>));
-    first_order_variants::<f32, _, _, _>("f32 const", (U1, U4, Const::<0>));
+    first_order_variants::<f64, _, _, _>("f64 const", (U4, core::convert::identity));
+    first_order_variants::<f32, _, _, _>("f32 const", (U4, core::convert::identity));
 }
 
 #[test]
 fn first_order_steps_allocate_nothing_dyn_dims() {
-    first_order_variants::<f64, _, _, _>("f64 dyn", (Dyn(1), Dyn(4), Dyn(0)));
-    first_order_variants::<f32, _, _, _>("f32 dyn", (Dyn(1), Dyn(4), Dyn(0)));
+    first_order_variants::<f64, _, _, _>("f64 dyn", (Dyn(4), Controller::into_dyn));
+    first_order_variants::<f32, _, _, _>("f32 dyn", (Dyn(4), Controller::into_dyn));
 }
 
 #[test]

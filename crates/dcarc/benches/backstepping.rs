@@ -46,6 +46,7 @@ use dcarc::nalgebra::{
     allocator::Allocator, Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1, U2, U4,
 };
 use dcarc::scalar::{c as cst, to_f64};
+use dcarc::BacksteppingDesign;
 use dcarc::{
     backstepping, design::normal_form, AdaptationRate, Backstepping, BacksteppingInput,
     BacksteppingSpec, Compensator, Controller, ControllerState, Gains, HBound, InputModel, LawDims,
@@ -248,7 +249,11 @@ impl<T: Real> Traj<T> {
 fn record<T: AdReal>() -> Traj<T> {
     let (lb, dp) = (l_bar::<T>(), delta_phi::<T>());
     let spec = bs_spec(alpha_spec(U4, Const::<0>, U1, &lb, &dp));
-    let (ctrl, report, _) = backstepping(Motor::<false>, spec, U2, U1).expect("design");
+    let BacksteppingDesign {
+        controller: ctrl,
+        report,
+        ..
+    } = backstepping(Motor::<false>, spec, U2, U1).expect("design");
     let mut x = [0.1, 0.0];
     let mut u = 0.0;
     let theta_init = [-0.5, 0.0, -2.0, -0.5].map(cst::<T>);
@@ -481,16 +486,16 @@ macro_rules! rigs {
         let spec = || bs_spec(alpha_spec($p, $nc, $nx, &lb, &dp));
         let alpha = normal_form(Motor::<false>, alpha_spec($p, $nc, $nx, &lb, &dp), $n, $nx)
             .expect("alpha design")
-            .0;
+            .controller;
         let cf = backstepping(Motor::<false>, spec(), $n, $nx)
             .expect("closed-form design")
-            .0;
+            .controller;
         let ad = backstepping_ad(Motor::<false>, spec(), $n, $nx)
             .expect("AD design")
-            .0;
+            .controller;
         let ad_rate = backstepping_ad(Motor::<true>, spec(), $n, $nx)
             .expect("AD design")
-            .0;
+            .controller;
         let tr = || $tr.convert::<$t>();
         (
             AlphaRig::new(alpha, tr()),

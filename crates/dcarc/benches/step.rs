@@ -43,10 +43,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use dcarc::nalgebra::{
-    allocator::Allocator, Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1, U2, U3, U4,
+    allocator::Allocator, Const, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U0, U1, U2, U3, U4,
 };
 use dcarc::scalar::c as cst;
 use dcarc::table::{fill_phi_table, PhiTable};
+use dcarc::NormalFormDesign;
 use dcarc::{
     design::{first_order, normal_form, FirstOrderSpec, NormalFormSpec},
     AdaptationRate, Compensator, Controller, ControllerState, DeltaPhi, Gains, LawDims, Model,
@@ -222,16 +223,14 @@ where
 }
 
 /// First-order ARC (`Measured`) or DCARC (`Desired`), Γ on or off (DRC).
-fn first<T: Real, N: Dim, P: Dim, NC: Dim>(
+fn first<T: Real, P: Dim>(
     source: RegressorSource,
     adapt: bool,
     delta_phi: DeltaPhi<T>,
-    n: N,
     p: P,
-    nc: NC,
-) -> Controller<T, Trig, N, P, NC>
+) -> Controller<T, Trig, U1, P, U0>
 where
-    DefaultAllocator: LawDims<N, P, NC>,
+    DefaultAllocator: LawDims<U1, P, U0>,
 {
     let spec = FirstOrderSpec {
         source,
@@ -240,7 +239,7 @@ where
         gains: Gains::new(cst(FO_K), cst(FO_EPS)),
         delta_phi,
     };
-    first_order(Trig, spec, n, nc).unwrap().0
+    first_order(Trig, spec).unwrap().controller
 }
 
 /// Normal-form DCARC/ARC of order n (2 or 3) with an integrator compensator.
@@ -277,7 +276,11 @@ where
         k_q: None,
         delta_phi: &dphi,
     };
-    let (ctrl, _report, xs) = normal_form(Axis { n: nv }, spec, n, nx).unwrap();
+    let NormalFormDesign {
+        controller: ctrl,
+        report: _report,
+        xi: xs,
+    } = normal_form(Axis { n: nv }, spec, n, nx).unwrap();
     (ctrl, xs.p_xi)
 }
 
@@ -633,7 +636,7 @@ macro_rules! bench_rig {
 
 /// The first-order controllers for one scalar type and one kind of dimensions.
 macro_rules! first_order_group {
-    ($c:expr, $label:expr, $t:ty, $n:expr, $p:expr, $nc:expr) => {{
+    ($c:expr, $label:expr, $t:ty, $p:expr, $sized:expr) => {{
         let mut g = $c.benchmark_group(concat!("first_order/", $label));
         g.throughput(Throughput::Elements(BATCH as u64));
         let dc = DeltaPhi::Constant(cst::<$t>(FO_DPHI));
@@ -641,38 +644,36 @@ macro_rules! first_order_group {
         bench_rig!(
             g,
             "arc",
-            Rig::new(first::<$t, _, _, _>(Measured, true, dc, $n, $p, $nc)),
+            Rig::new($sized(first::<$t, _>(Measured, true, dc, $p))),
             false
         );
         bench_rig!(
             g,
             "dcarc_online",
-            Rig::new(first::<$t, _, _, _>(Desired, true, dc, $n, $p, $nc)),
+            Rig::new($sized(first::<$t, _>(Desired, true, dc, $p))),
             false
         );
         bench_rig!(
             g,
             "dcarc_table",
-            Rig::new(first::<$t, _, _, _>(Desired, true, dc, $n, $p, $nc)),
+            Rig::new($sized(first::<$t, _>(Desired, true, dc, $p))),
             true
         );
         bench_rig!(
             g,
             "drc_table",
-            Rig::new(first::<$t, _, _, _>(Desired, false, dc, $n, $p, $nc)),
+            Rig::new($sized(first::<$t, _>(Desired, false, dc, $p))),
             true
         );
         bench_rig!(
             g,
             "dcarc_online_computed_delta_phi",
-            Rig::new(first::<$t, _, _, _>(
+            Rig::new($sized(first::<$t, _>(
                 Desired,
                 true,
                 DeltaPhi::Computed,
-                $n,
-                $p,
-                $nc
-            )),
+                $p
+            ))),
             false
         );
         g.finish();
@@ -712,7 +713,7 @@ macro_rules! normal_form_group {
 /// `dcarc_table` here is claim (1)) and the n = 2 normal form.
 fn limit(c: &mut Criterion) {
     let dc = DeltaPhi::Constant(FO_DPHI);
-    let ctrl = first::<f64, _, _, _>(RegressorSource::Desired, true, dc, U1, U4, Const::<0>);
+    let ctrl = first::<f64, _>(RegressorSource::Desired, true, dc, U4);
     let bare = bare_first_consts(ctrl.k_s1());
     let mut rig = Rig::new(ctrl);
     check_bare_first_order(&mut rig, &bare);
@@ -721,14 +722,7 @@ fn limit(c: &mut Criterion) {
         let inputs = Inputs::<f64>::new(&rig.ctrl);
         let mut online = Rig::new(rig.ctrl.clone());
         let mut table = Rig::new(rig.ctrl.clone());
-        let mut arc = Rig::new(first::<f64, _, _, _>(
-            RegressorSource::Measured,
-            true,
-            dc,
-            U1,
-            U4,
-            Const::<0>,
-        ));
+        let mut arc = Rig::new(first::<f64, _>(RegressorSource::Measured, true, dc, U4));
         common::paired(
             "first_order/f64/const",
             BATCH,
@@ -781,14 +775,7 @@ fn limit(c: &mut Criterion) {
     bench_rig!(
         g,
         "arc",
-        Rig::new(first::<f64, _, _, _>(
-            RegressorSource::Measured,
-            true,
-            dc,
-            U1,
-            U4,
-            Const::<0>
-        )),
+        Rig::new(first::<f64, _>(RegressorSource::Measured, true, dc, U4)),
         false
     );
     g.finish();
@@ -895,9 +882,16 @@ fn pid_bench(c: &mut Criterion) {
         g.bench_function("pid", |b| {
             b.iter(|| {
                 let mut st = pid.initial_state(y[0]);
+                let mut out = pid.new_output();
                 let mut acc = T::zero();
                 for k in 0..BATCH {
-                    acc += pid.step(&mut st, black_box(y[k]), yd[k], cst(TS)).u;
+                    let input = StepInput {
+                        t: T::zero(),
+                        x: &[black_box(y[k])],
+                        y_d: &yd[k..=k],
+                        phi_d: None,
+                    };
+                    acc += pid.step(&mut st, &input, cst(TS), &mut out);
                 }
                 acc
             })
@@ -909,10 +903,10 @@ fn pid_bench(c: &mut Criterion) {
 }
 
 fn controllers(c: &mut Criterion) {
-    first_order_group!(c, "f64/const", f64, U1, U4, Const::<0>);
-    first_order_group!(c, "f64/dyn", f64, Dyn(1), Dyn(4), Dyn(0));
-    first_order_group!(c, "f32/const", f32, U1, U4, Const::<0>);
-    first_order_group!(c, "f32/dyn", f32, Dyn(1), Dyn(4), Dyn(0));
+    first_order_group!(c, "f64/const", f64, U4, core::convert::identity);
+    first_order_group!(c, "f64/dyn", f64, Dyn(4), Controller::into_dyn);
+    first_order_group!(c, "f32/const", f32, U4, core::convert::identity);
+    first_order_group!(c, "f32/dyn", f32, Dyn(4), Controller::into_dyn);
     normal_form_group!(c, "normal_form_n2/f64/const", f64, U2, U3, U1, U2);
     normal_form_group!(
         c,

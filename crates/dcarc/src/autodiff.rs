@@ -28,8 +28,9 @@
 
 use crate::backstepping::{
     alpha_s_at_xe, design_with, e_n_from_xe, AlphaSGradient, AlphaSPartials, AlphaSPoint,
-    BacksteppingResult, BacksteppingSpec, InputModel, PartialsMethod,
+    BacksteppingDesign, BacksteppingSpec, InputModel, PartialsMethod,
 };
+use crate::error::DesignError;
 use crate::law::{LawDims, LawParams};
 use crate::model::Model;
 use crate::scalar::Real;
@@ -155,12 +156,13 @@ where
 /// forward-mode AD ([`AutoDiff`]): any [`crate::HBound`] (with `h` depending
 /// on `x` or `t`, supply [`BacksteppingSpec::alpha_s_xi_bound`] for (55)).
 /// Otherwise identical to [`crate::backstepping::backstepping`].
+#[allow(clippy::type_complexity)] // the design type spelled out, as the docs show it
 pub fn backstepping_ad<T, M, N, P, NC, NX>(
     model: M,
     spec: BacksteppingSpec<'_, T, P, NC, NX>,
     n_dim: N,
     nx_dim: NX,
-) -> BacksteppingResult<T, M, N, P, NC, NX, AutoDiff>
+) -> Result<BacksteppingDesign<T, M, N, P, NC, NX, AutoDiff>, DesignError>
 where
     T: AdReal,
     M: InputModel<T> + Model<T::Dual>,

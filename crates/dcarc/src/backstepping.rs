@@ -102,9 +102,10 @@
 //! returns `dθ̂/dt` and `dx_c/dt` for an integrator.
 
 use crate::design::{
-    lyapunov_envelope, normal_form, Condition, Conditions, DesignReport, NormalFormSpec, XiSystem,
+    lyapunov_envelope, normal_form, Condition, Conditions, DesignReport, NormalFormDesign,
+    NormalFormSpec, XiSystem,
 };
-use crate::error::DesignError;
+use crate::error::{DesignError, Param};
 use crate::law::{
     AlphaS, Controller, ControllerState, Fault, FaultInput, LawDims, LawParams, RegressorSource,
     Status, StepInput, StepOutput,
@@ -234,12 +235,17 @@ where
     ) -> bool;
 }
 
-/// Which way the partials of α_s are obtained.
+/// Which way the partials of α_s are obtained. Serialized as
+/// `"closed_form"` / `"autodiff"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub enum PartialsMethod {
     /// Constant gains: constant `∂α_s/∂x_ξ`, `∂α_s/∂t = 0`, closed-form `∂α_s/∂ξ`.
+    #[cfg_attr(feature = "serde", serde(rename = "closed_form"))]
     ClosedForm,
     /// Forward-mode automatic differentiation of the generic α_s (feature `std`).
+    #[cfg_attr(feature = "serde", serde(rename = "autodiff"))]
     AutoDiff,
 }
 
@@ -406,6 +412,8 @@ where
 
 /// What a successful backstepping design guarantees (Theorem 4), in `f64`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub struct BacksteppingReport {
     /// The α layer's report (Theorem 3 of the §4 design it reuses).
     pub alpha_layer: DesignReport,
@@ -492,16 +500,20 @@ where
     fault_input: FaultInput<T>,
 }
 
-/// A designed backstepping controller, its report and the α layer's error system.
-pub type BacksteppingDesign<T, M, N, P, NC, NX, D> = (
-    Backstepping<T, M, N, P, NC, D>,
-    BacksteppingReport,
-    XiSystem<T, NX>,
-);
-
-/// What the design functions return: the design or the violated condition.
-pub type BacksteppingResult<T, M, N, P, NC, NX, D> =
-    Result<BacksteppingDesign<T, M, N, P, NC, NX, D>, DesignError>;
+/// A designed backstepping controller (§5) with what it guarantees and the
+/// α layer's error system.
+#[derive(Debug, Clone)]
+pub struct BacksteppingDesign<T: Real, M, N: Dim, P: Dim, NC: Dim, NX: Dim, D>
+where
+    DefaultAllocator: LawDims<N, P, NC> + Allocator<NX, NX> + Allocator<NX>,
+{
+    /// The controller (law (46)) with its partials method `D`.
+    pub controller: Backstepping<T, M, N, P, NC, D>,
+    /// The conditions checked and the bounds of Theorem 4 (with the α layer's report).
+    pub report: BacksteppingReport,
+    /// The α layer's error system of (28)–(30).
+    pub xi: XiSystem<T, NX>,
+}
 
 /// What the backstepping law keeps between steps.
 #[derive(Debug, Clone, PartialEq)]
@@ -601,11 +613,12 @@ where
     }
 }
 
-fn check_nonneg<T: Real>(name: &'static str, v: T) -> Result<(), DesignError> {
+fn check_nonneg<T: Real>(param: Param, name: &'static str, v: T) -> Result<(), DesignError> {
     if v.is_finite() && v >= T::zero() {
         Ok(())
     } else {
         Err(DesignError::InvalidValue {
+            param,
             name,
             index: None,
             value: to_f64(v),
@@ -614,9 +627,14 @@ fn check_nonneg<T: Real>(name: &'static str, v: T) -> Result<(), DesignError> {
     }
 }
 
-fn check_finite_opt<T: Real>(name: &'static str, v: Option<T>) -> Result<(), DesignError> {
+fn check_finite_opt<T: Real>(
+    param: Param,
+    name: &'static str,
+    v: Option<T>,
+) -> Result<(), DesignError> {
     match v {
         Some(x) if !x.is_finite() => Err(DesignError::InvalidValue {
+            param,
             name,
             index: None,
             value: to_f64(x),
@@ -628,6 +646,7 @@ fn check_finite_opt<T: Real>(name: &'static str, v: Option<T>) -> Result<(), Des
 
 /// Shared design of both partials methods; `closed` is the closed-form
 /// coefficient set (always computed: it also gives |∂α_s/∂ξ| for constant gains).
+#[allow(clippy::type_complexity)] // the design type spelled out, as the docs show it
 pub(crate) fn design_with<T, M, N, P, NC, NX, D>(
     model: M,
     spec: BacksteppingSpec<'_, T, P, NC, NX>,
@@ -635,7 +654,7 @@ pub(crate) fn design_with<T, M, N, P, NC, NX, D>(
     nx_dim: NX,
     method: PartialsMethod,
     make: impl FnOnce(ClosedForm<T, N, NC>) -> D,
-) -> BacksteppingResult<T, M, N, P, NC, NX, D>
+) -> Result<BacksteppingDesign<T, M, N, P, NC, NX, D>, DesignError>
 where
     T: Real,
     M: InputModel<T>,
@@ -647,6 +666,7 @@ where
 {
     if spec.alpha.source != RegressorSource::Desired {
         return Err(DesignError::Condition {
+            param: Param::Source,
             name: "(44)-(53) backstepping DCARC needs the desired regressor (source = Desired)",
             lhs: 0.0,
             rhs: 1.0,
@@ -655,6 +675,7 @@ where
     let h_const = matches!(spec.alpha.gains.h_bound, HBound::Given(_));
     if method == PartialsMethod::ClosedForm && !h_const {
         return Err(DesignError::InvalidValue {
+            param: Param::HBound,
             name: "h_bound (closed-form partials of alpha_s)",
             index: None,
             value: f64::NAN,
@@ -664,20 +685,21 @@ where
     }
     let g = spec.alpha.gains;
     let eps_u = spec.epsilon_u;
-    check_nonneg("delta_phi_u3", spec.delta_phi_u3)?;
-    check_nonneg("delta_phi_u4", spec.delta_phi_u4)?;
-    check_finite_opt("k_su", spec.k_su)?;
-    check_finite_opt("d_1", spec.d_1)?;
-    check_finite_opt("d_2", spec.d_2)?;
-    check_finite_opt("d_3", spec.d_3)?;
+    check_nonneg(Param::DeltaPhiU3, "delta_phi_u3", spec.delta_phi_u3)?;
+    check_nonneg(Param::DeltaPhiU4, "delta_phi_u4", spec.delta_phi_u4)?;
+    check_finite_opt(Param::KSu, "k_su", spec.k_su)?;
+    check_finite_opt(Param::D1, "d_1", spec.d_1)?;
+    check_finite_opt(Param::D2, "d_2", spec.d_2)?;
+    check_finite_opt(Param::D3, "d_3", spec.d_3)?;
     if let HBound::Given(h) = spec.h_u_bound {
-        check_nonneg("h_u", h)?;
+        check_nonneg(Param::HUGiven, "h_u", h)?;
     }
     if let Some(b) = spec.alpha_s_xi_bound {
-        check_nonneg("alpha_s_xi_bound", b)?;
+        check_nonneg(Param::AlphaSXiBound, "alpha_s_xi_bound", b)?;
     }
     if !eps_u.is_finite() {
         return Err(DesignError::InvalidValue {
+            param: Param::EpsilonU,
             name: "epsilon_u",
             index: None,
             value: to_f64(eps_u),
@@ -685,20 +707,31 @@ where
         });
     }
 
-    let (alpha, alpha_report, xs) = normal_form(model, spec.alpha, n_dim, nx_dim)?;
+    let NormalFormDesign {
+        controller: alpha,
+        report: alpha_report,
+        xi: xs,
+    } = normal_form(model, spec.alpha, n_dim, nx_dim)?;
     let nx = nx_dim.value();
     let mut conds = Conditions::default();
     let fail = |conds: &Conditions| conds.first_failure();
 
-    conds.check_ge("(51) epsilon_u > 0", to_f64(eps_u), 0.0, true);
+    conds.check_ge(
+        Param::EpsilonU,
+        "(51) epsilon_u > 0",
+        to_f64(eps_u),
+        0.0,
+        true,
+    );
     let k = g.k;
     let d_1 = spec.d_1.unwrap_or(k);
-    conds.check_ge("(55) d_1 > 0", to_f64(d_1), 0.0, true);
+    conds.check_ge(Param::D1, "(55) d_1 > 0", to_f64(d_1), 0.0, true);
     let gap = xs.lambda_min_q - xs.k_q; // λ_min(Q_ξ) − k_Q
     let d_2 = if nx > 0 {
         let d_2 = spec.d_2.unwrap_or(gap * c::<T>(0.5));
-        conds.check_ge("(55) d_2 > 0", to_f64(d_2), 0.0, true);
+        conds.check_ge(Param::D2, "(55) d_2 > 0", to_f64(d_2), 0.0, true);
         conds.check_lt(
+            Param::D2,
             "(55) d_2 < lambda_min(Q_xi) - k_Q",
             to_f64(d_2),
             to_f64(gap),
@@ -708,8 +741,8 @@ where
         T::zero()
     };
     let d_3 = spec.d_3.unwrap_or(k * c::<T>(0.5));
-    conds.check_ge("(55) d_3 > 0", to_f64(d_3), 0.0, true);
-    conds.check_lt("(55) d_3 < k", to_f64(d_3), to_f64(k));
+    conds.check_ge(Param::D3, "(55) d_3 > 0", to_f64(d_3), 0.0, true);
+    conds.check_lt(Param::D3, "(55) d_3 < k", to_f64(d_3), to_f64(k));
     if let Some(f) = fail(&conds) {
         return Err(f);
     }
@@ -730,6 +763,7 @@ where
         }
         (None, _) => {
             return Err(DesignError::InvalidValue {
+                param: Param::AlphaSXiBound,
                 name: "alpha_s_xi_bound",
                 index: None,
                 value: f64::NAN,
@@ -749,8 +783,9 @@ where
     let k_su = spec.k_su.unwrap_or(required);
     let name = "(55) k_su >= d_1 + delta_phiu4 + (delta_phiu3 + |da_s/dxi| delta_xxi)^2/(2 d_2) \
                 + (delta_phiu3 + |da_s/dxi| delta_xi)^2/(4 d_3)";
-    if !conds.check_ge(name, to_f64(k_su), to_f64(required), false) {
+    if !conds.check_ge(Param::KSu, name, to_f64(k_su), to_f64(required), false) {
         return Err(DesignError::Condition {
+            param: Param::KSu,
             name,
             lhs: to_f64(k_su),
             rhs: to_f64(required),
@@ -790,7 +825,11 @@ where
         h_u_bound: spec.h_u_bound,
         fault_input: FaultInput::HoldLast,
     };
-    Ok((ctrl, report, xs))
+    Ok(BacksteppingDesign {
+        controller: ctrl,
+        report,
+        xi: xs,
+    })
 }
 
 /// Designs the DCARC backstepping controller of §5 with closed-form partials
@@ -800,12 +839,13 @@ where
 /// checks and refuses with both sides' numbers: `ε_u > 0`, `d_1 > 0`,
 /// `0 < d_2 < λ_min(Q_ξ) − k_Q` (when x_ξ is not empty), `0 < d_3 < k`, and
 /// the gain condition (55). Reports λ_V and the Theorem 4 bound (56).
+#[allow(clippy::type_complexity)] // the design type spelled out, as the docs show it
 pub fn backstepping<T, M, N, P, NC, NX>(
     model: M,
     spec: BacksteppingSpec<'_, T, P, NC, NX>,
     n_dim: N,
     nx_dim: NX,
-) -> BacksteppingResult<T, M, N, P, NC, NX, ClosedForm<T, N, NC>>
+) -> Result<BacksteppingDesign<T, M, N, P, NC, NX, ClosedForm<T, N, NC>>, DesignError>
 where
     T: Real,
     M: InputModel<T>,

@@ -6,7 +6,7 @@
 //! the condition and both sides' numbers; a design that passes comes with a
 //! [`DesignReport`] listing every condition checked.
 
-use crate::error::DesignError;
+use crate::error::{DesignError, Param};
 use crate::law::{
     Compensator, Controller, DeltaPhi, FaultInput, Gains, LawDims, LawParams, RegressorSource,
 };
@@ -15,13 +15,15 @@ use crate::model::Model;
 use crate::param::{AdaptationRate, ParamBox};
 use crate::robust::{robust_scale, HBound};
 use crate::scalar::{to_f64, Real};
-use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
+use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U0, U1};
 
 /// Maximum number of conditions a report lists.
 pub const MAX_CONDITIONS: usize = 12;
 
 /// One inequality checked at design time: `lhs ≥ rhs` unless the name says otherwise.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
 pub struct Condition {
     /// The condition with its equation number, e.g. `"(12) k_s1 >= k + delta_phi"`.
     pub name: &'static str,
@@ -31,9 +33,12 @@ pub struct Condition {
     pub rhs: f64,
     /// Whether it holds.
     pub holds: bool,
+    /// The parameter to change when it does not hold.
+    pub param: Param,
 }
 
-/// A fixed-capacity list of [`Condition`]s (no allocation).
+/// A fixed-capacity list of [`Condition`]s (no allocation). Serialized as
+/// the sequence of the conditions recorded.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Conditions {
     items: [Condition; MAX_CONDITIONS],
@@ -48,6 +53,7 @@ impl Default for Conditions {
                 lhs: 0.0,
                 rhs: 0.0,
                 holds: true,
+                param: Param::K,
             }; MAX_CONDITIONS],
             len: 0,
         }
@@ -55,10 +61,19 @@ impl Default for Conditions {
 }
 
 impl Conditions {
-    /// Records `lhs ≥ rhs` (`strict`: `lhs > rhs`) under `name`; returns whether it holds.
-    pub fn check_ge(&mut self, name: &'static str, lhs: f64, rhs: f64, strict: bool) -> bool {
+    /// Records `lhs ≥ rhs` (`strict`: `lhs > rhs`) under `name`, about
+    /// `param`; returns whether it holds.
+    pub fn check_ge(
+        &mut self,
+        param: Param,
+        name: &'static str,
+        lhs: f64,
+        rhs: f64,
+        strict: bool,
+    ) -> bool {
         let holds = if strict { lhs > rhs } else { lhs >= rhs };
         self.push(Condition {
+            param,
             name,
             lhs,
             rhs,
@@ -67,10 +82,11 @@ impl Conditions {
         holds
     }
 
-    /// Records `lhs < rhs` under `name`; returns whether it holds.
-    pub fn check_lt(&mut self, name: &'static str, lhs: f64, rhs: f64) -> bool {
+    /// Records `lhs < rhs` under `name`, about `param`; returns whether it holds.
+    pub fn check_lt(&mut self, param: Param, name: &'static str, lhs: f64, rhs: f64) -> bool {
         let holds = lhs < rhs;
         self.push(Condition {
+            param,
             name,
             lhs,
             rhs,
@@ -102,6 +118,7 @@ impl Conditions {
             .iter()
             .find(|c| !c.holds)
             .map(|c| DesignError::Condition {
+                param: c.param,
                 name: c.name,
                 lhs: c.lhs,
                 rhs: c.rhs,
@@ -109,8 +126,16 @@ impl Conditions {
     }
 }
 
+#[cfg(feature = "serde")]
+impl serde::Serialize for Conditions {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.as_slice())
+    }
+}
+
 /// What a successful design guarantees (Theorems 1–3), in `f64`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DesignReport {
     /// Plant order n.
     pub n: usize,
@@ -156,8 +181,17 @@ pub fn lyapunov_envelope(lambda: f64, epsilon: f64, v0: f64, t: f64) -> f64 {
     decay * v0 + (epsilon / lambda) * (1.0 - decay)
 }
 
-/// A designed controller with its report.
-pub type Designed<T, M, N, P, NC> = (Controller<T, M, N, P, NC>, DesignReport);
+/// A designed first-order controller (§2 ARC, §3 DCARC) with what it guarantees.
+#[derive(Debug, Clone)]
+pub struct FirstOrderDesign<T: Real, M, P: Dim>
+where
+    DefaultAllocator: Allocator<P>,
+{
+    /// The controller: plant order `n = 1`, no compensator.
+    pub controller: Controller<T, M, U1, P, U0>,
+    /// The conditions checked and the bounds of Theorems 1/2.
+    pub report: DesignReport,
+}
 
 /// Inputs of the first-order design (§2 ARC, §3 DCARC).
 #[derive(Debug, Clone, PartialEq)]
@@ -183,6 +217,7 @@ pub(crate) fn validate_gains<T: Real>(
 ) -> Result<(), DesignError> {
     if !(g.k.is_finite() && g.k > T::zero()) {
         return Err(DesignError::InvalidValue {
+            param: Param::K,
             name: "k",
             index: None,
             value: to_f64(g.k),
@@ -191,6 +226,7 @@ pub(crate) fn validate_gains<T: Real>(
     }
     if !(g.epsilon.is_finite() && g.epsilon > T::zero()) {
         return Err(DesignError::InvalidValue {
+            param: Param::Epsilon,
             name: "epsilon",
             index: None,
             value: to_f64(g.epsilon),
@@ -200,6 +236,7 @@ pub(crate) fn validate_gains<T: Real>(
     if let HBound::Given(h) = g.h_bound {
         if !(h.is_finite() && h >= T::zero()) {
             return Err(DesignError::InvalidValue {
+                param: Param::HGiven,
                 name: "h",
                 index: None,
                 value: to_f64(h),
@@ -210,6 +247,7 @@ pub(crate) fn validate_gains<T: Real>(
     if let Some(k_s1) = g.k_s1 {
         if !k_s1.is_finite() {
             return Err(DesignError::InvalidValue {
+                param: Param::KS1,
                 name: "k_s1",
                 index: None,
                 value: to_f64(k_s1),
@@ -217,8 +255,8 @@ pub(crate) fn validate_gains<T: Real>(
             });
         }
     }
-    conds.check_ge("k > 0", to_f64(g.k), 0.0, true);
-    conds.check_ge("epsilon > 0", to_f64(g.epsilon), 0.0, true);
+    conds.check_ge(Param::K, "k > 0", to_f64(g.k), 0.0, true);
+    conds.check_ge(Param::Epsilon, "epsilon > 0", to_f64(g.epsilon), 0.0, true);
     Ok(())
 }
 
@@ -230,8 +268,9 @@ pub(crate) fn resolve_k_s1<T: Real>(
     conds: &mut Conditions,
 ) -> Result<T, DesignError> {
     let k_s1 = g.k_s1.unwrap_or(required);
-    if !conds.check_ge(name, to_f64(k_s1), to_f64(required), false) {
+    if !conds.check_ge(Param::KS1, name, to_f64(k_s1), to_f64(required), false) {
         return Err(DesignError::Condition {
+            param: Param::KS1,
             name,
             lhs: to_f64(k_s1),
             rhs: to_f64(required),
@@ -243,35 +282,22 @@ pub(crate) fn resolve_k_s1<T: Real>(
 /// Designs the first-order ARC (§2, eqs. (6)–(8)) or DCARC (§3, eqs.
 /// (11)–(12)) controller for `ẋ = φ(x)ᵀθ + Δ + u`.
 ///
-/// `n` and `n_c` are the dimension values (`U1`/`Const<0>` or `Dyn(1)`/`Dyn(0)`);
-/// anything else is refused. Checks `k > 0`, `ε > 0`, `Γ ≥ 0`, the box, and
+/// The law is the `n = 1` case of the normal form without compensator, so
+/// the controller's dimensions are `U1` and `U0`; the number of parameters
+/// `P` is the box's ([`crate::FirstOrderController`] for `Const` sizes;
+/// [`Controller::into_dyn`] gives the all-`Dyn` controller).
+/// Checks `k > 0`, `ε > 0`, `Γ ≥ 0`, the box, and
 /// condition (12) `k_s1 ≥ k + δ_φ` for a constant δ_φ (for the on-line
 /// options the term `δ_φ(x,t)` is added to `k_s1` at every step, so (12)
 /// holds by construction). The report carries Theorem 1/2's λ_V = 2k and
 /// final bound `|z(∞)| ≤ √(ε/k)`.
-pub fn first_order<T: Real, M: Model<T>, N: Dim, P: Dim, NC: Dim>(
+pub fn first_order<T: Real, M: Model<T>, P: Dim>(
     model: M,
     spec: FirstOrderSpec<T, P>,
-    n: N,
-    n_c: NC,
-) -> Result<Designed<T, M, N, P, NC>, DesignError>
+) -> Result<FirstOrderDesign<T, M, P>, DesignError>
 where
-    DefaultAllocator: LawDims<N, P, NC>,
+    DefaultAllocator: Allocator<P>,
 {
-    if n.value() != 1 {
-        return Err(DesignError::Dimension {
-            name: "plant order n (first-order design)",
-            expected: 1,
-            found: n.value(),
-        });
-    }
-    if n_c.value() != 0 {
-        return Err(DesignError::Dimension {
-            name: "compensator order n_c (first-order design)",
-            expected: 0,
-            found: n_c.value(),
-        });
-    }
     let p = spec.theta_box.len();
     if model.num_params() != p {
         return Err(DesignError::Dimension {
@@ -296,6 +322,7 @@ where
             DeltaPhi::Constant(d) => {
                 if !(d.is_finite() && d >= T::zero()) {
                     return Err(DesignError::InvalidValue {
+                        param: Param::DeltaPhi,
                         name: "delta_phi",
                         index: None,
                         value: to_f64(d),
@@ -331,7 +358,27 @@ where
         e1_per_sqrt_vs: core::f64::consts::SQRT_2,
         conditions: conds,
     };
-    let params = LawParams {
+    let params = first_order_params::<T, U1, P, U0>(spec, g, k_s1, delta_phi, U1, U0);
+    Ok(FirstOrderDesign {
+        controller: Controller::<T, M, U1, P, U0> { model, params },
+        report,
+    })
+}
+
+/// The law's parameters for `n = 1` without compensator (`n`, `n_c` are
+/// `U1`, `U0`; generic so that the allocator bounds resolve in one place).
+fn first_order_params<T: Real, N: Dim, P: Dim, NC: Dim>(
+    spec: FirstOrderSpec<T, P>,
+    g: Gains<T>,
+    k_s1: T,
+    delta_phi: Option<DeltaPhi<T>>,
+    n: N,
+    n_c: NC,
+) -> LawParams<T, N, P, NC>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+{
+    LawParams {
         source: spec.source,
         theta_box: spec.theta_box,
         gamma: spec.gamma,
@@ -348,8 +395,7 @@ where
         projection: true,
         u_limits: None,
         fault_input: FaultInput::HoldLast,
-    };
-    Ok((Controller { model, params }, report))
+    }
 }
 
 /// Inputs of the normal-form design (§4, eqs. (22)–(38)).
@@ -429,14 +475,26 @@ where
     }
 }
 
-/// A designed normal-form controller with its report and error system.
-pub type NormalFormDesign<T, M, N, P, NC, NX> =
-    (Controller<T, M, N, P, NC>, DesignReport, XiSystem<T, NX>);
+/// A designed normal-form controller (§4) with what it guarantees and its
+/// error system.
+#[derive(Debug, Clone)]
+pub struct NormalFormDesign<T: Real, M, N: Dim, P: Dim, NC: Dim, NX: Dim>
+where
+    DefaultAllocator: LawDims<N, P, NC> + Allocator<NX, NX> + Allocator<NX>,
+{
+    /// The controller (law (33)).
+    pub controller: Controller<T, M, N, P, NC>,
+    /// The conditions checked and the bounds of Theorem 3.
+    pub report: DesignReport,
+    /// The error system of (28)–(30): `A_ξ`, `B_ξ`, `P_ξ`, and the constants of (32).
+    pub xi: XiSystem<T, NX>,
+}
 
-fn check_finite<T: Real>(name: &'static str, v: &[T]) -> Result<(), DesignError> {
+fn check_finite<T: Real>(param: Param, name: &'static str, v: &[T]) -> Result<(), DesignError> {
     for (i, &x) in v.iter().enumerate() {
         if !x.is_finite() {
             return Err(DesignError::InvalidValue {
+                param,
                 name,
                 index: Some(i),
                 value: to_f64(x),
@@ -566,14 +624,16 @@ where
             found: spec.delta_phi.len(),
         });
     }
-    check_finite("l_bar", spec.l_bar)?;
-    check_finite("compensator A_c", spec.compensator.a.as_slice())?;
-    check_finite("compensator B_c", spec.compensator.b.as_slice())?;
-    check_finite("compensator C_c", spec.compensator.c.as_slice())?;
+    check_finite(Param::LBar, "l_bar", spec.l_bar)?;
+    let comp_param = Param::Compensator;
+    check_finite(comp_param, "compensator A_c", spec.compensator.a.as_slice())?;
+    check_finite(comp_param, "compensator B_c", spec.compensator.b.as_slice())?;
+    check_finite(comp_param, "compensator C_c", spec.compensator.c.as_slice())?;
     if dphi_needed {
         for (i, &d) in spec.delta_phi.iter().enumerate() {
             if !(d.is_finite() && d >= T::zero()) {
                 return Err(DesignError::InvalidValue {
+                    param: Param::DeltaPhi,
                     name: "delta_phi",
                     index: Some(i),
                     value: to_f64(d),
@@ -592,7 +652,7 @@ where
     let q_xi = spec
         .q_xi
         .unwrap_or_else(|| OMatrix::<T, NX, NX>::identity_generic(nx_dim, nx_dim));
-    check_finite("q_xi", q_xi.as_slice())?;
+    check_finite(Param::QXi, "q_xi", q_xi.as_slice())?;
     let (p_xi, residual, lambda_min_p, lambda_max_p, lambda_min_q) = if nx == 0 {
         (
             OMatrix::<T, NX, NX>::zeros_generic(nx_dim, nx_dim),
@@ -604,6 +664,7 @@ where
     } else {
         let (lq_min, _) = crate::lyapunov::symmetric_extreme_eigenvalues(&q_xi);
         if !conds.check_ge(
+            Param::QXi,
             "Q_xi symmetric positive definite: lambda_min(Q_xi) > 0",
             to_f64(lq_min),
             0.0,
@@ -632,17 +693,20 @@ where
             },
         })?;
         conds.check_ge(
+            Param::LBar,
             "A_xi Hurwitz (29): Lyapunov equation (30) solvable with P_xi > 0",
             1.0,
             0.0,
             true,
         );
         conds.check_lt(
+            Param::LBar,
             "(30) relative Lyapunov residual < 1e-8 (f64) / 1e-3 (f32)",
             to_f64(sol.residual),
             residual_limit::<T>(),
         );
         conds.check_ge(
+            Param::LBar,
             "P_xi symmetric positive definite: lambda_min(P_xi) > 0",
             to_f64(sol.lambda_min),
             0.0,
@@ -674,8 +738,9 @@ where
         spec.k_q.unwrap_or(lambda_min_q * crate::scalar::c(0.5))
     };
     if nx > 0 {
-        conds.check_ge("(34) k_Q > 0", to_f64(k_q), 0.0, true);
+        conds.check_ge(Param::KQ, "(34) k_Q > 0", to_f64(k_q), 0.0, true);
         conds.check_lt(
+            Param::KQ,
             "(34) k_Q < lambda_min(Q_xi)",
             to_f64(k_q),
             to_f64(lambda_min_q),
@@ -775,7 +840,11 @@ where
         u_limits: None,
         fault_input: FaultInput::HoldLast,
     };
-    Ok((Controller { model, params }, report, xi_sys))
+    Ok(NormalFormDesign {
+        controller: Controller { model, params },
+        report,
+        xi: xi_sys,
+    })
 }
 
 fn residual_limit<T: Real>() -> f64 {

@@ -38,27 +38,26 @@
 //! Continuous-time use: [`Controller::evaluate`] returns `dθ̂/dt` and
 //! `dx_c/dt` for an integrator to integrate with the plant.
 
-use crate::error::DesignError;
+use crate::error::{DesignError, Param};
 use crate::model::Model;
 use crate::param::{AdaptationRate, ParamBox};
 use crate::robust::{h_value_with, robust_term_scaled, HBound, RobustForm};
 use crate::scalar::{to_f64, Real};
+#[cfg(feature = "std")]
+use nalgebra::Dyn;
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
-/// Reads one regressor entry with a load of exactly its own width.
-///
-/// The model writes φ entry by entry just before the law first reads it (the
-/// finiteness check); left to itself, the compiler may merge two adjacent
-/// reads into one 16-byte load, which cannot be forwarded from two 8-byte
-/// stores still in the store buffer (a store-to-load-forwarding stall).
-/// Whether it did depended on the code around the inlined step: the same
-/// n = 2 on-line step took 39 ns in one benchmark harness and 59 ns in
-/// another. A volatile read is never merged; the later reads are far enough
-/// from the stores not to need it.
-#[inline(always)]
-fn load<T: Copy>(v: &T) -> T {
-    // SAFETY: `v` is a valid, aligned, initialised reference.
-    unsafe { core::ptr::read_volatile(v) }
+#[cfg(feature = "std")]
+/// A copy of `x` as a dynamically sized vector (outside any generic
+/// allocator bounds, which would otherwise capture the inference).
+fn dyn_vector<T: Real>(x: &[T]) -> OVector<T, Dyn> {
+    OVector::<T, Dyn>::from_column_slice(x)
+}
+
+#[cfg(feature = "std")]
+/// A copy of the column-major `x` as a dynamically sized `rows × cols` matrix.
+fn dyn_matrix<T: Real>(rows: usize, cols: usize, x: &[T]) -> OMatrix<T, Dyn, Dyn> {
+    OMatrix::<T, Dyn, Dyn>::from_column_slice(rows, cols, x)
 }
 
 /// The allocator bounds every law needs, in one name.
@@ -74,6 +73,7 @@ impl<N: Dim, P: Dim, NC: Dim> LawDims<N, P, NC> for DefaultAllocator where
 
 /// Which regressor the model compensation, `h` and τ use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum RegressorSource {
     /// DCARC: the desired regressor `φ_d(t) = φ(x_d(t))` (eqs. (11), (33)),
     /// computed on-line from the reference or read from an off-line table.
@@ -87,6 +87,7 @@ pub enum RegressorSource {
 /// Only meaningful for `n = 1` without compensator; the normal-form design
 /// takes the constant vector bound of eq. (23) instead.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum DeltaPhi<T> {
     /// Option 1, a constant: a Lipschitz bound valid on the operating region.
     /// Folded into the constant `k_s1 = k + δ_φ` at design time.
@@ -102,6 +103,7 @@ pub enum DeltaPhi<T> {
 
 /// What `u` the controller outputs when a step reports a fault.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum FaultInput<T> {
     /// Hold the last valid `u` (zero before the first valid step).
     HoldLast,
@@ -131,6 +133,7 @@ impl<T: Real> FaultInput<T> {
 
 /// A fault detected by a step. The state is left untouched.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Fault {
     /// A measured state entry is NaN or infinite.
     NonFiniteMeasurement,
@@ -148,6 +151,7 @@ pub enum Fault {
 
 /// Outcome of one step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Status {
     /// Normal step.
     Ok,
@@ -506,11 +510,49 @@ where
         c
     }
 
+    /// The same controller with dynamic dimensions (`Dyn` for `n`, `p` and
+    /// `n_c`), e.g. to keep controllers of different sizes behind one type,
+    /// as a simulator reading them from files does. Copies the parameters;
+    /// the law then performs the same floating-point operations.
+    #[cfg(feature = "std")]
+    pub fn into_dyn(self) -> Controller<T, M, Dyn, Dyn, Dyn> {
+        let p = self.params;
+        let nc = p.comp.len();
+        let comp = Compensator::<T, Dyn> {
+            a: dyn_matrix(nc, nc, p.comp.a.as_slice()),
+            b: dyn_vector(p.comp.b.as_slice()),
+            c: dyn_vector(p.comp.c.as_slice()),
+        };
+        let params = LawParams::<T, Dyn, Dyn, Dyn> {
+            source: p.source,
+            theta_box: p.theta_box.to_dyn(),
+            gamma: p.gamma.to_dyn(),
+            l: dyn_vector(p.l.as_slice()),
+            comp,
+            ca: dyn_vector(p.ca.as_slice()),
+            cb: p.cb,
+            pb_c: dyn_vector(p.pb_c.as_slice()),
+            pb_e: dyn_vector(p.pb_e.as_slice()),
+            k_s1: p.k_s1,
+            robust_scale: p.robust_scale,
+            delta_phi: p.delta_phi,
+            gains: p.gains,
+            projection: p.projection,
+            u_limits: p.u_limits,
+            fault_input: p.fault_input,
+        };
+        Controller::<T, M, Dyn, Dyn, Dyn> {
+            model: self.model,
+            params,
+        }
+    }
+
     /// Actuator limits `(u_min, u_max)`; `None` removes them.
     pub fn with_input_limits(mut self, limits: Option<(T, T)>) -> Result<Self, DesignError> {
         if let Some((lo, hi)) = limits {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
                 return Err(DesignError::Condition {
+                    param: Param::ULimits,
                     name: "input limits: u_min < u_max, both finite",
                     lhs: to_f64(lo),
                     rhs: to_f64(hi),
@@ -565,6 +607,7 @@ where
         for (i, &v) in theta_hat0.iter().enumerate() {
             if !v.is_finite() {
                 return Err(DesignError::InvalidValue {
+                    param: Param::ThetaHat0,
                     name: "theta_hat0",
                     index: Some(i),
                     value: to_f64(v),
@@ -708,9 +751,7 @@ where
 
         // Regressor: φ_d (DCARC, on-line or tabulated) or φ(x) (ARC).
         // A tabulated row is read in place: `out.phi` gets a copy for the
-        // diagnostics but is not read back (reloading a just-copied buffer
-        // with loads wider than the copy's stores stalls store-to-load
-        // forwarding; it cost up to 40 % of the cheap table step).
+        // diagnostics but is not read back (BENCHMARKS.md §1).
         let phi: &[T] = match (prm.source, input.phi_d) {
             (RegressorSource::Desired, Some(table)) => {
                 let table = &table[..p];
@@ -728,8 +769,7 @@ where
         };
         // φ_i − φ_i is 0 for a finite φ_i and NaN otherwise; one sum, one branch.
         let mut nan_if_bad = T::zero();
-        for v in phi {
-            let v = load(v);
+        for &v in phi {
             #[allow(clippy::eq_op)] // v − v is the point: NaN iff v is not finite
             {
                 nan_if_bad += v - v;

@@ -15,8 +15,9 @@
 //! sampled-data loop at 1 kHz — no simulator involved:
 //!
 //! ```
-//! use dcarc::nalgebra::{Vector2, U1, U2, Const};
-//! use dcarc::{design, Model, ParamBox, AdaptationRate, Gains, RegressorSource, DeltaPhi, StepInput};
+//! use dcarc::nalgebra::Vector2;
+//! use dcarc::{design, FirstOrderController, FirstOrderState, Model, ParamBox, AdaptationRate};
+//! use dcarc::{Gains, RegressorSource, DeltaPhi, StepInput};
 //!
 //! struct MyPlant; // φ(x) = [x², sin x]
 //! impl Model<f64> for MyPlant {
@@ -35,8 +36,22 @@
 //!     gains: Gains::new(10.0, 0.01),
 //!     delta_phi: DeltaPhi::Computed,
 //! };
-//! let (ctrl, report) = design::first_order(MyPlant, spec, U1, Const::<0>).unwrap();
+//! let design = design::first_order(MyPlant, spec).unwrap();
+//! let (ctrl, report) = (design.controller, design.report);
 //! assert!((report.predicted_final_e1 - (0.01f64 / 10.0).sqrt()).abs() < 1e-12);
+//!
+//! // One sample of the loop, as firmware would write it: u = step(x, y_d).
+//! fn sample(
+//!     ctrl: &FirstOrderController<f64, MyPlant, 2>,
+//!     state: &mut FirstOrderState<f64, 2>,
+//!     t: f64,
+//!     x: f64,
+//!     ts: f64,
+//!     out: &mut dcarc::FirstOrderOutput<f64, 2>,
+//! ) -> f64 {
+//!     let y_d = [t.sin(), t.cos()]; // y_d and its derivative
+//!     ctrl.step(state, &StepInput { t, x: &[x], y_d: &y_d, phi_d: None }, ts, out)
+//! }
 //!
 //! // True plant (unknown to the controller): θ = [0.5, 1.5], Δ = 0.1 sin t.
 //! let theta = [0.5, 1.5];
@@ -44,8 +59,7 @@
 //! let mut state = ctrl.initial_state(&[0.0, 1.0], &[x], &[0.0]).unwrap();
 //! let mut out = ctrl.new_output();
 //! for _ in 0..5000 {
-//!     let y_d = [t.sin(), t.cos()]; // y_d and its derivative
-//!     let u = ctrl.step(&mut state, &StepInput { t, x: &[x], y_d: &y_d, phi_d: None }, ts, &mut out);
+//!     let u = sample(&ctrl, &mut state, t, x, ts, &mut out);
 //!     // plant: 10 Euler sub-steps of the true dynamics under the held u
 //!     for _ in 0..10 {
 //!         x += ts / 10.0 * (theta[0] * x * x + theta[1] * x.sin() + 0.1 * t.sin() + u);
@@ -69,12 +83,19 @@
 //! - [`table`]: off-line tables of `φ_d(t)` (Remark 2 (i)).
 //! - [`pid`]: the PID baseline of the comparative study (spec §7).
 //! - [`lyapunov`]: the Lyapunov equation (30) and the Hurwitz test, `no_std`.
+//! - [`alias`]: `S…`/`D…` names for fixed and dynamic sizes
+//!   ([`SController`], [`DController`], [`FirstOrderController`], …).
+//! - [`error`]: [`DesignError`], naming the refused [`Param`].
+//!
+//! Feature `serde`: the design reports ([`DesignReport`], [`Condition`],
+//! [`Conditions`], [`BacksteppingReport`]) derive `serde::Serialize`.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 // Index loops mirror the subscripts of the equations and walk several
 // parallel arrays at once; iterator chains would hide the math.
 #![allow(clippy::needless_range_loop)]
 
+pub mod alias;
 #[cfg(feature = "std")]
 pub mod autodiff;
 pub mod backstepping;
@@ -91,15 +112,21 @@ pub mod table;
 
 pub use nalgebra;
 
+pub use alias::{
+    DBackstepping, DBacksteppingOutput, DBacksteppingState, DController, DControllerState,
+    DStepOutput, FirstOrderController, FirstOrderOutput, FirstOrderState, SBackstepping,
+    SBacksteppingOutput, SBacksteppingState, SController, SControllerState, SStepOutput,
+};
 pub use backstepping::{
-    backstepping, Backstepping, BacksteppingInput, BacksteppingOutput, BacksteppingReport,
-    BacksteppingSpec, BacksteppingState, ClosedForm, InputModel, PartialsMethod,
+    backstepping, Backstepping, BacksteppingDesign, BacksteppingInput, BacksteppingOutput,
+    BacksteppingReport, BacksteppingSpec, BacksteppingState, ClosedForm, InputModel,
+    PartialsMethod,
 };
 pub use design::{
-    first_order, normal_form, Condition, Conditions, DesignReport, FirstOrderSpec, NormalFormSpec,
-    XiSystem,
+    first_order, normal_form, Condition, Conditions, DesignReport, FirstOrderDesign,
+    FirstOrderSpec, NormalFormDesign, NormalFormSpec, XiSystem,
 };
-pub use error::DesignError;
+pub use error::{DesignError, Param};
 pub use law::{
     Compensator, Controller, ControllerState, DeltaPhi, Fault, FaultInput, Gains, LawDims,
     RegressorSource, Status, StepInput, StepOutput,

@@ -104,6 +104,7 @@ where
 
 /// Why the sign-function iteration shows that `A` is **not** Hurwitz.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum HurwitzEvidence<T> {
     /// The iteration converged to an involution `S = sign(A) ≠ −I`.
     /// `sign(A)` has eigenvalue `−1` for every eigenvalue of `A` with
@@ -138,6 +139,7 @@ pub enum HurwitzEvidence<T> {
 
 /// Failure of [`solve_lyapunov`].
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum LyapunovError<T> {
     /// `A` is not square, or `Q` does not have the shape of `A`
     /// (only possible with `Dyn` dimensions).

@@ -14,9 +14,17 @@
 //! - P1: `θ_min ≤ θ̂ ≤ θ_max`;
 //! - P2: `θ̃ᵀ(Γ⁻¹ Proj(Γ•) − •) ≤ 0` for every θ in the box (θ̃ = θ̂ − θ).
 
-use crate::error::DesignError;
+use crate::error::{DesignError, Param};
 use crate::scalar::{to_f64, Real};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OVector};
+#[cfg(feature = "std")]
+use nalgebra::{DVector, Dyn};
+
+/// A copy of `x` as a dynamically sized vector.
+#[cfg(feature = "std")]
+fn dyn_vector<T: Real>(x: &[T]) -> DVector<T> {
+    DVector::from_column_slice(x)
+}
 
 /// The known box `θ_min < θ < θ_max` of assumption A1 (eq. (2)).
 #[derive(Debug, Clone, PartialEq)]
@@ -55,6 +63,7 @@ where
         for (i, (&lo, &hi)) in theta_min.iter().zip(theta_max.iter()).enumerate() {
             if !lo.is_finite() {
                 return Err(DesignError::InvalidValue {
+                    param: Param::ThetaMin,
                     name: "theta_min",
                     index: Some(i),
                     value: to_f64(lo),
@@ -63,6 +72,7 @@ where
             }
             if !hi.is_finite() {
                 return Err(DesignError::InvalidValue {
+                    param: Param::ThetaMax,
                     name: "theta_max",
                     index: Some(i),
                     value: to_f64(hi),
@@ -71,6 +81,7 @@ where
             }
             if lo >= hi {
                 return Err(DesignError::Condition {
+                    param: Param::ThetaMax,
                     name: "A1: theta_min < theta_max (element-wise)",
                     lhs: to_f64(lo),
                     rhs: to_f64(hi),
@@ -111,11 +122,6 @@ where
         self.theta_m[i]
     }
 
-    /// Width vector θ_M (allocates for dynamic sizes: design time only).
-    pub fn theta_m_vector(&self) -> OVector<T, P> {
-        self.theta_m.clone()
-    }
-
     /// `θ̄_i = max(|θ_min,i|, |θ_max,i|)`, the largest magnitude of θ_i in the box.
     #[inline]
     pub fn theta_bar(&self, i: usize) -> T {
@@ -135,12 +141,14 @@ where
                 .all(|(i, &x)| x >= self.theta_min[i] && x <= self.theta_max[i])
     }
 
-    /// `true` if `θ_min < v < θ_max` element-wise (open box of assumption A1).
-    pub fn contains_strictly(&self, v: &[T]) -> bool {
-        v.len() == self.len()
-            && v.iter()
-                .enumerate()
-                .all(|(i, &x)| x > self.theta_min[i] && x < self.theta_max[i])
+    /// The same box with a dynamic dimension (already validated: no check).
+    #[cfg(feature = "std")]
+    pub(crate) fn to_dyn(&self) -> ParamBox<T, Dyn> {
+        ParamBox::<T, Dyn> {
+            theta_min: dyn_vector(self.theta_min.as_slice()),
+            theta_max: dyn_vector(self.theta_max.as_slice()),
+            theta_m: dyn_vector(self.theta_m.as_slice()),
+        }
     }
 
     /// Clamps `v` into the box in place (the Euclidean projection onto the box).
@@ -203,6 +211,7 @@ where
         for (i, &g) in gamma.iter().enumerate() {
             if !g.is_finite() || g < T::zero() {
                 return Err(DesignError::InvalidValue {
+                    param: Param::Gamma,
                     name: "gamma",
                     index: Some(i),
                     value: to_f64(g),
@@ -211,6 +220,14 @@ where
             }
         }
         Ok(Self { gamma })
+    }
+
+    /// The same Γ with a dynamic dimension.
+    #[cfg(feature = "std")]
+    pub(crate) fn to_dyn(&self) -> AdaptationRate<T, Dyn> {
+        AdaptationRate::<T, Dyn> {
+            gamma: dyn_vector(self.gamma.as_slice()),
+        }
     }
 
     /// Diagonal entries Γ_i.

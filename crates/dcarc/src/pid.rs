@@ -33,8 +33,8 @@
 //! `T_t = √(T_i T_d)` with `T_i = k_p/k_i` (Åström & Hägglund), or `T_t = T_i`
 //! when `k_d = 0`.
 
-use crate::error::DesignError;
-use crate::law::{Fault, FaultInput, Status};
+use crate::error::{DesignError, Param};
+use crate::law::{Fault, FaultInput, Status, StepInput};
 use crate::scalar::{c, to_f64, Real};
 
 /// PID gains and options.
@@ -60,6 +60,7 @@ impl<T: Real> PidGains<T> {
     pub fn pole_placement(n: usize, omega: T) -> Result<Self, DesignError> {
         if !(omega.is_finite() && omega > T::zero()) {
             return Err(DesignError::InvalidValue {
+                param: Param::PidOmega,
                 name: "omega",
                 index: None,
                 value: to_f64(omega),
@@ -142,20 +143,26 @@ pub struct Pid<T> {
 impl<T: Real> Pid<T> {
     /// Validates the gains: finite, non-negative gains; `T_f, T_t > 0`; `u_min < u_max`.
     pub fn new(gains: PidGains<T>) -> Result<Self, DesignError> {
-        for (name, v) in [("kp", gains.kp), ("ki", gains.ki), ("kd", gains.kd)] {
+        for (param, v) in [
+            (Param::PidKp, gains.kp),
+            (Param::PidKi, gains.ki),
+            (Param::PidKd, gains.kd),
+        ] {
             if !(v.is_finite() && v >= T::zero()) {
                 return Err(DesignError::InvalidValue {
-                    name,
+                    param,
+                    name: param.name(),
                     index: None,
                     value: to_f64(v),
                     rule: "must be finite and >= 0",
                 });
             }
         }
-        for (name, v) in [("t_f", gains.t_f), ("t_t", gains.t_t)] {
+        for (param, v) in [(Param::PidTF, gains.t_f), (Param::PidTT, gains.t_t)] {
             if !(v.is_finite() && v > T::zero()) {
                 return Err(DesignError::InvalidValue {
-                    name,
+                    param,
+                    name: param.name(),
                     index: None,
                     value: to_f64(v),
                     rule: "must be finite and > 0",
@@ -165,6 +172,7 @@ impl<T: Real> Pid<T> {
         if let Some((lo, hi)) = gains.u_limits {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
                 return Err(DesignError::Condition {
+                    param: Param::ULimits,
                     name: "input limits: u_min < u_max, both finite",
                     lhs: to_f64(lo),
                     rhs: to_f64(hi),
@@ -198,27 +206,43 @@ impl<T: Real> Pid<T> {
         }
     }
 
-    /// Evaluates the PID at the current state (continuous-time derivatives in the output).
-    pub fn evaluate(&self, state: &PidState<T>, y: T, y_d: T) -> PidOutput<T> {
+    /// A zeroed output buffer (the counterpart of [`crate::Controller::new_output`]).
+    pub fn new_output(&self) -> PidOutput<T> {
         let z = T::zero();
+        PidOutput {
+            u: z,
+            u_unsat: z,
+            p: z,
+            i: z,
+            d: z,
+            e: z,
+            integral_dot: z,
+            x_f_dot: z,
+            status: Status::Ok,
+        }
+    }
+
+    /// Evaluates the PID at the current state into `out`, with the
+    /// continuous-time derivatives `dI/dt` and `dx_f/dt`; the same step shape
+    /// as [`crate::Controller::evaluate`]. Reads the measured output
+    /// `y = input.x[0]` and the reference `y_d = input.y_d[0]` (`t` and
+    /// `phi_d` are not used).
+    ///
+    /// A non-finite `y` or `y_d`, or an empty `x` or `y_d`, gives
+    /// `out.status = Status::Fault(..)`, `out.u` from the [`FaultInput`]
+    /// policy and zero terms.
+    pub fn evaluate(&self, state: &PidState<T>, input: &StepInput<'_, T>, out: &mut PidOutput<T>) {
+        let (y, y_d) = match (input.x.first(), input.y_d.first()) {
+            (Some(&y), Some(&y_d)) => (y, y_d),
+            _ => return self.fault(state, out, Fault::BadInputLength),
+        };
         if !y.is_finite() || !y_d.is_finite() {
-            let u = self.fault_input.output(state.last_u, self.gains.u_limits);
             let f = if y.is_finite() {
                 Fault::NonFiniteReference
             } else {
                 Fault::NonFiniteMeasurement
             };
-            return PidOutput {
-                u,
-                u_unsat: z,
-                p: z,
-                i: z,
-                d: z,
-                e: z,
-                integral_dot: z,
-                x_f_dot: z,
-                status: Status::Fault(f),
-            };
+            return self.fault(state, out, f);
         }
         let g = &self.gains;
         let e = y_d - y;
@@ -234,7 +258,7 @@ impl<T: Real> Pid<T> {
         };
         // Back-calculation: bleed the integrator by (u − ū)/T_t while saturated.
         let integral_dot = g.ki * e + (u - u_unsat) / g.t_t;
-        PidOutput {
+        *out = PidOutput {
             u,
             u_unsat,
             p,
@@ -244,7 +268,16 @@ impl<T: Real> Pid<T> {
             integral_dot,
             x_f_dot: ydot_f,
             status,
-        }
+        };
+    }
+
+    #[cold]
+    fn fault(&self, state: &PidState<T>, out: &mut PidOutput<T>, f: Fault) {
+        *out = PidOutput {
+            u: self.fault_input.output(state.last_u, self.gains.u_limits),
+            status: Status::Fault(f),
+            ..self.new_output()
+        };
     }
 
     /// Discrete update after [`Self::evaluate`]: `I ← I + T_s dI/dt`, and the
@@ -261,10 +294,18 @@ impl<T: Real> Pid<T> {
         state.last_u = out.u;
     }
 
-    /// One sampled-data step.
-    pub fn step(&self, state: &mut PidState<T>, y: T, y_d: T, ts: T) -> PidOutput<T> {
-        let out = self.evaluate(state, y, y_d);
-        self.advance(state, &out, ts);
-        out
+    /// One sampled-data step: [`Self::evaluate`] into `out`, then
+    /// [`Self::advance`]. Returns `out.u`; the same step shape as
+    /// [`crate::Controller::step`].
+    pub fn step(
+        &self,
+        state: &mut PidState<T>,
+        input: &StepInput<'_, T>,
+        ts: T,
+        out: &mut PidOutput<T>,
+    ) -> T {
+        self.evaluate(state, input, out);
+        self.advance(state, out, ts);
+        out.u
     }
 }

@@ -18,6 +18,7 @@ pub const TANH_KAPPA: f64 = 0.2785;
 
 /// Which smooth function of `s` realises `u_s2`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum RobustForm {
     /// `u_s2 = −h·tanh(κ h s / ε)`, κ = 0.2785 — eq. (15). Bounded by `h`.
     Tanh,
@@ -30,6 +31,7 @@ pub enum RobustForm {
 
 /// How the robust gain `h` is obtained.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum HBound<T> {
     /// `h = Σ_i |φ_i| θ_M,i + δ` — the tighter valid choice (spec §2); default.
     Elementwise,

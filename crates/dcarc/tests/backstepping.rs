@@ -16,6 +16,7 @@ use dcarc::{
     AdaptationRate, Compensator, DesignError, Fault, Gains, HBound, Model, ParamBox, Real,
     RegressorSource, RobustForm, Status,
 };
+use dcarc::{BacksteppingDesign, Param};
 
 // ---------------------------------------------------------------------------
 // Hand-computed step, n = 1, n_c = 0 (static dimensions).
@@ -93,7 +94,11 @@ fn tiny_spec_f64(k_su: Option<f64>) -> BacksteppingSpec<'static, f64, U2, Const<
 
 #[test]
 fn hand_computed_first_order_step() {
-    let (ctrl, r, _) = backstepping(Tiny, tiny_spec_f64(Some(3.0)), U1, Const::<0>).unwrap();
+    let BacksteppingDesign {
+        controller: ctrl,
+        report: r,
+        ..
+    } = backstepping(Tiny, tiny_spec_f64(Some(3.0)), U1, Const::<0>).unwrap();
     // α layer (34) with δ_φ = 0: k_s1 ≥ k = 1; given 2.
     assert!((r.alpha_layer.k_s1 - 2.0).abs() < 1e-15);
     // |∂α_s/∂ξ| = |−k_s1 − h²/(4ε)| = |−2 − 9/2| = 6.5 (quadratic, constant h)
@@ -160,7 +165,9 @@ fn hand_computed_first_order_step() {
 
 #[test]
 fn faults_hold_last_v_and_leave_state_untouched() {
-    let (ctrl, _, _) = backstepping(Tiny, tiny_spec_f64(Some(3.0)), U1, Const::<0>).unwrap();
+    let BacksteppingDesign {
+        controller: ctrl, ..
+    } = backstepping(Tiny, tiny_spec_f64(Some(3.0)), U1, Const::<0>).unwrap();
     let mut st = ctrl.initial_state(&[0.2, -0.4], &[0.5], &[0.1]).unwrap();
     let mut out = ctrl.new_output();
     let good = BacksteppingInput {
@@ -223,7 +230,12 @@ fn refusals_name_the_condition_with_both_numbers() {
     spec.delta_phi_u3 = 7.5;
     spec.delta_phi_u4 = 1.0;
     match backstepping(Tiny, spec.clone(), U1, Const::<0>) {
-        Err(DesignError::Condition { name, lhs, rhs }) => {
+        Err(DesignError::Condition {
+            param: Param::KSu,
+            name,
+            lhs,
+            rhs,
+        }) => {
             assert!(name.starts_with("(55) k_su"), "{name}");
             assert_eq!(lhs, 3.0);
             assert!((rhs - 100.0).abs() < 1e-9, "rhs = {rhs}");
@@ -232,7 +244,8 @@ fn refusals_name_the_condition_with_both_numbers() {
     }
     // The minimal k_su passes and is reported.
     spec.k_su = None;
-    let (_, r, _) = backstepping(Tiny, spec.clone(), U1, Const::<0>).unwrap();
+    let BacksteppingDesign { report: r, .. } =
+        backstepping(Tiny, spec.clone(), U1, Const::<0>).unwrap();
     assert!((r.k_su - 100.0).abs() < 1e-9);
 
     // d_3 must be < k.
@@ -240,7 +253,7 @@ fn refusals_name_the_condition_with_both_numbers() {
     s2.d_3 = Some(1.0);
     assert!(matches!(
         backstepping(Tiny, s2, U1, Const::<0>),
-        Err(DesignError::Condition { name: "(55) d_3 < k", lhs, rhs }) if lhs == 1.0 && rhs == 1.0
+        Err(DesignError::Condition { param: Param::D3, name: "(55) d_3 < k", lhs, rhs }) if lhs == 1.0 && rhs == 1.0
     ));
     // Closed form needs a constant h.
     let mut s3 = spec.clone();
@@ -258,7 +271,7 @@ fn refusals_name_the_condition_with_both_numbers() {
         })
     ));
     s3.alpha_s_xi_bound = Some(8.0);
-    let (_, r, _) = backstepping_ad(Tiny, s3, U1, Const::<0>).unwrap();
+    let BacksteppingDesign { report: r, .. } = backstepping_ad(Tiny, s3, U1, Const::<0>).unwrap();
     assert_eq!(r.partials, PartialsMethod::AutoDiff);
     // ARC source is not the §5 law.
     let mut s4 = spec;
@@ -270,8 +283,12 @@ fn refusals_name_the_condition_with_both_numbers() {
 fn f32_and_f64_agree_on_a_step() {
     let mut s32 = tiny_spec::<f32>(Some(3.0));
     s32.alpha.delta_phi = &[0.0];
-    let (c32, _, _) = backstepping(Tiny, s32, U1, Const::<0>).unwrap();
-    let (c64, _, _) = backstepping(Tiny, tiny_spec_f64(Some(3.0)), U1, Const::<0>).unwrap();
+    let BacksteppingDesign {
+        controller: c32, ..
+    } = backstepping(Tiny, s32, U1, Const::<0>).unwrap();
+    let BacksteppingDesign {
+        controller: c64, ..
+    } = backstepping(Tiny, tiny_spec_f64(Some(3.0)), U1, Const::<0>).unwrap();
     let mut st32 = c32.initial_state(&[0.2, -0.4], &[0.5], &[0.1]).unwrap();
     let mut st64 = c64.initial_state(&[0.2, -0.4], &[0.5], &[0.1]).unwrap();
     let (mut o32, mut o64) = (c32.new_output(), c64.new_output());
@@ -306,7 +323,9 @@ fn f32_and_f64_agree_on_a_step() {
     // The AD path in f32 too.
     let mut s = tiny_spec::<f32>(Some(3.0));
     s.alpha.delta_phi = &[0.0];
-    let (a32, _, _) = backstepping_ad(Tiny, s, U1, Const::<0>).unwrap();
+    let BacksteppingDesign {
+        controller: a32, ..
+    } = backstepping_ad(Tiny, s, U1, Const::<0>).unwrap();
     let st = a32.initial_state(&[0.2, -0.4], &[0.5], &[0.1]).unwrap();
     let mut o = a32.new_output();
     let inp = BacksteppingInput {
@@ -673,8 +692,9 @@ fn random_cfg(rng: &mut Rng, trial: usize, with_delta: bool) -> Cfg {
     // |α_s2| ≤ s|ξ| with s = h²/(4ε) or κh²/ε.
     let mut pre = cfg.clone();
     pre.k_su = Some(1e12);
-    let (ctrl, _, _) =
-        backstepping(Motor { ..cfg.model }, pre.spec(), Dyn(2), Dyn(1 + cfg.nc())).unwrap();
+    let BacksteppingDesign {
+        controller: ctrl, ..
+    } = backstepping(Motor { ..cfg.model }, pre.spec(), Dyn(2), Dyn(1 + cfg.nc())).unwrap();
     let cf: &ClosedForm<f64, Dyn, Dyn> = ctrl.partials();
     let s = match cfg.robust {
         RobustForm::Quadratic => h * h / (4.0 * cfg.eps),
@@ -739,7 +759,9 @@ fn alpha_dot_and_corrected_z_u_equation_match_the_trajectory() {
         ref_w: 1.3,
     };
     cfg.k_su = Some(5.0);
-    let (ctrl, _, _) = backstepping_ad(cfg.model, cfg.spec(), Dyn(2), Dyn(2)).unwrap();
+    let BacksteppingDesign {
+        controller: ctrl, ..
+    } = backstepping_ad(cfg.model, cfg.spec(), Dyn(2), Dyn(2)).unwrap();
     // Central differences with a 5e-5 step: the residual is O(dt²) truncation
     // (halving dt divides it by 4), here ~3e-6 relative.
     let dt = 5e-5;
@@ -818,8 +840,10 @@ fn ad_partials_equal_closed_form_for_constant_gains() {
         cfg.k_i = k_i;
         cfg.robust = robust;
         cfg.k_su = None;
-        let (cf, _, _) = backstepping(cfg.model, cfg.spec(), Dyn(2), Dyn(1 + cfg.nc())).unwrap();
-        let (ad, _, _) = backstepping_ad(cfg.model, cfg.spec(), Dyn(2), Dyn(1 + cfg.nc())).unwrap();
+        let BacksteppingDesign { controller: cf, .. } =
+            backstepping(cfg.model, cfg.spec(), Dyn(2), Dyn(1 + cfg.nc())).unwrap();
+        let BacksteppingDesign { controller: ad, .. } =
+            backstepping_ad(cfg.model, cfg.spec(), Dyn(2), Dyn(1 + cfg.nc())).unwrap();
         // Hand formula for n = 2, n_c = 0 (A_ξ = −l_1, P_ξ = 1/(2l_1)):
         // α_s1 = −k_s1ξ − l_1e_2 − e_1/(2l_1), e_2 = ξ − l_1e_1
         // ⇒ ∂α_s1/∂ξ = −k_s1 − l_1, ∂α_s1/∂e_1 = l_1² − 1/(2l_1).
@@ -882,7 +906,8 @@ fn ad_partials_match_central_differences_for_state_and_time_dependent_h() {
     cfg.h_bound = HBound::Elementwise;
     cfg.alpha_s_xi_bound = Some(100.0);
     cfg.k_su = Some(1e6);
-    let (ad, _, _) = backstepping_ad(cfg.model, cfg.spec(), Dyn(2), Dyn(2)).unwrap();
+    let BacksteppingDesign { controller: ad, .. } =
+        backstepping_ad(cfg.model, cfg.spec(), Dyn(2), Dyn(2)).unwrap();
     let ki = cfg.k_i.unwrap();
     let l1 = cfg.l_bar[0];
     let mut out = ad.new_output();
@@ -980,7 +1005,11 @@ fn theorem4_part_a_along_random_closed_loops() {
             yd[1] + rng.uniform(-0.3, 0.3),
         ];
         if trial.is_multiple_of(2) {
-            let (ctrl, r, xs) = backstepping(cfg.model, cfg.spec(), Dyn(2), nx).unwrap();
+            let BacksteppingDesign {
+                controller: ctrl,
+                report: r,
+                xi: xs,
+            } = backstepping(cfg.model, cfg.spec(), Dyn(2), nx).unwrap();
             assert!(r.conditions.all_hold() && r.k_su >= r.k_su_required);
             let u0 = alpha_at(&ctrl, &cfg, &x0, &th0) + rng.uniform(-0.3, 0.3);
             let mut s0 = vec![x0[0], x0[1], u0];
@@ -995,14 +1024,19 @@ fn theorem4_part_a_along_random_closed_loops() {
             };
             let mut pre = cfg.clone();
             pre.k_su = Some(1e12);
-            let (p, _, _) = backstepping(cfg.model, pre.spec(), Dyn(2), nx).unwrap();
+            let BacksteppingDesign { controller: p, .. } =
+                backstepping(cfg.model, pre.spec(), Dyn(2), nx).unwrap();
             let s = match cfg.robust {
                 RobustForm::Quadratic => h_max * h_max / (4.0 * cfg.eps),
                 _ => 0.2785 * h_max * h_max / cfg.eps,
             };
             cfg.alpha_s_xi_bound = Some(p.partials().d_xi_s1.abs() + s);
             cfg.h_bound = HBound::Elementwise;
-            let (ctrl, r, xs) = backstepping_ad(cfg.model, cfg.spec(), Dyn(2), nx).unwrap();
+            let BacksteppingDesign {
+                controller: ctrl,
+                report: r,
+                xi: xs,
+            } = backstepping_ad(cfg.model, cfg.spec(), Dyn(2), nx).unwrap();
             let u0 = alpha_at(&ctrl, &cfg, &x0, &th0) + rng.uniform(-0.3, 0.3);
             let mut s0 = vec![x0[0], x0[1], u0];
             s0.extend(&th0);
@@ -1042,7 +1076,11 @@ fn theorem4_part_b_tracking_error_converges_without_disturbances() {
     let mut rng = Rng(7);
     for trial in 0..2 {
         let cfg = random_cfg(&mut rng, trial, false);
-        let (ctrl, r, _) = backstepping(cfg.model, cfg.spec(), Dyn(2), Dyn(1 + cfg.nc())).unwrap();
+        let BacksteppingDesign {
+            controller: ctrl,
+            report: r,
+            ..
+        } = backstepping(cfg.model, cfg.spec(), Dyn(2), Dyn(1 + cfg.nc())).unwrap();
         let yd = cfg.reference(0.0);
         let th0: Vec<f64> = (0..3).map(|i| 0.5 * (cfg.lo[i] + cfg.hi[i])).collect();
         let x0 = [yd[0] + 0.3, yd[1] - 0.2];

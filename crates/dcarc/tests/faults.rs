@@ -9,6 +9,7 @@
 
 use dcarc::design::{normal_form, NormalFormSpec};
 use dcarc::nalgebra::{Matrix1, Matrix2, Vector1, Vector2, U1, U2};
+use dcarc::NormalFormDesign;
 use dcarc::{
     AdaptationRate, Compensator, Controller, ControllerState, Fault, FaultInput, Gains, HBound,
     Model, ParamBox, RegressorSource, RobustForm, Status, StepInput,
@@ -61,7 +62,11 @@ fn controller_with(k_i: Option<f64>) -> (Ctrl, f64) {
             c: Vector1::new(0.0),
         },
     };
-    let (c, report, _) = normal_form(
+    let NormalFormDesign {
+        controller: c,
+        report,
+        ..
+    } = normal_form(
         Axis,
         NormalFormSpec {
             source: RegressorSource::Desired,

@@ -10,6 +10,7 @@ use dcarc::{
     design, AdaptationRate, Compensator, DeltaPhi, Gains, HBound, Model, ParamBox, RegressorSource,
     RobustForm, StepInput,
 };
+use dcarc::{FirstOrderDesign, NormalFormDesign};
 
 fn comp(a: DMatrix<f64>, b: DVector<f64>, c: DVector<f64>) -> Compensator<f64, Dyn> {
     Compensator { a, b, c }
@@ -144,7 +145,11 @@ macro_rules! spec {
 
 #[test]
 fn hand_computed_second_order_step() {
-    let (c, r, xs) = normal_form(Axis, spec!(Some(5.0), None, &[3.0]), U2, U2).unwrap();
+    let NormalFormDesign {
+        controller: c,
+        report: r,
+        xi: xs,
+    } = normal_form(Axis, spec!(Some(5.0), None, &[3.0]), U2, U2).unwrap();
     // A_ξ = [[0, 1], [−2, −3]] (eigenvalues −1, −2). With Q = I the closed form for
     // A = [[0,1],[−a0,−a1]] is P = [[(a0²+a0+a1²)/(2a0a1), 1/(2a0)], [1/(2a0), (1+a0)/(2a0a1)]]
     // = [[15/12, 1/4], [1/4, 3/12]].
@@ -199,7 +204,8 @@ fn hand_computed_second_order_step() {
 
 #[test]
 fn initial_compensator_state_makes_xi_zero() {
-    let (c, _, _) = normal_form(Axis, spec!(None, None, &[3.0]), U2, U2).unwrap();
+    let NormalFormDesign { controller: c, .. } =
+        normal_form(Axis, spec!(None, None, &[3.0]), U2, U2).unwrap();
     let (x0, yd0) = ([0.7, -0.4], [0.2, 1.0, 0.0]);
     let st = c.initial_state(&[0.0, 0.0], &x0, &yd0[..2]).unwrap();
     let mut out = c.new_output();
@@ -293,7 +299,10 @@ fn first_order_law_is_the_n1_nc0_normal_form() {
                 gains,
                 delta_phi: DeltaPhi::Constant(1.5),
             };
-            let (a, ra) = design::first_order(First, fo, U1, Const::<0>).unwrap();
+            let FirstOrderDesign {
+                controller: a,
+                report: ra,
+            } = design::first_order(First, fo).unwrap();
             let nf = NormalFormSpec {
                 source,
                 theta_box: bx.clone(),
@@ -305,7 +314,11 @@ fn first_order_law_is_the_n1_nc0_normal_form() {
                 k_q: None,
                 delta_phi: &[1.5],
             };
-            let (b, rb, _) = normal_form(First, nf, U1, Const::<0>).unwrap();
+            let NormalFormDesign {
+                controller: b,
+                report: rb,
+                ..
+            } = normal_form(First, nf, U1, Const::<0>).unwrap();
             assert_eq!(ra.k_s1, rb.k_s1);
             assert_eq!(ra.lambda_v, rb.lambda_v);
             assert!((ra.predicted_final_e1 - rb.predicted_final_e1).abs() < 1e-15);
@@ -337,7 +350,8 @@ fn first_order_law_is_the_n1_nc0_normal_form() {
 #[test]
 fn integrator_is_frozen_while_saturated() {
     // The hand-computed step above gives α = −27.7075; with |u| ≤ 5 it saturates.
-    let (c, _, _) = normal_form(Axis, spec!(Some(5.0), None, &[3.0]), U2, U2).unwrap();
+    let NormalFormDesign { controller: c, .. } =
+        normal_form(Axis, spec!(Some(5.0), None, &[3.0]), U2, U2).unwrap();
     let c = c.with_input_limits(Some((-5.0, 5.0))).unwrap();
     let mut st = c
         .initial_state(&[0.5, -1.0], &[0.5, 0.2], &[0.2, 1.0])

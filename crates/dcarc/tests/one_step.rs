@@ -2,6 +2,7 @@
 //! (11)–(12) laws, the discrete adaptation update, and fault handling.
 
 use dcarc::nalgebra::{Const, Vector2, U1};
+use dcarc::FirstOrderDesign;
 use dcarc::{
     design, AdaptationRate, DeltaPhi, Fault, FaultInput, Gains, HBound, Model, ParamBox,
     RegressorSource, RobustForm, Status, StepInput,
@@ -43,7 +44,7 @@ fn ctrl(source: RegressorSource, delta_phi: DeltaPhi<f64>, robust: RobustForm) -
         },
         delta_phi,
     };
-    design::first_order(Lin, spec, U1, Const::<0>).unwrap().0
+    design::first_order(Lin, spec).unwrap().controller
 }
 
 // Common step: x = 0.5, y_d = 0.2, ẏ_d = 1.0 ⇒ z = 0.3; θ̂ = [0.5, −1].
@@ -278,7 +279,7 @@ fn design_refusals_name_the_condition() {
             gains: g,
             delta_phi: dp,
         };
-        design::first_order(Lin, spec, U1, Const::<0>)
+        design::first_order(Lin, spec)
             .map(|_| ())
             .unwrap_err()
             .to_string()
@@ -322,7 +323,7 @@ fn report_predicts_theorem_bounds() {
         gains: Gains::new(4.0, 0.01),
         delta_phi: DeltaPhi::Computed,
     };
-    let (_, r) = design::first_order(Lin, spec, U1, Const::<0>).unwrap();
+    let FirstOrderDesign { report: r, .. } = design::first_order(Lin, spec).unwrap();
     assert_eq!(r.lambda_v, 8.0); // λ_V = 2k
     assert!((r.predicted_final_e1 - 0.05).abs() < 1e-15); // √(0.01/4)
                                                           // The envelope in V = ½z² units equals Theorem 1's z² bound halved:

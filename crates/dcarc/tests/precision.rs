@@ -1,7 +1,8 @@
 //! The same law in f32 and f64 gives the same run within f32 precision.
 
-use dcarc::nalgebra::{Const, Vector2, U1};
+use dcarc::nalgebra::Vector2;
 use dcarc::scalar::Real;
+use dcarc::FirstOrderDesign;
 use dcarc::{design, AdaptationRate, DeltaPhi, Gains, Model, ParamBox, RegressorSource, StepInput};
 
 /// φ(x) = [sin x, x|x|], generic over the scalar.
@@ -31,7 +32,9 @@ fn run<T: Real>() -> (Vec<f64>, Vec<f64>) {
         gains: Gains::new(c(8.0), c(0.01)),
         delta_phi: DeltaPhi::Computed,
     };
-    let (ctrl, _) = design::first_order(Plant, spec, U1, Const::<0>).unwrap();
+    let FirstOrderDesign {
+        controller: ctrl, ..
+    } = design::first_order(Plant, spec).unwrap();
     let ts = 1e-3;
     let mut x = 0.4f64;
     let mut st = ctrl

@@ -14,7 +14,7 @@
 //! is periodic (4 s), so every quarter of a run longer than a few periods
 //! sees the same conditions; T_s = 1 ms, RK4 with 2 sub-steps per hold.
 
-use dcarc::nalgebra::{DVector, Dyn};
+use dcarc::nalgebra::DVector;
 use dcarc::{AdaptationRate, DeltaPhi, Gains, ParamBox, RegressorSource, StepInput};
 use dcarc_sim::noise::{quantize, GaussianNoise};
 use dcarc_sim::regressor::{Catalogue, TermSpec};
@@ -99,8 +99,10 @@ pub fn soak(steps: u64, seed: u64, mut progress: impl FnMut(u64)) -> SoakReport 
         gains: Gains::new(10.0, 0.005),
         delta_phi: DeltaPhi::Model,
     };
-    let (ctrl, report) =
-        dcarc::first_order(model.clone(), spec, Dyn(1), Dyn(0)).expect("design conditions hold");
+    let dcarc::FirstOrderDesign {
+        controller: ctrl,
+        report,
+    } = dcarc::first_order(model.clone(), spec).expect("design conditions hold");
     let ctrl = ctrl.with_input_limits(Some((-20.0, 20.0))).unwrap();
     let theta_box = ctrl.theta_box().clone();
 
