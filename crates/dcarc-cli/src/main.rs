@@ -129,11 +129,11 @@ fn main() -> ExitCode {
 
 fn design(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
     let setup = dcarc_sim::Setup::from_plan(dcarc_sim::Plan::from_file(path)?)?;
-    let d = run::design_json(&setup);
     if json {
+        let d = run::design_json(&setup);
         println!("{}", serde_json::to_string_pretty(&d)?);
     } else {
-        run::print_design(&setup.plan.name, &d);
+        run::print_design(&setup.plan.name, &setup);
     }
     Ok(())
 }

@@ -930,15 +930,18 @@ pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64
         }
         crate::sim::LoopController::Pid(pid) => {
             let mut st = pid.initial_state(xs[0]);
+            let mut out = pid.new_output();
             match sampled {
                 Some(ts) => time_batches(&mut |smp| {
                     batches_of(smp, batches, steps, m, |k| {
-                        std::hint::black_box(pid.step(&mut st, xs[k * n], yd[k * (n + 1)], ts));
+                        let inp = input(k, None);
+                        pid.step(&mut st, std::hint::black_box(&inp), ts, &mut out);
                     })
                 }),
                 None => time_batches(&mut |smp| {
                     batches_of(smp, batches, steps, m, |k| {
-                        std::hint::black_box(pid.evaluate(&st, xs[k * n], yd[k * (n + 1)]));
+                        let inp = input(k, None);
+                        pid.evaluate(&st, std::hint::black_box(&inp), &mut out);
                     })
                 }),
             }

@@ -616,41 +616,66 @@ impl Scenario {
     }
 }
 
-/// Names the scenario field a refused core design is about: `path` is the
-/// table the design read (e.g. `controller`), the error's parameter picks the
-/// key.
-pub(crate) fn design_field_error(path: &str, e: dcarc::DesignError) -> FieldError {
+/// The scenario key of each design parameter the core can refuse: the
+/// table that maps a core [`dcarc::Param`] back to the file.
+pub fn param_key(param: dcarc::Param) -> Option<&'static str> {
+    use dcarc::Param as P;
+    Some(match param {
+        P::K => "controller.k",
+        P::Epsilon => "controller.epsilon",
+        P::KS1 => "controller.k_s1",
+        P::HGiven => "controller.h_given",
+        P::HBound => "controller.h_bound",
+        P::ThetaMin => "plant.theta_min",
+        P::ThetaMax => "plant.theta_max",
+        P::Gamma => "controller.gamma",
+        P::ThetaHat0 => "controller.theta_hat0",
+        P::Source => "controller.law",
+        P::DeltaPhi => "controller.delta_phi",
+        P::LBar => "controller.l_bar",
+        P::Compensator => "controller.compensator",
+        P::QXi => "controller.q_xi",
+        P::KQ => "controller.k_q",
+        P::ULimits => "controller.u_limits",
+        P::EpsilonU => "controller.epsilon_u",
+        P::KSu => "controller.k_su",
+        P::HUGiven => "controller.h_u_given",
+        P::DeltaPhiU3 => "controller.delta_phi_u3",
+        P::DeltaPhiU4 => "controller.delta_phi_u4",
+        P::D1 => "controller.d_1",
+        P::D2 => "controller.d_2",
+        P::D3 => "controller.d_3",
+        P::AlphaSXiBound => "controller.alpha_s_xi_bound",
+        P::PidOmega => "controller.pid.omega",
+        P::PidKp => "controller.pid.kp",
+        P::PidKi => "controller.pid.ki",
+        P::PidKd => "controller.pid.kd",
+        P::PidTF => "controller.pid.t_f",
+        P::PidTT => "controller.pid.t_t",
+        _ => return None,
+    })
+}
+
+/// Names the scenario key a refused core design is about, by the error's
+/// [`dcarc::Param`] and [`param_key`]; `table` (the table the design read,
+/// e.g. `controller`) when the error names no parameter.
+pub(crate) fn design_field_error(table: &str, e: dcarc::DesignError) -> FieldError {
     use dcarc::DesignError as D;
+    let key = |i: Option<usize>| {
+        let base = e.param().and_then(param_key).unwrap_or(table);
+        match i {
+            Some(i) => format!("{base}[{i}]"),
+            None => base.to_string(),
+        }
+    };
     let (field, value) = match &e {
-        D::Condition { name, lhs, .. } => {
-            let f = if name.contains("k_su") {
-                "controller.k_su".to_string()
-            } else if let Some(d) = ["d_1", "d_2", "d_3", "epsilon_u"].iter().find(|d| {
-                name.starts_with(&format!("(55) {d}")) || name.contains(&format!("{d} >"))
-            }) {
-                format!("controller.{d}")
-            } else if name.contains("k_s1") {
-                "controller.k_s1".to_string()
-            } else if name.contains("k_Q") {
-                "controller.k_q".to_string()
-            } else if name.contains("Q_xi") {
-                "controller.q_xi".to_string()
-            } else {
-                path.to_string()
-            };
-            (f, lhs.to_string())
-        }
-        D::InvalidValue {
-            name, index, value, ..
-        } => {
-            let idx = index.map_or(String::new(), |i| format!("[{i}]"));
-            (format!("{path}.{name}{idx}"), value.to_string())
-        }
+        D::Condition { lhs, .. } => (key(None), lhs.to_string()),
+        D::InvalidValue { index, value, .. } => (key(*index), value.to_string()),
         D::NotHurwitz { .. } => (
             "controller.l_bar".to_string(),
             "(with the compensator)".to_string(),
         ),
-        _ => (path.to_string(), "(design)".to_string()),
+        _ => (table.to_string(), "(design)".to_string()),
     };
     FieldError::new(field, value, e.to_string())
 }

@@ -106,7 +106,7 @@ pub(crate) fn start(
         LoopController::Pid(pid) => Box::new(PidRun {
             pid: *pid,
             state: pid.initial_state(x[0]),
-            out: None,
+            out: pid.new_output(),
         }),
     })
 }
@@ -218,11 +218,12 @@ impl Control for LawRun {
 struct PidRun {
     pid: Pid<f64>,
     state: PidState<f64>,
-    out: Option<PidOutput<f64>>,
+    out: PidOutput<f64>,
 }
 
 impl PidRun {
-    fn terms(&mut self, o: PidOutput<f64>, tm: &mut Terms) {
+    fn terms(&self, tm: &mut Terms) {
+        let o = &self.out;
         tm.u = o.u;
         tm.alpha = o.u_unsat;
         tm.alpha_f = 0.0;
@@ -234,7 +235,6 @@ impl PidRun {
         tm.delta_phi = 0.0;
         tm.status = o.status;
         tm.tau.clear();
-        self.out = Some(o);
     }
 }
 
@@ -254,27 +254,33 @@ impl Control for PidRun {
     }
 
     fn cstate_dot(&self, dz: &mut [f64]) {
-        let o = self.out.as_ref().expect("evaluated before use");
-        dz[0] = o.integral_dot;
-        dz[1] = o.x_f_dot;
+        dz[0] = self.out.integral_dot;
+        dz[1] = self.out.x_f_dot;
     }
 
-    fn evaluate(&mut self, _t: f64, x: &[f64], y_d: &[f64], terms: &mut Terms) {
-        let o = self.pid.evaluate(&self.state, x[0], y_d[0]);
-        self.terms(o, terms);
+    fn evaluate(&mut self, t: f64, x: &[f64], y_d: &[f64], terms: &mut Terms) {
+        let input = StepInput {
+            t,
+            x,
+            y_d,
+            phi_d: None,
+        };
+        self.pid.evaluate(&self.state, &input, &mut self.out);
+        self.terms(terms);
     }
 
     fn step(
         &mut self,
-        _t: f64,
+        t: f64,
         x: &[f64],
         y_d: &[f64],
-        _phi_d: Option<&[f64]>,
+        phi_d: Option<&[f64]>,
         ts: f64,
         terms: &mut Terms,
     ) {
-        let o = self.pid.step(&mut self.state, x[0], y_d[0], ts);
-        self.terms(o, terms);
+        let input = StepInput { t, x, y_d, phi_d };
+        self.pid.step(&mut self.state, &input, ts, &mut self.out);
+        self.terms(terms);
     }
 
     fn theta_hat(&self) -> &[f64] {

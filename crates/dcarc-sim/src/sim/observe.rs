@@ -207,12 +207,14 @@ impl Quantity {
     }
 }
 
-/// `ok`, `saturated` or `fault`, as `trajectory.csv` writes a step's status.
+/// `ok`, `saturated` or `fault` (`other` for a status a later core adds), as
+/// `trajectory.csv` writes a step's status.
 pub fn status_name(s: Status) -> &'static str {
     match s {
         Status::Ok => "ok",
         Status::Saturated => "saturated",
         Status::Fault(_) => "fault",
+        _ => "other",
     }
 }
 

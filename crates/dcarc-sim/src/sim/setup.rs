@@ -384,11 +384,12 @@ fn design_law(
                 gains: law.gains,
                 delta_phi: *delta_phi,
             };
-            let (controller, report) = dcarc::first_order(model, spec, Dyn(1), Dyn(0))
-                .map_err(|e| design_error("controller", e))?;
+            // The first-order law has fixed sizes (n = 1, n_c = 0); the loop
+            // runs every ARC-family law with run-time sizes.
+            let d = dcarc::first_order(model, spec).map_err(|e| design_error("controller", e))?;
             DesignedLaw {
-                controller,
-                report,
+                controller: d.controller.into_dyn(),
+                report: d.report,
                 xi: empty_xi(),
                 region: None,
                 delta_phi: Vec::new(),
@@ -429,12 +430,12 @@ fn design_law(
                 Some(bs) => Some(design_backstepping(plan, bs, &model, spec.clone(), n, nx)?),
                 None => None,
             };
-            let (controller, report, xi) = dcarc::normal_form(model, spec, Dyn(n), Dyn(nx))
+            let d = dcarc::normal_form(model, spec, Dyn(n), Dyn(nx))
                 .map_err(|e| design_error("controller", e))?;
             DesignedLaw {
-                controller,
-                report,
-                xi,
+                controller: d.controller,
+                report: d.report,
+                xi: d.xi,
                 region,
                 delta_phi: dphi,
                 backstepping,
@@ -513,9 +514,9 @@ fn design_backstepping(
     };
     let (controller, report) = match bs.partials {
         PartialsSpec::ClosedForm => backstepping(model, spec, Dyn(n), Dyn(nx))
-            .map(|(ctrl, r, _)| (BacksteppingController::ClosedForm(ctrl), r)),
+            .map(|d| (BacksteppingController::ClosedForm(d.controller), d.report)),
         PartialsSpec::Autodiff => backstepping_ad(model, spec, Dyn(n), Dyn(nx))
-            .map(|(ctrl, r, _)| (BacksteppingController::AutoDiff(ctrl), r)),
+            .map(|d| (BacksteppingController::AutoDiff(d.controller), d.report)),
     }
     .map_err(|e| design_error("controller", e))?;
     Ok(BacksteppingSetup { controller, report })
