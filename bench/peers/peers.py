@@ -1,6 +1,6 @@
 """dcarc against the tools a control engineer would otherwise use, in one run.
 
-The same first-order DCARC closed loop (spec §3) as
+The same first-order DCARC closed loop (docs/theory.md §3) as
 crates/dcarc-sim/examples/peer_case.rs, written
   - with scipy `solve_ivp` and a plain numpy right-hand side,
   - with python-control (`nlsys` + `input_output_response`),

@@ -1,5 +1,5 @@
 //! `dcarc compare`, `dcarc sweep` and `dcarc merge`: comparative studies
-//! (spec §7) with tables, plots, a Markdown and a self-contained HTML report,
+//! (docs/theory.md §7) with tables, plots, a Markdown and a self-contained HTML report,
 //! and parameter sweeps that can be sharded over a batch scheduler.
 
 use crate::output::{write_atomic, OutputDir};

@@ -79,7 +79,7 @@ pub struct Summary<'a> {
     /// Error message when the run stopped early.
     pub error: Option<String>,
     /// Predicted final bound on |e_1|: √(ε/k) for the first-order laws (Theorems 1/2),
-    /// `c √(ε/λ_V)` for the normal form (Theorem 3, spec §4).
+    /// `c √(ε/λ_V)` for the normal form (Theorem 3, docs/theory.md §4).
     pub predicted_final_bound: f64,
     /// What `run.metrics.envelope_max_excess` measures: `"z^2"` (Theorem 1/2),
     /// `"V_s"` (Theorem 3) or `"V_st"` (Theorem 4, backstepping).

@@ -285,7 +285,7 @@ pub struct BacksteppingPlan {
 }
 
 /// Continuous time (what the theorems speak of) or sampled data (what a
-/// real controller runs); spec §6.
+/// real controller runs); docs/theory.md §6.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Timing {
     /// The controller inside the ODE right-hand side.
@@ -426,8 +426,8 @@ pub enum PhiDSource {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
-    /// Controller inside the ODE right-hand side (spec §6).
+    /// Controller inside the ODE right-hand side (docs/theory.md §6).
     Continuous,
-    /// Period T_s, zero-order hold, discrete laws (spec §6).
+    /// Period T_s, zero-order hold, discrete laws (docs/theory.md §6).
     Sampled,
 }

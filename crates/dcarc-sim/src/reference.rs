@@ -1,6 +1,6 @@
 //! Reference trajectories `y_d(t)` with exact derivatives.
 //!
-//! The control laws of the spec need the desired output together with its
+//! The control laws (docs/theory.md) need the desired output together with its
 //! first `n` (normal form) or `n + 1` (backstepping with input dynamics)
 //! time derivatives. Every reference here returns them in closed form, so no
 //! numerical differentiation ever enters a control law.

@@ -287,7 +287,7 @@ impl TermSpec {
     /// Closed-form bounds over a box region of the state in which
     /// `|x_i| ≤ m[i]` (0-based `m`): returns `(sup |φ_i|, sup |∂φ_i/∂x_j|)` for
     /// the 1-based state index `j`. Used by the catalogue bounds on δ_φ
-    /// (spec §3 option 3, and (23) for the normal form). Allocation-free, so
+    /// (docs/theory.md §3 option 3, and (23) for the normal form). Allocation-free, so
     /// it may run inside a controller step.
     pub fn region_bounds(&self, m: &[f64], j: usize) -> (f64, f64) {
         // The input u has no region here (state-layer terms never use it).
@@ -416,7 +416,7 @@ impl<T: Real> Model<T> for Catalogue {
         c(self.delta)
     }
 
-    /// Spec §3 option 3: `δ_φ = Σ_i L_i θ̄_i`, `L_i` the largest `|φ_i'|`
+    /// docs/theory.md §3 option 3: `δ_φ = Σ_i L_i θ̄_i`, `L_i` the largest `|φ_i'|`
     /// between `x_d` and `x` (closed form per term), so
     /// `|φ̃ᵀθ| ≤ Σ |φ_i(x) − φ_i(x_d)| θ̄_i ≤ δ_φ |z|`. Scalar state only.
     fn delta_phi(&self, x: &[T], x_d: &[T]) -> Option<T> {

@@ -1,4 +1,4 @@
-//! Comparative studies and parameter sweeps (spec §7): one base scenario, a
+//! Comparative studies and parameter sweeps (docs/theory.md §7): one base scenario, a
 //! list of controllers, a list of conditions, seeded Monte Carlo
 //! repetitions, and verdicts on the paper's claims computed from the numbers.
 //!
@@ -79,7 +79,7 @@ fn default_metric() -> Metric {
     Metric::RmsEFinal
 }
 
-/// Which of the paper's claims a study tests (spec §7).
+/// Which of the paper's claims a study tests (docs/theory.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ClaimKind {

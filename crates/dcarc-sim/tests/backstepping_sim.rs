@@ -1,4 +1,4 @@
-//! DCARC backstepping (spec §5) in the simulator: the motor example designs
+//! DCARC backstepping (docs/theory.md §5) in the simulator: the motor example designs
 //! and runs with the Theorem 4 envelope holding in continuous mode; part B
 //! (Δ = Δ_u = 0); sampled mode converging to continuous as T_s → 0;
 //! invalid backstepping scenarios refused with the field named.

@@ -1,6 +1,6 @@
 //! Layer 3 and 4 of the test plan (STYLE.md "Tests, in layers"): the
-//! theorem bounds of spec §2–3 checked along whole simulated trajectories,
-//! and the same trajectory computed two ways (spec §6).
+//! theorem bounds of docs/theory.md §2–3 checked along whole simulated trajectories,
+//! and the same trajectory computed two ways (docs/theory.md §6).
 //!
 //! | test | what it checks |
 //! |------|----------------|
@@ -484,19 +484,19 @@ const CASES: u32 = 64;
 proptest! {
     #![proptest_config(proptest_config(CASES))]
 
-    /// Theorem 1 A (spec §2) for ARC: z² ≤ e^{−2kt}z(0)² + (ε/k)(1 − e^{−2kt}).
+    /// Theorem 1 A (docs/theory.md §2) for ARC: z² ≤ e^{−2kt}z(0)² + (ε/k)(1 − e^{−2kt}).
     #[test]
     fn theorem1_arc_part_a_random_plants(c in case()) {
         check_part_a(&c, "arc")?;
     }
 
-    /// Theorem 2 A (spec §3) for DCARC, with δ_φ "computed" or "catalogue".
+    /// Theorem 2 A (docs/theory.md §3) for DCARC, with δ_φ "computed" or "catalogue".
     #[test]
     fn theorem2_dcarc_part_a_random_plants(c in case()) {
         check_part_a(&c, "dcarc")?;
     }
 
-    /// Adaptation switched off (spec §1 last note; §7 baseline DRC): the
+    /// Adaptation switched off (docs/theory.md §1 last note; §7 baseline DRC): the
     /// transient bound of part A still holds and θ̂ never moves — not even
     /// by a rounding error — although Γ in the file is non-zero.
     #[test]
@@ -785,7 +785,7 @@ fn max_output_gap(a: &Recording, b: &Recording) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Spec §6. The zero-order hold of u and the Euler update of θ̂ are both
+/// docs/theory.md §6. The zero-order hold of u and the Euler update of θ̂ are both
 /// first-order in T_s (the RK4 sub-steps are O((T_s/10)^4), negligible), so
 /// `max_t |y_sampled − y_cont| ≈ C·T_s`: halving T_s should roughly halve the
 /// gap. The band [1.5, 2.6] on the ratio of successive gaps allows for the

@@ -1,5 +1,5 @@
 //! Exact partial derivatives by forward-mode automatic differentiation
-//! (dual numbers from `num-dual`; feature `std`) — spec §5, "the partial
+//! (dual numbers from `num-dual`; feature `std`) — docs/theory.md §5, "the partial
 //! derivatives of α_s".
 //!
 //! When the robust gain `h` of α_s2 depends on time (through `φ_d(t)`) or on

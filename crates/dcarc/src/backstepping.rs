@@ -1,5 +1,5 @@
 //! DCARC backstepping for the normal form with first-order input dynamics —
-//! spec §5, eqs. (42)–(59), Theorem 4.
+//! docs/theory.md §5, eqs. (42)–(59), Theorem 4.
 //!
 //! Plant (42)–(43): the normal form (22) whose input `u` is itself a state,
 //! driven by the new input `v` through uncertain dynamics with the SAME θ:

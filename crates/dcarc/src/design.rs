@@ -153,7 +153,7 @@ pub struct DesignReport {
     pub predicted_final_vs: f64,
     /// Final bound on the output error `|e_1(∞)|` (√(ε/k) for n = 1, Theorem 1/2).
     pub predicted_final_e1: f64,
-    /// `c` with `|e_1| ≤ c √V_s` (spec §4: `√(2/λ_min(P_ξ))` for n ≥ 2, √2 for n = 1
+    /// `c` with `|e_1| ≤ c √V_s` (docs/theory.md §4: `√(2/λ_min(P_ξ))` for n ≥ 2, √2 for n = 1
     /// without compensator, `√2 + ‖C_c‖√(2/λ_min(P_ξ))` for n = 1 with one).
     pub e1_per_sqrt_vs: f64,
     /// Every inequality checked.
@@ -564,7 +564,7 @@ where
 /// `A_ξ` Hurwitz (so `G_ξ(s)` of (26) is stable); the Lyapunov equation (30)
 /// solved with a small residual and `P_ξ` s.p.d.; `0 < k_Q < λ_min(Q_ξ)`; and
 /// (34) `k_s1 ≥ k + δ_ξ + δ_xξ²/(2k_Q)`. Reports λ_V of (38), the final bound
-/// `V_s(∞) ≤ ε/λ_V` and the implied bound on `|e_1(∞)|` (spec §4).
+/// `V_s(∞) ≤ ε/λ_V` and the implied bound on `|e_1(∞)|` (docs/theory.md §4).
 ///
 /// `nx` is the dimension value of `x_ξ` and must equal `n_c + n − 1`
 /// (`Const<…>` for embedded code, `Dyn(..)` otherwise).

@@ -31,7 +31,7 @@
 //! | `phi`           | φ_d or φ(x)     | (10), (11)  |
 //! | `k_s1`          | k_s1            | (12), (34)  |
 //!
-//! Sampled-data use (spec §1, §6): [`Controller::step`] evaluates the law
+//! Sampled-data use (docs/theory.md §1, §6): [`Controller::step`] evaluates the law
 //! and then applies the discrete updates
 //! `θ̂_{k+1} = clamp(θ̂_k + T_s Γ τ_k, θ_min, θ_max)` and
 //! `x_c,k+1 = x_c,k + T_s (A_c x_c,k + B_c e_1,k)`.
@@ -786,7 +786,7 @@ where
         }
         let alpha_f = input.y_d[n] - phi_theta;
 
-        // On-line δ_φ of the first-order DCARC (spec §3, options 2 and 1/3).
+        // On-line δ_φ of the first-order DCARC (docs/theory.md §3, options 2 and 1/3).
         let mut delta_phi = T::zero();
         let mut extra = T::zero();
         match prm.delta_phi {
@@ -876,7 +876,7 @@ where
         out.status = status;
     }
 
-    /// Applies the discrete updates of spec §1/§6 after [`Self::evaluate`]:
+    /// Applies the discrete updates of docs/theory.md §1/§6 after [`Self::evaluate`]:
     /// `θ̂ ← clamp(θ̂ + T_s Γ τ)` (projection of the Euler step onto the box;
     /// keeps P1 exactly and is non-expansive) and `x_c ← x_c + T_s ẋ_c`.
     /// Does nothing but count the fault when `out` reports one.
@@ -931,7 +931,7 @@ where
         for i in 0..state.theta_hat.len() {
             let old = state.theta_hat[i];
             let euler = old + ts * gamma[i] * out.tau[i];
-            // θ̂_{k+1} = clamp(θ̂_k + T_s Γ τ_k, θ_min, θ_max)  (spec §1)
+            // θ̂_{k+1} = clamp(θ̂_k + T_s Γ τ_k, θ_min, θ_max)  (docs/theory.md §1)
             let new = if projection {
                 euler.max(lo[i]).min(hi[i])
             } else {

@@ -5,8 +5,9 @@
 //! scalar (`f32`, `f64`, dual numbers) and over the dimensions (nalgebra's
 //! `Const<N>` for embedded code, `Dyn` when they come from a file).
 //!
-//! Equation numbers `(k)` refer to the paper as restated in the project's
-//! specification (`DCARC.md`).
+//! Equation numbers `(k)` are the paper's, as restated (with the corrections
+//! to its garbled equations) in the repository's `docs/theory.md`, whose
+//! sections `§N` the comments also cite.
 //!
 //! ## The embedded user's path
 //!
@@ -81,7 +82,7 @@
 //! - `autodiff` (feature `std`): exact partials of α_s and `φ̇_d` by
 //!   forward-mode automatic differentiation (num-dual).
 //! - [`table`]: off-line tables of `φ_d(t)` (Remark 2 (i)).
-//! - [`pid`]: the PID baseline of the comparative study (spec §7).
+//! - [`pid`]: the PID baseline of the comparative study (docs/theory.md §7).
 //! - [`lyapunov`]: the Lyapunov equation (30) and the Hurwitz test, `no_std`.
 //! - [`alias`]: `S…`/`D…` names for fixed and dynamic sizes
 //!   ([`SController`], [`DController`], [`FirstOrderController`], …).

@@ -1,4 +1,4 @@
-//! Continuous-time Lyapunov equation and Hurwitz test (DCARC spec §4, paper eq. (30)).
+//! Continuous-time Lyapunov equation and Hurwitz test (docs/theory.md §4, paper eq. (30)).
 //!
 //! Given a square matrix `A ∈ ℝⁿˣⁿ` and a symmetric positive definite `Q`, the
 //! Lyapunov equation
@@ -94,7 +94,7 @@ where
     /// minimum over an empty spectrum).
     pub lambda_min: T,
     /// Largest eigenvalue `λ_max(P) = ‖P‖₂` (`0` for the 0×0 problem: the
-    /// norm of the zero operator on `ℝ⁰`). With these conventions the spec's
+    /// norm of the zero operator on `ℝ⁰`). With these conventions
     /// `λ_V = min{(λ_min(Q) − k_Q)/λ_max(P), 2k}` (38) evaluates to `2k`.
     pub lambda_max: T,
     /// Total number of sign-function iterations, including those of the

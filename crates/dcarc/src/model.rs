@@ -29,7 +29,7 @@ pub trait Model<T: Real> {
 
     /// A local bound `δ_φ(x,t)` with `|φ̃ᵀθ| ≤ δ_φ |z|` (eq. (10)) for the
     /// first-order DCARC, valid for every θ in the box: options 1 (user
-    /// function) and 3 (closed form from a catalogue) of spec §3.
+    /// function) and 3 (closed form from a catalogue) of docs/theory.md §3.
     /// `x` is the measured state, `x_d` the desired one. Default: `None`
     /// (not provided; choosing [`crate::DeltaPhi::Model`] then fails at design).
     fn delta_phi(&self, _x: &[T], _x_d: &[T]) -> Option<T> {

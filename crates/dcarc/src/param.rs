@@ -6,7 +6,7 @@
 //! | `theta_min`   | θ_min               | A1, (2)      |
 //! | `theta_max`   | θ_max               | A1, (2)      |
 //! | `theta_m`     | θ_M = θ_max − θ_min | (14)         |
-//! | `theta_bar`   | θ̄_i = max(|θ_min,i|, |θ_max,i|) | spec §3 |
+//! | `theta_bar`   | θ̄_i = max(|θ_min,i|, |θ_max,i|) | docs/theory.md §3 |
 //! | `gamma`       | Γ (diagonal)        | (3)          |
 //! | [`ParamBox::proj`] | Proj_θ̂(•)     | (4)          |
 //!

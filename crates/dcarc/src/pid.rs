@@ -1,5 +1,5 @@
 //! A PID controller, the industrial default the comparative study measures
-//! ARC and DCARC against (spec §7).
+//! ARC and DCARC against (docs/theory.md §7).
 //!
 //! ```text
 //! e    = y_d − y                                  (reference minus measured output)

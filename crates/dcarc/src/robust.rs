@@ -33,7 +33,7 @@ pub enum RobustForm {
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum HBound<T> {
-    /// `h = Σ_i |φ_i| θ_M,i + δ` — the tighter valid choice (spec §2); default.
+    /// `h = Σ_i |φ_i| θ_M,i + δ` — the tighter valid choice (docs/theory.md §2); default.
     Elementwise,
     /// `h = ‖φ‖ ‖θ_M‖ + δ` — eq. (14) as printed in the paper.
     Norm,

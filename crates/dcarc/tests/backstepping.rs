@@ -1,4 +1,4 @@
-//! DCARC backstepping with first-order input dynamics (spec §5): a
+//! DCARC backstepping with first-order input dynamics (docs/theory.md §5): a
 //! hand-computed step, the partials of α_s (closed form vs AD vs central
 //! differences), α̇ and the corrected ż_u (47) along a simulated trajectory,
 //! Theorem 4 parts A and B in continuous time, refusals, faults, f32.
@@ -515,7 +515,7 @@ struct Sample {
 }
 
 /// The closed loop (42)+(43) with the continuous-time law inside the RK4
-/// right-hand side; θ̂ clamped into the box after every step (spec §1).
+/// right-hand side; θ̂ clamped into the box after every step (docs/theory.md §1).
 fn simulate<D>(ctrl: &DynBs<D>, cfg: &Cfg, s0: Vec<f64>, dt: f64, steps: usize) -> Vec<Sample>
 where
     D: AlphaSPartials<f64, Motor, Dyn, Dyn, Dyn>,

@@ -216,7 +216,7 @@ fn check_delta_phi(c: &ControllerSpec, n: usize) -> Result<(), FieldError> {
         return Err(FieldError::new(
             "controller.delta_phi",
             "\"computed\"",
-            "the on-line delta_phi (spec §3 option 2) exists only for n = 1 without compensator; use \"catalogue\" or \"constant\"",
+            "the on-line delta_phi (docs/theory.md §3 option 2) exists only for n = 1 without compensator; use \"catalogue\" or \"constant\"",
         ));
     }
     if let Some(m) = &c.region_margin {

@@ -1,5 +1,5 @@
 //! The closed loop: a scenario's plant, reference and controller, simulated
-//! in continuous time or as a sampled-data system (spec §6).
+//! in continuous time or as a sampled-data system (docs/theory.md §6).
 //!
 //! # Continuous mode (what the theorems speak of)
 //! The ODE state is `[x (n) | θ̂ (p) | x_c (n_c)]`. The right-hand side
