@@ -98,8 +98,7 @@ fn read_results(path: &Path) -> Result<Vec<JobResult>> {
 fn measure_timing(study: &Study) -> Result<Timings> {
     let mut t = Vec::new();
     for (ci, c) in study.spec.controllers.iter().enumerate() {
-        let scn = study.scenario(ci, &study.spec.conditions[0].set, 0)?;
-        let setup = Setup::new(&scn)?;
+        let setup = Setup::from_plan(study.plan(ci, &study.spec.conditions[0].set, 0)?)?;
         let (m, lo, hi) = time_controller_step(&setup, 20_000, 9);
         t.push(StepTiming {
             controller: c.name.clone(),
@@ -123,7 +122,7 @@ fn overlay(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<
     let mut err = Vec::new();
     let mut inp = Vec::new();
     let mut est = Vec::new();
-    let scn = study.scenario(0, &study.spec.conditions[cond].set, 0)?;
+    let scn = study.plan(0, &study.spec.conditions[cond].set, 0)?;
     let pl = &scn.plant;
     for (i, (name, r)) in recs.iter().enumerate() {
         err.push(Series {

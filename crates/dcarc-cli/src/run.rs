@@ -7,8 +7,8 @@ use anyhow::{Context, Result};
 use dcarc_sim::plan::{ControllerPlan, Plan};
 use dcarc_sim::scenario::Mode;
 use dcarc_sim::sim::{
-    simulate, status_name, Decimated, Observer, Quantity, Recording, Row, RunSummary, Setup,
-    SimError,
+    simulate, status_name, Decimated, Observer, Quantity, Recording, Row, RunStatus, RunSummary,
+    Setup, SimError,
 };
 use serde::Serialize;
 use std::io::Write;
@@ -75,7 +75,7 @@ pub struct Summary<'a> {
     /// Simulation mode.
     pub mode: Mode,
     /// `"completed"` or `"diverged"`.
-    pub status: &'a str,
+    pub status: RunStatus,
     /// Error message when the run stopped early.
     pub error: Option<String>,
     /// Predicted final bound on |e_1|: √(ε/k) for the first-order laws (Theorems 1/2),
@@ -310,8 +310,8 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
     let tol = envelope_tolerance(&setup);
     let bound = setup.predicted_final_e1();
     let (status, error, run) = match result {
-        Ok(s) => ("completed", None, Some(s)),
-        Err(e @ SimError::Diverged { .. }) => ("diverged", Some(e.to_string()), None),
+        Ok(s) => (RunStatus::Completed, None, Some(s)),
+        Err(e @ SimError::Diverged { .. }) => (RunStatus::from(&e), Some(e.to_string()), None),
         Err(e) => return Err(e.into()),
     };
     let summary = Summary {

@@ -32,9 +32,9 @@
 //! controller step, is kept out of the results and measured separately.
 
 use crate::error::FieldError;
-use crate::plan::Timing;
-use crate::scenario::{parse_toml, PhiDSource, Scenario, ScenarioError};
-use crate::sim::{simulate, Decimated, NullObserver, Recording, RunSummary, Setup, SimError};
+use crate::plan::{Plan, Timing};
+use crate::scenario::{parse_toml, PhiDSource, ScenarioError};
+use crate::sim::{simulate, Decimated, NullObserver, Recording, RunStatus, RunSummary, Setup};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -304,39 +304,6 @@ impl std::fmt::Display for Metric {
     }
 }
 
-/// How a study run ended; written as `completed`, `diverged` or `failed: …`.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(into = "String", from = "String")]
-#[non_exhaustive]
-pub enum RunStatus {
-    /// The run reached `t_end`.
-    Completed,
-    /// The plant state left the divergence bound.
-    Diverged,
-    /// The scenario or design was refused, or the run failed, with why.
-    Failed(String),
-}
-
-impl From<RunStatus> for String {
-    fn from(s: RunStatus) -> String {
-        match s {
-            RunStatus::Completed => "completed".into(),
-            RunStatus::Diverged => "diverged".into(),
-            RunStatus::Failed(why) => format!("failed: {why}"),
-        }
-    }
-}
-
-impl From<String> for RunStatus {
-    fn from(s: String) -> Self {
-        match s.as_str() {
-            "completed" => RunStatus::Completed,
-            "diverged" => RunStatus::Diverged,
-            _ => RunStatus::Failed(s.strip_prefix("failed: ").unwrap_or(&s).to_string()),
-        }
-    }
-}
-
 impl JobResult {
     /// `true` if the run completed.
     pub fn completed(&self) -> bool {
@@ -436,7 +403,7 @@ impl Study {
         for ci in 0..study.spec.controllers.len() {
             for ki in 0..study.spec.conditions.len() {
                 study
-                    .scenario(ci, &study.spec.conditions[ki].set, 0)
+                    .plan(ci, &study.spec.conditions[ki].set, 0)
                     .map_err(|e| {
                         let who = format!(
                             "{} / {}",
@@ -457,13 +424,9 @@ impl Study {
         Ok(study)
     }
 
-    /// The scenario of controller `ci` under the overrides `cond` and repetition `seed`.
-    pub fn scenario(
-        &self,
-        ci: usize,
-        cond: &toml::Table,
-        seed: u32,
-    ) -> Result<Scenario, ScenarioError> {
+    /// The resolved scenario of controller `ci` under the overrides `cond`
+    /// and repetition `seed` (parsed and resolved once, here).
+    pub fn plan(&self, ci: usize, cond: &toml::Table, seed: u32) -> Result<Plan, ScenarioError> {
         let mut doc = self.base.clone();
         let ctrl = &self.spec.controllers[ci];
         {
@@ -494,9 +457,9 @@ impl Study {
                 }
             }
         }
-        let original_delta = Scenario::from_toml_str(&toml::to_string(&doc).unwrap_or_default())
+        let original_delta = Plan::from_toml_str(&toml::to_string(&doc).unwrap_or_default())
             .ok()
-            .map(|s| s.delta());
+            .map(|p| p.plant.delta);
         for (k, v) in self.spec.set.iter().chain(cond) {
             apply_parameter(&mut doc, k, v, original_delta)?;
         }
@@ -507,7 +470,7 @@ impl Study {
         doc.insert("name".into(), toml::Value::String(name));
         let text =
             toml::to_string(&doc).map_err(|e| field("study", "(document)", e.to_string()))?;
-        Scenario::from_toml_str(&text)
+        Plan::from_toml_str(&text)
     }
 
     /// The jobs of `dcarc compare`: controllers × conditions × seeds.
@@ -713,11 +676,11 @@ pub fn run_job(
             status,
         )
     };
-    let scn = match study.scenario(job.controller, &cond_set, job.seed) {
-        Ok(s) => s,
+    let plan = match study.plan(job.controller, &cond_set, job.seed) {
+        Ok(p) => p,
         Err(e) => return (fail(RunStatus::Failed(e.to_string())), None),
     };
-    let setup = match Setup::new(&scn) {
+    let setup = match Setup::from_plan(plan) {
         Ok(s) => s,
         Err(e) => return (fail(RunStatus::Failed(e.to_string())), None),
     };
@@ -730,8 +693,7 @@ pub fn run_job(
     let rec = record.then_some(thin.rec);
     match res {
         Ok(s) => (fail(RunStatus::Completed).complete(&s, &setup), rec),
-        Err(SimError::Diverged { .. }) => (fail(RunStatus::Diverged), rec),
-        Err(e) => (fail(RunStatus::Failed(e.to_string())), rec),
+        Err(e) => (fail(RunStatus::from(&e)), rec),
     }
 }
 

@@ -65,8 +65,51 @@ use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plan::Timing;
 use control::Control;
 use dcarc::Status;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt;
+
+impl From<&SimError> for RunStatus {
+    fn from(e: &SimError) -> Self {
+        match e {
+            SimError::Diverged { .. } => RunStatus::Diverged,
+            e => RunStatus::Failed(e.to_string()),
+        }
+    }
+}
+
+/// How a run ended (`summary.json`, a study's results.csv); written as
+/// `completed`, `diverged` or `failed: …`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(into = "String", from = "String")]
+#[non_exhaustive]
+pub enum RunStatus {
+    /// The run reached `t_end`.
+    Completed,
+    /// The plant state left the divergence bound.
+    Diverged,
+    /// The scenario or design was refused, or the run failed, with why.
+    Failed(String),
+}
+
+impl From<RunStatus> for String {
+    fn from(s: RunStatus) -> String {
+        match s {
+            RunStatus::Completed => "completed".into(),
+            RunStatus::Diverged => "diverged".into(),
+            RunStatus::Failed(why) => format!("failed: {why}"),
+        }
+    }
+}
+
+impl From<String> for RunStatus {
+    fn from(s: String) -> Self {
+        match s.as_str() {
+            "completed" => RunStatus::Completed,
+            "diverged" => RunStatus::Diverged,
+            _ => RunStatus::Failed(s.strip_prefix("failed: ").unwrap_or(&s).to_string()),
+        }
+    }
+}
 
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq)]
