@@ -183,6 +183,7 @@ pub struct LawPlan {
 
 /// Which design the law uses.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Structure {
     /// `n = 1` without compensator (§2–3), with δ_φ of (10)
     /// (default: option 2, computed on-line; AC/DC-AC: 0).
@@ -234,6 +235,7 @@ impl CompensatorPlan {
 
 /// How the normal form's δ_φ vector of (23) is obtained.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum DeltaPhiPlan {
     /// No φ̃ term (ARC, AC, DC-AC): zero.
     Zero,
@@ -296,6 +298,7 @@ pub enum Timing {
 
 /// The continuous-mode integrator.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Integrator {
     /// Fixed-step RK4 (default step 1e-4 s).
     Rk4 {
@@ -371,6 +374,7 @@ impl Horizon {
 /// Which law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum LawKind {
     /// Desired compensation ARC (§3, §4).
     Dcarc,
