@@ -1,5 +1,5 @@
-//! Fuzz target: arbitrary bytes → UTF-8 → `Scenario::from_toml_str` →
-//! `Setup::new` → a short simulation. The only acceptable outcomes are `Ok`
+//! Fuzz target: arbitrary bytes → UTF-8 → `Scenario::from_toml_str` (parse
+//! and resolve) → `Setup::new` (design) → a short simulation. The only acceptable outcomes are `Ok`
 //! or a clean error; a panic, an abort, a hang or an out-of-memory is a bug.
 //!
 //! Run (nightly): `cargo +nightly fuzz run scenario fuzz/corpus/scenario examples`
@@ -49,14 +49,14 @@ fuzz_target!(|data: &[u8]| {
         }
     }
     // Rows recorded before any stop are complete and hold the true state.
-    for w in rec.t.windows(2) {
+    for w in rec.t().windows(2) {
         assert!(w[0] <= w[1], "time went backwards: {w:?}");
     }
     assert!(
-        rec.y.iter().all(|v| v.is_finite()),
+        rec.y().iter().all(|v| v.is_finite()),
         "non-finite state logged"
     );
-    for col in &rec.theta_hat {
-        assert_eq!(col.len(), rec.t.len(), "incomplete row");
+    for col in rec.theta_hats() {
+        assert_eq!(col.len(), rec.t().len(), "incomplete row");
     }
 });

@@ -99,12 +99,12 @@ fn measure_timing(study: &Study) -> Result<Timings> {
     let mut t = Vec::new();
     for (ci, c) in study.spec.controllers.iter().enumerate() {
         let setup = Setup::from_plan(study.plan(ci, &study.spec.conditions[0].set, 0)?)?;
-        let (m, lo, hi) = time_controller_step(&setup, 20_000, 9);
+        let time = time_controller_step(&setup, 20_000, 9)?;
         t.push(StepTiming {
             controller: c.name.clone(),
-            ns_per_step_median: m,
-            ns_per_step_q1: lo,
-            ns_per_step_q3: hi,
+            ns_per_step_median: time.median_ns,
+            ns_per_step_q1: time.q1_ns,
+            ns_per_step_q3: time.q3_ns,
         });
     }
     Ok(t)
@@ -392,7 +392,7 @@ pub fn compare(
     }
     md += "## Results (mean ± std over repetitions)\n\n";
     md += &markdown_table(&table);
-    md += "\n`ns/step` is a quick in-process timing of one controller step (median of 9 batches); the rigorous figures come from `cargo bench`.\nFull data: `results.csv` (one row per run), `summary.csv`, `timing.csv`.\n\n## Plots\n\n";
+    md += "\n`ns/step` is a quick in-process timing of one controller call (median of 9 batches: the sampled step at T_s, or one evaluation of the continuous-time law for a continuous scenario); the rigorous figures come from `cargo bench`.\nFull data: `results.csv` (one row per run), `summary.csv`, `timing.csv`.\n\n## Plots\n\n";
     for (title, file) in &figures {
         md += &format!("### {title}\n\n![{title}]({file})\n\n");
     }

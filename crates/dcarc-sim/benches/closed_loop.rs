@@ -1,8 +1,9 @@
 //! Closed-loop simulation throughput (`cargo bench -p dcarc-sim --bench closed_loop`).
 //!
 //! Every run is built from a scenario TOML string (the first-order DCARC
-//! plant of `examples/first_order_dcarc.toml`, δ_φ from the catalogue) with
-//! `Setup::new` once, outside the timing; each iteration is one whole
+//! plant of `examples/first_order_dcarc.toml`, δ_φ from the catalogue),
+//! resolved and designed once (`Plan::from_toml_str`, `Setup::from_plan`),
+//! outside the timing; each iteration is one whole
 //! `simulate(&setup, &mut NullObserver)`.
 //!
 //! - `sampled`: 10 kHz for 10 s (10⁵ samples), 4 RK4 sub-steps per sample,
@@ -23,7 +24,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use dcarc::StepInput;
 use dcarc_sim::integrate::{OdeSystem, Rk4};
 use dcarc_sim::sim::{NullObserver, Plant};
-use dcarc_sim::{simulate, Scenario, Setup};
+use dcarc_sim::{simulate, Plan, Setup};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -62,8 +63,8 @@ fn setup(controller_extra: &str, simulation: &str) -> Setup {
          gamma = [20.0, 20.0, 20.0, 20.0]\ndelta_phi = \"catalogue\"\n{controller_extra}\n\
          [simulation]\n{simulation}\n"
     );
-    let scenario = Scenario::from_toml_str(&text).expect("bench scenario parses");
-    Setup::new(&scenario).expect("bench scenario designs")
+    let plan = Plan::from_toml_str(&text).expect("bench scenario resolves");
+    Setup::from_plan(plan).expect("bench scenario designs")
 }
 
 fn sampled(phi_d: &str) -> Setup {

@@ -29,7 +29,8 @@
 //!   dense output is the like-for-like comparison. With `rk4` the steps land
 //!   on the output times (equal steps ≤ `step` inside each 10 ms interval),
 //!   as the numpy RK4 loop of `peers.py` does;
-//! - `scenario`: the same case through the scenario file, `Setup::new` and
+//! - `scenario`: the same case through the scenario file, `Plan::from_toml_str`,
+//!   `Setup::from_plan` and
 //!   `simulate` (dimensions chosen at run time, `Dyn`), as `dcarc run` does.
 //!   Its Dormand–Prince stops at every output time (`integrate_to`), so it
 //!   needs ≈ 1 000 more evaluations and shorter steps, and its dopri5
@@ -53,7 +54,7 @@ use dcarc::{
 };
 use dcarc_sim::integrate::{DormandPrince54, DpOptions, OdeSystem, Rk4};
 use dcarc_sim::sim::Recording;
-use dcarc_sim::{simulate, Scenario, Setup};
+use dcarc_sim::{simulate, Plan, Setup};
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::io::Write;
@@ -530,8 +531,8 @@ fn main() {
         "{CASE}\n[simulation]\nmode = \"continuous\"\nintegrator = \"{integrator}\"\n\
          rtol = {rtol:e}\natol = {atol:e}\nstep = {step:e}\nt_end = {T_END:?}\noutput_interval = {DT_OUT:?}\n"
     );
-    let scenario = Scenario::from_toml_str(&text).expect("peer case parses");
-    let setup = Setup::new(&scenario).expect("peer case designs");
+    let plan = Plan::from_toml_str(&text).expect("peer case resolves");
+    let setup = Setup::from_plan(plan).expect("peer case designs");
     let ctrl = controller();
     let k_s1 = setup.controller.law().map_or(f64::NAN, |c| c.k_s1());
     assert_eq!(ctrl.k_s1(), k_s1, "both paths design the same k_s1");

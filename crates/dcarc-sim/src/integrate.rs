@@ -207,6 +207,7 @@ impl DpOptions {
 /// Why [`DormandPrince54::integrate_to`] (or
 /// [`DormandPrince54::integrate_dense`]) stopped before `t_end`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum IntegrationError {
     /// The error test failed with a step size at (or below) `h_min`.
     StepTooSmall {

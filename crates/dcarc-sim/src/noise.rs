@@ -80,6 +80,7 @@ pub fn quantize(value: f64, quantum: f64) -> f64 {
 /// An uncertain nonlinearity `Δ(x, t)` as written in a scenario file (`kind = "…"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum DisturbanceSpec {
     /// `Δ = 0`.
     Zero {},

@@ -23,7 +23,26 @@ use dcarc::pid::PidGains;
 use dcarc::{DeltaPhi, Gains, HBound, RegressorSource, RobustForm};
 use serde::{Deserialize, Serialize};
 
-/// A resolved scenario: what [`crate::sim::Setup::new`] designs and
+/// The defaults of the optional `[simulation]` keys, set in one place (the
+/// resolver reads them; nothing downstream of a [`Plan`] does).
+pub mod defaults {
+    /// `simulation.output_interval`, s.
+    pub const OUTPUT_INTERVAL: f64 = 1e-3;
+    /// `simulation.step` of the continuous RK4, s.
+    pub const RK4_STEP: f64 = 1e-4;
+    /// `simulation.rtol` of Dormand–Prince.
+    pub const RTOL: f64 = 1e-8;
+    /// `simulation.atol` of Dormand–Prince.
+    pub const ATOL: f64 = 1e-10;
+    /// `simulation.substeps`: RK4 steps of the plant per sample.
+    pub const SUBSTEPS: usize = 10;
+    /// `simulation.divergence_bound`.
+    pub const DIVERGENCE_BOUND: f64 = 1e6;
+    /// `simulation.final_window` as a fraction of `t_end`.
+    pub const FINAL_WINDOW_FRACTION: f64 = 0.2;
+}
+
+/// A resolved scenario: what [`crate::sim::Setup::from_plan`] designs and
 /// [`crate::simulate`] runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
@@ -59,14 +78,6 @@ impl Plan {
         match &self.timing {
             Timing::Continuous(_) => Mode::Continuous,
             Timing::Sampled(_) => Mode::Sampled,
-        }
-    }
-
-    /// The sample period `T_s` in sampled mode, `None` in continuous mode.
-    pub fn sample_period(&self) -> Option<f64> {
-        match &self.timing {
-            Timing::Sampled(s) => Some(s.ts),
-            Timing::Continuous(_) => None,
         }
     }
 }
@@ -289,6 +300,7 @@ pub struct BacksteppingPlan {
 /// Continuous time (what the theorems speak of) or sampled data (what a
 /// real controller runs); docs/theory.md §6.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Timing {
     /// The controller inside the ODE right-hand side.
     Continuous(Integrator),

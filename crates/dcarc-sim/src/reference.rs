@@ -391,6 +391,7 @@ impl Reference for FilteredSquare {
 /// A reference as written in a scenario file (`kind = "…"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum ReferenceSpec {
     /// `y_d = value`; see [`Constant`].
     Constant {
@@ -477,7 +478,7 @@ impl ReferenceSpec {
                     return Err(FieldError::new(
                         format!("{path}.smoothness"),
                         smoothness,
-                        format!("must be ≤ {MAX_SMOOTHNESS}"),
+                        format!("must be <= {MAX_SMOOTHNESS}"),
                     ));
                 }
                 if let Some(dwell) = return_after {

@@ -39,6 +39,7 @@ fn one() -> Var {
 /// The variable a term reads: a state `x_j` (1-based) or the input `u`.
 /// Written `x = j` or `x = "u"` in a scenario file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Var {
     /// State `x_j`, 1-based.
     State(usize),
@@ -99,6 +100,7 @@ impl<'de> Deserialize<'de> for Var {
 /// One regressor term as written in a scenario file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum TermSpec {
     /// φ_i = 0: the parameter does not enter this layer (keeps the list aligned with θ).
     Zero {},

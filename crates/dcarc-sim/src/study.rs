@@ -34,7 +34,9 @@
 use crate::error::FieldError;
 use crate::plan::{Plan, Timing};
 use crate::scenario::{parse_toml, PhiDSource, ScenarioError};
-use crate::sim::{simulate, Decimated, NullObserver, Recording, RunStatus, RunSummary, Setup};
+use crate::sim::{
+    simulate, Decimated, NullObserver, Recording, RunStatus, RunSummary, Setup, SimError,
+};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -82,6 +84,7 @@ fn default_metric() -> Metric {
 /// Which of the paper's claims a study tests (docs/theory.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ClaimKind {
     /// (1) on-line computation per step: DCARC with tabulated φ_d vs ARC.
     Computation,
@@ -457,9 +460,12 @@ impl Study {
                 }
             }
         }
-        let original_delta = Plan::from_toml_str(&toml::to_string(&doc).unwrap_or_default())
-            .ok()
-            .map(|p| p.plant.delta);
+        // δ as the base scenario tells it (parsed only: the document is
+        // resolved once, below, after the study's parameters are applied).
+        let original_delta =
+            parse_toml::<crate::Scenario>(&toml::to_string(&doc).unwrap_or_default())
+                .ok()
+                .map(|s| s.delta());
         for (k, v) in self.spec.set.iter().chain(cond) {
             apply_parameter(&mut doc, k, v, original_delta)?;
         }
@@ -787,22 +793,41 @@ pub fn summary_mean(rows: &[SummaryRow], controller: &str, condition: &str, metr
         .map_or(f64::NAN, |r| r.mean)
 }
 
+/// On-line time of one controller call over the batches of
+/// [`time_controller_step`], ns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepTime {
+    /// Median.
+    pub median_ns: f64,
+    /// First quartile.
+    pub q1_ns: f64,
+    /// Third quartile.
+    pub q3_ns: f64,
+}
+
 /// Median on-line time of one controller call (ns), from `batches` batches
 /// of `steps` calls at inputs along the reference, in the scenario's timing:
 /// sampled scenarios time the core's `step` (law and discrete update, with a
 /// table of φ_d when the scenario asks for one) at their `T_s`; continuous
 /// scenarios time one evaluation of the continuous-time law (`evaluate`), the
 /// work of one right-hand-side call. A quick in-process figure; the rigorous
-/// ones come from `cargo bench`. Returns (median, first quartile, third
-/// quartile) over the batches: quartiles, not extremes, because a shared
-/// machine preempts the odd batch.
-pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64, f64, f64) {
+/// ones come from `cargo bench`. Quartiles, not extremes, because a shared
+/// machine preempts the odd batch. Fails if the controller's initial state
+/// cannot be built.
+pub fn time_controller_step(
+    setup: &Setup,
+    steps: usize,
+    batches: usize,
+) -> Result<StepTime, SimError> {
     use dcarc::StepInput;
     let n = setup.plan.order();
-    let sampled = setup.plan.sample_period();
-    // Inputs are spaced by T_s (sampled) or 1 ms (continuous: only the points
-    // along the reference matter, no update is applied).
-    let dt = sampled.unwrap_or(1e-3);
+    let sampled = match &setup.plan.timing {
+        Timing::Sampled(s) => Some(s.ts),
+        Timing::Continuous(_) => None,
+    };
+    // Inputs are spaced by T_s (sampled) or by the logging interval
+    // (continuous: only the points along the reference matter, no update is applied).
+    let dt = sampled.unwrap_or(setup.plan.horizon.output_interval);
     let m = 512;
     let mut yd = vec![0.0; m * (n + 1)];
     let mut xs = vec![0.0; m * n];
@@ -864,15 +889,9 @@ pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64
                     &mut table[k * p..(k + 1) * p],
                 );
             }
-            let th0 = if setup.theta_hat0.is_empty() {
-                vec![0.0; p]
-            } else {
-                setup.theta_hat0.clone()
-            };
-            let mut st = match ctrl.initial_state(&th0, &xs[..n], &yd[..n]) {
-                Ok(s) => s,
-                Err(_) => return (f64::NAN, f64::NAN, f64::NAN),
-            };
+            let mut st = ctrl
+                .initial_state(&setup.theta_hat0, &xs[..n], &yd[..n])
+                .map_err(|e| SimError::InitialState(e.to_string()))?;
             let mut out = ctrl.new_output();
             let table = &table;
             match sampled {
@@ -911,7 +930,11 @@ pub fn time_controller_step(setup: &Setup, steps: usize, batches: usize) -> (f64
     }
     samples.sort_by(f64::total_cmp);
     let q = |f: f64| samples[((samples.len() - 1) as f64 * f).round() as usize];
-    (q(0.5), q(0.25), q(0.75))
+    Ok(StepTime {
+        median_ns: q(0.5),
+        q1_ns: q(0.25),
+        q3_ns: q(0.75),
+    })
 }
 
 /// PASS, FAIL or MIXED with the evidence.

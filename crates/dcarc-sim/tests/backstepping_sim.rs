@@ -164,6 +164,7 @@ fn field_of(e: ScenarioError) -> String {
         ScenarioError::Field(f) => f.path,
         ScenarioError::Parse { path, message } => format!("parse {path}: {message}"),
         ScenarioError::Io(m) => m,
+        other => other.to_string(),
     }
 }
 

@@ -678,6 +678,7 @@ fn check_error(e: &ScenarioError) -> Result<(), TestCaseError> {
             prop_assert!(!f.rule.is_empty(), "{msg}");
         }
         ScenarioError::Io(_) => prop_assert!(false, "no I/O in from_toml_str: {msg}"),
+        other => prop_assert!(false, "an error kind this test does not know: {other:?}"),
     }
     Ok(())
 }

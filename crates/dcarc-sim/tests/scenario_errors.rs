@@ -515,7 +515,7 @@ fn io_error_display_names_the_file() {
 }
 
 // ---------------------------------------------------------------------------
-// scenario.rs: plant
+// scenario/plant.rs: plant
 // ---------------------------------------------------------------------------
 
 #[test]
@@ -711,7 +711,7 @@ fn reference_rules() {
         refused("p2p duration 0", BASE, &[p2p(&[("duration", f(0.0))])], "reference.duration", "0", "> 0"),
         refused("p2p duration negative", BASE, &[p2p(&[("duration", f(-1.5))])], "reference.duration", "-1.5", "> 0"),
         refused("p2p duration inf", BASE, &[p2p(&[("duration", f(f64::INFINITY))])], "reference.duration", "inf", "finite"),
-        refused("p2p smoothness 33", BASE, &[p2p(&[("smoothness", i(33))])], "reference.smoothness", "33", "≤ 32"),
+        refused("p2p smoothness 33", BASE, &[p2p(&[("smoothness", i(33))])], "reference.smoothness", "33", "<= 32"),
         ok("p2p smoothness 32", BASE, &[p2p(&[("smoothness", i(32))])]),
         ok("p2p smoothness 0", BASE, &[p2p(&[("smoothness", i(0))])]),
         refused("p2p return_after negative", BASE, &[p2p(&[("return_after", f(-0.5))])], "reference.return_after", "-0.5", ">= 0"),
@@ -736,7 +736,7 @@ fn reference_rules() {
 }
 
 // ---------------------------------------------------------------------------
-// scenario.rs: controller
+// scenario/controller.rs: controller
 // ---------------------------------------------------------------------------
 
 #[test]
@@ -863,7 +863,7 @@ fn controller_delta_phi_value_extra() {
 }
 
 // ---------------------------------------------------------------------------
-// scenario.rs: simulation and sensor
+// scenario/simulation.rs: simulation and sensor
 // ---------------------------------------------------------------------------
 
 #[test]

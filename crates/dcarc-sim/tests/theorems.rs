@@ -937,7 +937,7 @@ fn same_seed_same_recording_different_seed_different() {
 // Regression: where a sampled run ends
 // ---------------------------------------------------------------------------
 
-/// sim.rs documents "a final row at t_K = t_end"; with K = round(t_end/T_s)
+/// The simulator (sim/mod.rs) documents "a final row at t_K = t_end"; with K = round(t_end/T_s)
 /// that holds only when T_s divides t_end. Validation accepts any
 /// T_s ≤ t_end, so a sampled run must still end (and log its last row) at
 /// t_end, not at K·T_s before or after it.

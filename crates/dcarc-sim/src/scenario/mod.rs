@@ -2,9 +2,11 @@
 //! controller and how to simulate them.
 //!
 //! Parsing is strict (unknown keys and wrong types are errors that name the
-//! key path), then every field is checked against its rule in
-//! [`Scenario::validate`]; all rules live in this file. A scenario that
-//! passes validation builds without panicking.
+//! key path); then [`Scenario::resolve`] checks every field against its rule
+//! and applies every default, one function per table (`plant.rs`,
+//! `controller.rs`, `simulation.rs`, with the helpers of [`crate::rules`]),
+//! and returns the [`Plan`] the simulator runs. A scenario that resolves
+//! designs and runs without panicking.
 //!
 //! ```toml
 //! name = "first_order_dcarc"
@@ -428,6 +430,7 @@ pub struct SensorSpec {
 
 /// Why a scenario was refused.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// The document is not valid TOML or does not match the schema (wrong
     /// type, unknown or missing key); `path` is the key path.
@@ -600,19 +603,9 @@ impl Scenario {
         })
     }
 
-    /// The bound δ_u the controller is told (0 without `[plant.input]`).
-    pub fn delta_u(&self) -> f64 {
-        self.plant
-            .input
-            .as_ref()
-            .map_or(0.0, |i| i.delta_u.unwrap_or_else(|| i.disturbance.bound()))
-    }
-
-    /// The bound δ the controller is told.
+    /// The bound δ the controller is told (what [`PlantPlan::delta`](crate::plan::PlantPlan::delta) resolves to).
     pub fn delta(&self) -> f64 {
-        self.plant
-            .delta
-            .unwrap_or_else(|| self.plant.disturbance.bound())
+        plant::spec_delta(&self.plant)
     }
 }
 

@@ -78,9 +78,15 @@ pub(super) fn resolve_plant(pl: &PlantSpec) -> Result<PlantPlan, FieldError> {
         theta_max: pl.theta_max.clone(),
         x0: pl.x0.clone(),
         disturbance: pl.disturbance.clone(),
-        delta: pl.delta.unwrap_or_else(|| pl.disturbance.bound()),
+        delta: spec_delta(pl),
         input: None,
     })
+}
+
+/// δ of A1 as the plant table tells it: `plant.delta`, or the disturbance's
+/// own bound (the one place this default is applied).
+pub(super) fn spec_delta(pl: &PlantSpec) -> f64 {
+    pl.delta.unwrap_or_else(|| pl.disturbance.bound())
 }
 
 /// Checks `[reference]` against the plant order, the law and the run length.

@@ -4,7 +4,7 @@
 use super::{ControllerSpec, IntegratorKind, Mode, PhiDSource, SensorSpec, SimulationSpec};
 use crate::error::FieldError;
 use crate::integrate::DpOptions;
-use crate::plan::{Horizon, Integrator, PlantPlan, Sampling, Sensor, Timing};
+use crate::plan::{defaults, Horizon, Integrator, PlantPlan, Sampling, Sensor, Timing};
 use crate::reference::ReferenceSpec;
 use crate::rules::*;
 
@@ -38,7 +38,7 @@ pub(super) fn resolve_simulation(
     let timing = match ts {
         Some(ts) => Timing::Sampled(Sampling {
             ts,
-            substeps: sm.substeps.unwrap_or(10),
+            substeps: sm.substeps.unwrap_or(defaults::SUBSTEPS),
             phi_d: c.phi_d,
             sensor: Sensor {
                 noise_std: sensor.noise_std.clone().unwrap_or_else(|| vec![0.0; n]),
@@ -49,7 +49,7 @@ pub(super) fn resolve_simulation(
         }),
         None => Timing::Continuous(match sm.integrator {
             IntegratorKind::Rk4 => Integrator::Rk4 {
-                step: sm.step.unwrap_or(1e-4),
+                step: sm.step.unwrap_or(defaults::RK4_STEP),
             },
             IntegratorKind::Dopri5 => Integrator::DormandPrince(dp_options(sm)),
         }),
@@ -67,9 +67,11 @@ pub(super) fn resolve_simulation(
     });
     let horizon = Horizon {
         t_end,
-        output_interval: sm.output_interval.unwrap_or(1e-3),
-        final_window: sm.final_window.unwrap_or(0.2 * t_end),
-        divergence_bound: sm.divergence_bound.unwrap_or(1e6),
+        output_interval: sm.output_interval.unwrap_or(defaults::OUTPUT_INTERVAL),
+        final_window: sm
+            .final_window
+            .unwrap_or(defaults::FINAL_WINDOW_FRACTION * t_end),
+        divergence_bound: sm.divergence_bound.unwrap_or(defaults::DIVERGENCE_BOUND),
         settle_band,
     };
     Ok((timing, horizon))
@@ -78,8 +80,8 @@ pub(super) fn resolve_simulation(
 /// The Dormand–Prince options of a continuous scenario.
 fn dp_options(sm: &SimulationSpec) -> DpOptions {
     DpOptions {
-        rtol: sm.rtol.unwrap_or(1e-8),
-        atol: sm.atol.unwrap_or(1e-10),
+        rtol: sm.rtol.unwrap_or(defaults::RTOL),
+        atol: sm.atol.unwrap_or(defaults::ATOL),
         ..DpOptions::default()
     }
 }
@@ -106,11 +108,11 @@ fn check_horizon(sm: &SimulationSpec) -> Result<(), FieldError> {
     if let Some(v) = sm.output_interval {
         positive("simulation.output_interval", v)?;
     }
-    let rows = sm.t_end / sm.output_interval.unwrap_or(1e-3);
+    let rows = sm.t_end / sm.output_interval.unwrap_or(defaults::OUTPUT_INTERVAL);
     if rows > 1e8 {
         return Err(FieldError::new(
             "simulation.output_interval",
-            sm.output_interval.unwrap_or(1e-3),
+            sm.output_interval.unwrap_or(defaults::OUTPUT_INTERVAL),
             format!("t_end / output_interval = {rows:.3e} logged rows; at most 1e8"),
         ));
     }
@@ -238,7 +240,7 @@ fn check_continuous(
             "only used in sampled mode (mode = \"sampled\")",
         ));
     }
-    if let (IntegratorKind::Rk4, step) = (sm.integrator, sm.step.unwrap_or(1e-4)) {
+    if let (IntegratorKind::Rk4, step) = (sm.integrator, sm.step.unwrap_or(defaults::RK4_STEP)) {
         if sm.t_end / step > 1e10 {
             return Err(FieldError::new(
                 "simulation.step",

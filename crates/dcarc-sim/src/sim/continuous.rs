@@ -20,28 +20,29 @@ pub(super) fn run(
     z[..nz].copy_from_slice(&x);
     run.ctrl.store(&mut z[nz..]);
     let steps = ((t_end / out_dt).round() as u64).max(1);
-    let mut rk4 = Rk4::new(z.len());
-    let mut dp = match integrator {
-        Integrator::DormandPrince(opts) => Some(
+    // One integrator, chosen once (one per run: the size difference is irrelevant).
+    #[allow(clippy::large_enum_variant)]
+    enum Stepper {
+        Rk4(Rk4, f64),
+        DormandPrince(DormandPrince54),
+    }
+    let mut stepper = match integrator {
+        Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(z.len()), *step),
+        Integrator::DormandPrince(opts) => Stepper::DormandPrince(
             DormandPrince54::new(z.len(), *opts)
                 .map_err(|e| SimError::Integration(e.to_string()))?,
         ),
-        Integrator::Rk4 { .. } => None,
-    };
-    let step = match integrator {
-        Integrator::Rk4 { step } => *step,
-        Integrator::DormandPrince(_) => 0.0,
     };
     let mut t = 0.0;
     let mut xs = vec![0.0; nz];
     for j in 0..=steps {
         let tj = if j == steps { t_end } else { j as f64 * out_dt };
         if j > 0 {
-            match dp.as_mut() {
-                Some(dp) => dp
+            match &mut stepper {
+                Stepper::DormandPrince(dp) => dp
                     .integrate_to(run, &mut t, &mut z, tj)
                     .map_err(|e| SimError::Integration(e.to_string()))?,
-                None => rk4.integrate_to(run, &mut t, &mut z, tj, step),
+                Stepper::Rk4(rk4, step) => rk4.integrate_to(run, &mut t, &mut z, tj, *step),
             }
             t = tj;
         }
@@ -50,7 +51,10 @@ pub(super) fn run(
         xs.copy_from_slice(&z[..nz]);
         run.evaluate_and_record(t, &xs, obs)?;
     }
-    Ok(dp.as_ref().map_or(rk4.rhs_evals(), |d| d.rhs_evals()))
+    Ok(match &stepper {
+        Stepper::Rk4(rk4, _) => rk4.rhs_evals(),
+        Stepper::DormandPrince(dp) => dp.rhs_evals(),
+    })
 }
 
 impl OdeSystem for Run<'_> {

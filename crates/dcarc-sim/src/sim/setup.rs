@@ -53,6 +53,7 @@ impl LoopController {
 /// The backstepping controller of a scenario (§5), with the partials
 /// method it was designed with.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub enum BacksteppingController {
     /// Closed-form partials of α_s (constant gains).
     ClosedForm(Backstepping<f64, InputCatalogue, Dyn, Dyn, Dyn, ClosedForm<f64, Dyn, Dyn>>),
@@ -488,7 +489,7 @@ fn design_backstepping(
     nx: usize,
 ) -> Result<BacksteppingSetup, ScenarioError> {
     let inp = plan.plant.input.as_ref().ok_or_else(|| {
-        ScenarioError::Field(crate::FieldError::new(
+        ScenarioError::Field(crate::error::FieldError::new(
             "plant.input",
             "(missing)",
             "required",
