@@ -857,25 +857,38 @@ pub fn time_controller_step(
         }
     }
     let input = |k: usize, phi_d| input_at(&xs, &yd, n, k as f64 * dt, k, phi_d);
-    let mut samples = Vec::with_capacity(batches);
-    let mut time_batches = |call: &mut dyn FnMut(&mut Vec<f64>)| call(&mut samples);
-    // One batch loop per controller kind, monomorphised (no indirect call per step).
-    fn batches_of(
-        samples: &mut Vec<f64>,
+    /// Times `batches` batches of `steps` calls of one controller (monomorphised:
+    /// no indirect call per step); `row(k)` is the φ_d table row of input `k`.
+    #[allow(clippy::too_many_arguments)]
+    fn time<'a, C: dcarc::SampledControl<f64>>(
+        ctrl: &C,
+        mut state: C::State,
+        sampled: Option<f64>,
         batches: usize,
         steps: usize,
         m: usize,
-        mut call: impl FnMut(usize),
-    ) {
+        input: impl Fn(usize, Option<&'a [f64]>) -> StepInput<'a, f64>,
+        row: impl Fn(usize) -> Option<&'a [f64]>,
+    ) -> Vec<f64> {
+        let mut out = ctrl.new_output();
+        let mut samples = Vec::with_capacity(batches);
         for _ in 0..batches {
             let start = std::time::Instant::now();
             for i in 0..steps {
-                call(i % m);
+                let k = i % m;
+                let inp = input(k, row(k));
+                match sampled {
+                    Some(ts) => {
+                        ctrl.step(&mut state, std::hint::black_box(&inp), ts, &mut out);
+                    }
+                    None => ctrl.evaluate(&state, std::hint::black_box(&inp), &mut out),
+                }
             }
             samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
         }
+        samples
     }
-    match &setup.controller {
+    let mut samples = match &setup.controller {
         crate::sim::LoopController::Law(ctrl) => {
             let p = ctrl.num_params();
             let use_table = matches!(
@@ -889,45 +902,18 @@ pub fn time_controller_step(
                     &mut table[k * p..(k + 1) * p],
                 );
             }
-            let mut st = ctrl
+            let state = ctrl
                 .initial_state(&setup.theta_hat0, &xs[..n], &yd[..n])
                 .map_err(|e| SimError::InitialState(e.to_string()))?;
-            let mut out = ctrl.new_output();
             let table = &table;
-            match sampled {
-                Some(ts) => time_batches(&mut |smp| {
-                    batches_of(smp, batches, steps, m, |k| {
-                        let inp = input(k, use_table.then(|| &table[k * p..(k + 1) * p]));
-                        ctrl.step(&mut st, std::hint::black_box(&inp), ts, &mut out);
-                    })
-                }),
-                None => time_batches(&mut |smp| {
-                    batches_of(smp, batches, steps, m, |k| {
-                        let inp = input(k, None);
-                        ctrl.evaluate(&st, std::hint::black_box(&inp), &mut out);
-                    })
-                }),
-            }
+            let row = |k: usize| use_table.then(|| &table[k * p..(k + 1) * p]);
+            time(ctrl, state, sampled, batches, steps, m, input, row)
         }
         crate::sim::LoopController::Pid(pid) => {
-            let mut st = pid.initial_state(xs[0]);
-            let mut out = pid.new_output();
-            match sampled {
-                Some(ts) => time_batches(&mut |smp| {
-                    batches_of(smp, batches, steps, m, |k| {
-                        let inp = input(k, None);
-                        pid.step(&mut st, std::hint::black_box(&inp), ts, &mut out);
-                    })
-                }),
-                None => time_batches(&mut |smp| {
-                    batches_of(smp, batches, steps, m, |k| {
-                        let inp = input(k, None);
-                        pid.evaluate(&st, std::hint::black_box(&inp), &mut out);
-                    })
-                }),
-            }
+            let state = pid.initial_state(xs[0]);
+            time(pid, state, sampled, batches, steps, m, input, |_| None)
         }
-    }
+    };
     samples.sort_by(f64::total_cmp);
     let q = |f: f64| samples[((samples.len() - 1) as f64 * f).round() as usize];
     Ok(StepTime {

@@ -953,3 +953,31 @@ where
         self.model.regressor(&y_d[..n], phi_d);
     }
 }
+
+impl<T: Real, M: Model<T>, N: Dim, P: Dim, NC: Dim> crate::step::SampledControl<T>
+    for Controller<T, M, N, P, NC>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+{
+    type State = ControllerState<T, P, NC>;
+    type Output = StepOutput<T, N, P, NC>;
+
+    fn new_output(&self) -> Self::Output {
+        Controller::new_output(self)
+    }
+
+    fn evaluate(&self, state: &Self::State, input: &StepInput<'_, T>, out: &mut Self::Output) {
+        Controller::evaluate(self, state, input, out)
+    }
+
+    #[inline(always)]
+    fn step(
+        &self,
+        state: &mut Self::State,
+        input: &StepInput<'_, T>,
+        ts: T,
+        out: &mut Self::Output,
+    ) -> T {
+        Controller::step(self, state, input, ts, out)
+    }
+}

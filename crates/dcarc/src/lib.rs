@@ -82,6 +82,7 @@
 //! - `autodiff` (feature `std`): exact partials of α_s and `φ̇_d` by
 //!   forward-mode automatic differentiation (num-dual).
 //! - [`table`]: off-line tables of `φ_d(t)` (Remark 2 (i)).
+//! - [`step`]: the one step shape the laws and the PID share ([`SampledControl`]).
 //! - [`pid`]: the PID baseline of the comparative study (docs/theory.md §7).
 //! - [`lyapunov`]: the Lyapunov equation (30) and the Hurwitz test, `no_std`.
 //! - [`alias`]: `S…`/`D…` names for fixed and dynamic sizes
@@ -109,6 +110,7 @@ pub mod param;
 pub mod pid;
 pub mod robust;
 pub mod scalar;
+pub mod step;
 pub mod table;
 
 pub use nalgebra;
@@ -136,3 +138,4 @@ pub use model::Model;
 pub use param::{AdaptationRate, ParamBox};
 pub use robust::{HBound, RobustForm};
 pub use scalar::Real;
+pub use step::SampledControl;

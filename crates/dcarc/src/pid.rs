@@ -309,3 +309,26 @@ impl<T: Real> Pid<T> {
         out.u
     }
 }
+
+impl<T: Real> crate::step::SampledControl<T> for Pid<T> {
+    type State = PidState<T>;
+    type Output = PidOutput<T>;
+
+    fn new_output(&self) -> Self::Output {
+        Pid::new_output(self)
+    }
+
+    fn evaluate(&self, state: &Self::State, input: &StepInput<'_, T>, out: &mut Self::Output) {
+        Pid::evaluate(self, state, input, out)
+    }
+
+    fn step(
+        &self,
+        state: &mut Self::State,
+        input: &StepInput<'_, T>,
+        ts: T,
+        out: &mut Self::Output,
+    ) -> T {
+        Pid::step(self, state, input, ts, out)
+    }
+}

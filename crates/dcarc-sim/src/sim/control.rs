@@ -14,7 +14,7 @@ use super::SimError;
 use dcarc::backstepping::BacksteppingInput;
 use dcarc::nalgebra::Dyn;
 use dcarc::pid::{Pid, PidOutput, PidState};
-use dcarc::{ParamBox, StepInput};
+use dcarc::{Controller, ParamBox, SampledControl, StepInput};
 
 /// A controller with its state, as the loops drive it.
 pub(crate) trait Control {
@@ -96,45 +96,42 @@ pub(crate) fn start(
             let state = ctrl
                 .initial_state(&setup.theta_hat0, x, &y_d0[..n])
                 .map_err(init)?;
-            Box::new(LawRun {
+            Box::new(Stepped {
                 out: ctrl.new_output(),
                 ctrl: ctrl.clone(),
                 state,
                 projects: setup.projects(),
             })
         }
-        LoopController::Pid(pid) => Box::new(PidRun {
-            pid: *pid,
+        LoopController::Pid(pid) => Box::new(Stepped {
+            ctrl: *pid,
             state: pid.initial_state(x[0]),
             out: pid.new_output(),
+            projects: false,
         }),
     })
 }
 
-/// The ARC/DCARC family.
-struct LawRun {
-    ctrl: DynController,
-    state: DynState,
-    out: DynOutput,
-    projects: bool,
-}
-
-impl LawRun {
-    fn terms(&self, tm: &mut Terms) {
-        let out = &self.out;
-        tm.u = out.u;
-        tm.alpha = out.alpha;
-        tm.alpha_f = out.alpha_f;
-        tm.alpha_s1 = out.alpha_s1;
-        tm.alpha_s2 = out.alpha_s2;
-        tm.xi = out.xi;
-        tm.h = out.h;
-        tm.k_s1 = out.k_s1;
-        tm.delta_phi = out.delta_phi;
-        tm.status = out.status;
-        tm.tau.clear();
-        tm.tau.extend_from_slice(out.tau.as_slice());
-    }
+/// What the loops need of a core controller beyond its step shape
+/// ([`SampledControl`]): its run's terms, and which of its states the
+/// continuous mode integrates with the plant.
+trait Kind: SampledControl<f64> {
+    /// The output's `u` and terms, as the run reports them.
+    fn terms(out: &Self::Output, tm: &mut Terms);
+    /// The controller states integrated in continuous mode.
+    fn cstate_len(state: &Self::State) -> usize;
+    /// Writes them into `z`.
+    fn store(state: &Self::State, z: &mut [f64]);
+    /// Reads them from `z`.
+    fn load(state: &mut Self::State, z: &[f64]);
+    /// Their rates, from an evaluated output.
+    fn cstate_dot(out: &Self::Output, dz: &mut [f64]);
+    /// θ̂ (empty without one).
+    fn theta_hat(state: &Self::State) -> &[f64];
+    /// The parameter box.
+    fn theta_box(&self) -> Option<&ParamBox<f64, Dyn>>;
+    /// V from the true error (NaN without a guarantee).
+    fn lyapunov(setup: &Setup, state: &Self::State, e: &[f64]) -> f64;
 }
 
 /// θ̂ then x_c: the controller part of the continuous-mode ODE state.
@@ -150,30 +147,124 @@ fn load_parts(theta_hat: &mut [f64], x_c: &mut [f64], z: &[f64]) {
     x_c.copy_from_slice(&z[p..]);
 }
 
-impl Control for LawRun {
+/// The ARC/DCARC family (ARC, DCARC, DRC, AC, DC-AC).
+impl Kind for DynController {
+    fn terms(out: &DynOutput, tm: &mut Terms) {
+        tm.u = out.u;
+        tm.alpha = out.alpha;
+        tm.alpha_f = out.alpha_f;
+        tm.alpha_s1 = out.alpha_s1;
+        tm.alpha_s2 = out.alpha_s2;
+        tm.xi = out.xi;
+        tm.h = out.h;
+        tm.k_s1 = out.k_s1;
+        tm.delta_phi = out.delta_phi;
+        tm.status = out.status;
+        tm.tau.clear();
+        tm.tau.extend_from_slice(out.tau.as_slice());
+    }
+
+    fn cstate_len(state: &DynState) -> usize {
+        state.theta_hat.len() + state.x_c.len()
+    }
+
+    fn store(state: &DynState, z: &mut [f64]) {
+        store_parts(state.theta_hat.as_slice(), state.x_c.as_slice(), z);
+    }
+
+    fn load(state: &mut DynState, z: &[f64]) {
+        load_parts(state.theta_hat.as_mut_slice(), state.x_c.as_mut_slice(), z);
+    }
+
+    fn cstate_dot(out: &DynOutput, dz: &mut [f64]) {
+        store_parts(out.theta_hat_dot.as_slice(), out.x_c_dot.as_slice(), dz);
+    }
+
+    fn theta_hat(state: &DynState) -> &[f64] {
+        state.theta_hat.as_slice()
+    }
+
+    fn theta_box(&self) -> Option<&ParamBox<f64, Dyn>> {
+        Some(Controller::theta_box(self))
+    }
+
+    fn lyapunov(setup: &Setup, state: &DynState, e: &[f64]) -> f64 {
+        setup.lyapunov_value(e, state.x_c.as_slice())
+    }
+}
+
+/// The PID baseline; its integral and filter states are the continuous states.
+impl Kind for Pid<f64> {
+    fn terms(o: &PidOutput<f64>, tm: &mut Terms) {
+        tm.u = o.u;
+        tm.alpha = o.u_unsat;
+        tm.alpha_f = 0.0;
+        tm.alpha_s1 = o.p + o.i + o.d;
+        tm.alpha_s2 = 0.0;
+        tm.xi = -o.e;
+        tm.h = 0.0;
+        tm.k_s1 = 0.0;
+        tm.delta_phi = 0.0;
+        tm.status = o.status;
+        tm.tau.clear();
+    }
+
+    fn cstate_len(_: &PidState<f64>) -> usize {
+        2
+    }
+
+    fn store(state: &PidState<f64>, z: &mut [f64]) {
+        z[0] = state.integral;
+        z[1] = state.x_f;
+    }
+
+    fn load(state: &mut PidState<f64>, z: &[f64]) {
+        state.integral = z[0];
+        state.x_f = z[1];
+    }
+
+    fn cstate_dot(out: &PidOutput<f64>, dz: &mut [f64]) {
+        dz[0] = out.integral_dot;
+        dz[1] = out.x_f_dot;
+    }
+
+    fn theta_hat(_: &PidState<f64>) -> &[f64] {
+        &[]
+    }
+
+    fn theta_box(&self) -> Option<&ParamBox<f64, Dyn>> {
+        None
+    }
+
+    fn lyapunov(_: &Setup, _: &PidState<f64>, _: &[f64]) -> f64 {
+        f64::NAN
+    }
+}
+
+/// A core controller with its state and output, driven through its step shape.
+struct Stepped<C: Kind> {
+    ctrl: C,
+    state: C::State,
+    out: C::Output,
+    /// θ̂ is projected onto the box (not for AC/DC-AC).
+    projects: bool,
+}
+
+impl<C: Kind> Control for Stepped<C> {
     fn cstate_len(&self) -> usize {
-        self.state.theta_hat.len() + self.state.x_c.len()
+        C::cstate_len(&self.state)
     }
 
     fn store(&self, z: &mut [f64]) {
-        store_parts(
-            self.state.theta_hat.as_slice(),
-            self.state.x_c.as_slice(),
-            z,
-        );
+        C::store(&self.state, z);
     }
 
     fn load(&mut self, z: &[f64]) {
-        let s = &mut self.state;
-        load_parts(s.theta_hat.as_mut_slice(), s.x_c.as_mut_slice(), z);
+        C::load(&mut self.state, z);
     }
 
     fn cstate_dot(&self, dz: &mut [f64]) {
-        store_parts(
-            self.out.theta_hat_dot.as_slice(),
-            self.out.x_c_dot.as_slice(),
-            dz,
-        );
+        C::cstate_dot(&self.out, dz);
     }
 
     fn evaluate(&mut self, t: f64, x: &[f64], y_d: &[f64], terms: &mut Terms) {
@@ -184,7 +275,7 @@ impl Control for LawRun {
             phi_d: None,
         };
         self.ctrl.evaluate(&self.state, &input, &mut self.out);
-        self.terms(terms);
+        C::terms(&self.out, terms);
     }
 
     fn step(
@@ -198,101 +289,19 @@ impl Control for LawRun {
     ) {
         let input = StepInput { t, x, y_d, phi_d };
         self.ctrl.step(&mut self.state, &input, ts, &mut self.out);
-        self.terms(terms);
+        C::terms(&self.out, terms);
     }
 
     fn theta_hat(&self) -> &[f64] {
-        self.state.theta_hat.as_slice()
+        C::theta_hat(&self.state)
     }
 
     fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>> {
-        self.projects.then(|| self.ctrl.theta_box())
+        self.ctrl.theta_box().filter(|_| self.projects)
     }
 
     fn lyapunov(&mut self, setup: &Setup, _t: f64, e: &[f64], _xs: &[f64], _y_d: &[f64]) -> f64 {
-        setup.lyapunov_value(e, self.state.x_c.as_slice())
-    }
-}
-
-/// The PID baseline; its integral and filter states are the continuous states.
-struct PidRun {
-    pid: Pid<f64>,
-    state: PidState<f64>,
-    out: PidOutput<f64>,
-}
-
-impl PidRun {
-    fn terms(&self, tm: &mut Terms) {
-        let o = &self.out;
-        tm.u = o.u;
-        tm.alpha = o.u_unsat;
-        tm.alpha_f = 0.0;
-        tm.alpha_s1 = o.p + o.i + o.d;
-        tm.alpha_s2 = 0.0;
-        tm.xi = -o.e;
-        tm.h = 0.0;
-        tm.k_s1 = 0.0;
-        tm.delta_phi = 0.0;
-        tm.status = o.status;
-        tm.tau.clear();
-    }
-}
-
-impl Control for PidRun {
-    fn cstate_len(&self) -> usize {
-        2
-    }
-
-    fn store(&self, z: &mut [f64]) {
-        z[0] = self.state.integral;
-        z[1] = self.state.x_f;
-    }
-
-    fn load(&mut self, z: &[f64]) {
-        self.state.integral = z[0];
-        self.state.x_f = z[1];
-    }
-
-    fn cstate_dot(&self, dz: &mut [f64]) {
-        dz[0] = self.out.integral_dot;
-        dz[1] = self.out.x_f_dot;
-    }
-
-    fn evaluate(&mut self, t: f64, x: &[f64], y_d: &[f64], terms: &mut Terms) {
-        let input = StepInput {
-            t,
-            x,
-            y_d,
-            phi_d: None,
-        };
-        self.pid.evaluate(&self.state, &input, &mut self.out);
-        self.terms(terms);
-    }
-
-    fn step(
-        &mut self,
-        t: f64,
-        x: &[f64],
-        y_d: &[f64],
-        phi_d: Option<&[f64]>,
-        ts: f64,
-        terms: &mut Terms,
-    ) {
-        let input = StepInput { t, x, y_d, phi_d };
-        self.pid.step(&mut self.state, &input, ts, &mut self.out);
-        self.terms(terms);
-    }
-
-    fn theta_hat(&self) -> &[f64] {
-        &[]
-    }
-
-    fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>> {
-        None
-    }
-
-    fn lyapunov(&mut self, _: &Setup, _: f64, _: &[f64], _: &[f64], _: &[f64]) -> f64 {
-        f64::NAN
+        C::lyapunov(setup, &self.state, e)
     }
 }
 
