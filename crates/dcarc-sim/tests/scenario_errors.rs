@@ -743,6 +743,12 @@ fn reference_rules() {
 #[rustfmt::skip]
 fn controller_rules() {
     run("controller", &[
+        // Keys only some laws read (one table in scenario/controller.rs).
+        refused("pid given k", BASE, &[set("controller.law", s("pid")), set("controller.pid", tbl(&[("omega", f(5.0))]))], "controller.k", "(given)", "not used by law = \"pid\": remove it"),
+        refused("pid given gamma", BASE, &[set("controller.law", s("pid")), set("controller.pid", tbl(&[("omega", f(5.0))])), del("controller.k"), del("controller.epsilon")], "controller.gamma", "(given)", "not used by law = \"pid\": remove it"),
+        refused("dcarc given a pid table", BASE, &[set("controller.pid", tbl(&[("omega", f(5.0))]))], "controller.pid", "(given)", "only used by law = \"pid\": remove it"),
+        refused("dcarc given epsilon_u", BASE, &[set("controller.epsilon_u", f(0.1))], "controller.epsilon_u", "(given)", "only used by law = \"dcarc_backstepping\": remove it"),
+        refused("arc given partials", BASE, &[set("controller.law", s("arc")), set("controller.partials", s("autodiff"))], "controller.partials", "(given)", "only used by law = \"dcarc_backstepping\": remove it"),
         refused("k 0", BASE, &[set("controller.k", f(0.0))], "controller.k", "0", "> 0"),
         refused("k negative", BASE, &[set("controller.k", f(-10.0))], "controller.k", "-10", "> 0"),
         refused("k NaN", BASE, &[set("controller.k", f(f64::NAN))], "controller.k", "NaN", "finite"),

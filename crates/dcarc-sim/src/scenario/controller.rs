@@ -23,6 +23,10 @@ pub(super) fn resolve_controller(
     pl: &PlantPlan,
 ) -> Result<(ControllerPlan, Option<InputPlan>), FieldError> {
     let n = pl.order;
+    if c.law != LawKind::DcarcBackstepping {
+        check_no_input_layer(spec)?;
+    }
+    check_law_specific_keys(c)?;
     check_pid_table(c, n)?;
     let (k, epsilon) = check_gains(c, pl.theta.len())?;
     check_delta_phi(c, n)?;
@@ -53,6 +57,101 @@ pub(super) fn resolve_controller(
     Ok((ControllerPlan::Backstepping(plan), Some(input)))
 }
 
+/// Which laws read a `[controller]` key.
+#[derive(Debug, Clone, Copy)]
+enum Readers {
+    /// Every law but this one.
+    AllBut(LawKind),
+    /// This law only.
+    Only(LawKind),
+}
+
+/// The `[controller]` keys that not every law reads, and the laws that read
+/// them: the one place these rules live. Such a key given to a law that does
+/// not read it is refused, naming the key and the law.
+const LAW_SPECIFIC_KEYS: &[(&str, Readers)] = {
+    use LawKind::{DcarcBackstepping as Bs, Pid};
+    use Readers::{AllBut, Only};
+    &[
+        ("k", AllBut(Pid)),
+        ("epsilon", AllBut(Pid)),
+        ("gamma", AllBut(Pid)),
+        ("pid", Only(Pid)),
+        ("epsilon_u", Only(Bs)),
+        ("k_su", Only(Bs)),
+        ("d_1", Only(Bs)),
+        ("d_2", Only(Bs)),
+        ("d_3", Only(Bs)),
+        ("robust_u", Only(Bs)),
+        ("h_u_bound", Only(Bs)),
+        ("h_u_given", Only(Bs)),
+        ("delta_phi_u3", Only(Bs)),
+        ("delta_phi_u4", Only(Bs)),
+        ("alpha_s_xi_bound", Only(Bs)),
+        ("partials", Only(Bs)),
+    ]
+};
+
+/// The law's name as the file spells it, quoted: `"pid"`.
+fn law_name(law: LawKind) -> String {
+    toml::Value::try_from(law)
+        .ok()
+        .and_then(|v| v.as_str().map(|s| format!("{s:?}")))
+        .unwrap_or_else(|| format!("{law:?}"))
+}
+
+/// Refuses the keys of [`LAW_SPECIFIC_KEYS`] that `c.law` does not read.
+fn check_law_specific_keys(c: &ControllerSpec) -> Result<(), FieldError> {
+    // The keys written in the file: every field serializes, `None` as null.
+    let fields = serde_json::to_value(c).unwrap_or_default();
+    for &(key, readers) in LAW_SPECIFIC_KEYS {
+        if fields.get(key).is_none_or(serde_json::Value::is_null) {
+            continue;
+        }
+        let rule = match readers {
+            Readers::AllBut(law) if law == c.law => {
+                format!("not used by law = {}: remove it", law_name(law))
+            }
+            Readers::Only(law) if law != c.law => {
+                format!("only used by law = {}: remove it", law_name(law))
+            }
+            _ => continue,
+        };
+        return Err(FieldError::new(
+            format!("controller.{key}"),
+            "(given)",
+            rule,
+        ));
+    }
+    Ok(())
+}
+
+/// A key that goes with one choice of another (`h_given` with
+/// `h_bound = "given"`): required with it, refused without it (the value
+/// shown by `shown`). Returns the value when it is to be checked.
+fn paired<'a, T, D: std::fmt::Display>(
+    key: &str,
+    value: Option<&'a T>,
+    choice: &str,
+    chosen: bool,
+    shown: impl Fn(&T) -> D,
+) -> Result<Option<&'a T>, FieldError> {
+    let path = format!("controller.{key}");
+    match (chosen, value) {
+        (true, None) => Err(FieldError::new(
+            path,
+            "(missing)",
+            format!("required when {choice}"),
+        )),
+        (false, Some(v)) => Err(FieldError::new(
+            path,
+            shown(v),
+            format!("only allowed with {choice}"),
+        )),
+        (_, v) => Ok(v),
+    }
+}
+
 /// `controller.X (missing): required for law = …`.
 fn need(c: &ControllerSpec, field: &str) -> FieldError {
     FieldError::new(
@@ -64,23 +163,7 @@ fn need(c: &ControllerSpec, field: &str) -> FieldError {
 
 /// `[controller.pid]` and the keys PID does not use.
 fn check_pid_table(c: &ControllerSpec, n: usize) -> Result<(), FieldError> {
-    let forbid = |field: &str| {
-        FieldError::new(
-            format!("controller.{field}"),
-            "(given)",
-            "not used by law = \"pid\": remove it",
-        )
-    };
     if c.law == LawKind::Pid {
-        for (f, given) in [
-            ("k", c.k.is_some()),
-            ("epsilon", c.epsilon.is_some()),
-            ("gamma", c.gamma.is_some()),
-        ] {
-            if given {
-                return Err(forbid(f));
-            }
-        }
         let Some(ps) = &c.pid else {
             return Err(need(c, "pid"));
         };
@@ -128,12 +211,6 @@ fn check_pid_table(c: &ControllerSpec, n: usize) -> Result<(), FieldError> {
                 positive(&format!("controller.pid.{f}"), v)?;
             }
         }
-    } else if c.pid.is_some() {
-        return Err(FieldError::new(
-            "controller.pid",
-            "(given)",
-            "only used by law = \"pid\"",
-        ));
     }
     Ok(())
 }
@@ -160,54 +237,33 @@ fn check_gains(c: &ControllerSpec, p: usize) -> Result<(f64, f64), FieldError> {
         len("controller.gamma", gamma, p, "one per parameter")?;
         each("controller.gamma", gamma, non_negative)?;
     }
-    match (c.h_bound, c.h_given) {
-        (HBoundSpec::Given, None) => {
-            return Err(FieldError::new(
-                "controller.h_given",
-                "(missing)",
-                "required when h_bound = \"given\"",
-            ))
-        }
-        (HBoundSpec::Given, Some(h)) => non_negative("controller.h_given", h)?,
-        (_, Some(h)) => {
-            return Err(FieldError::new(
-                "controller.h_given",
-                h,
-                "only allowed with h_bound = \"given\"",
-            ))
-        }
-        _ => {}
+    let given = c.h_bound == HBoundSpec::Given;
+    let h = c.h_given.as_ref();
+    if let Some(&h) = paired("h_given", h, "h_bound = \"given\"", given, |h: &f64| *h)? {
+        non_negative("controller.h_given", h)?;
     }
     Ok((k, epsilon))
 }
 
 /// δ_φ (10)/(23): the option, its constant and the catalogue's region margin.
 fn check_delta_phi(c: &ControllerSpec, n: usize) -> Result<(), FieldError> {
-    match (&c.delta_phi, &c.delta_phi_value) {
-        (DeltaPhiSpec::Constant, None) => {
-            return Err(FieldError::new(
-                "controller.delta_phi_value",
-                "(missing)",
-                "required when delta_phi = \"constant\"",
-            ))
-        }
-        (DeltaPhiSpec::Constant, Some(d)) => {
-            len(
-                "controller.delta_phi_value",
-                d,
-                n,
-                "one per state: |phi~ theta| <= delta_phi^T |e| (23)",
-            )?;
-            each("controller.delta_phi_value", d, non_negative)?;
-        }
-        (_, Some(d)) => {
-            return Err(FieldError::new(
-                "controller.delta_phi_value",
-                format!("{d:?}"),
-                "only allowed with delta_phi = \"constant\"",
-            ))
-        }
-        _ => {}
+    let constant = c.delta_phi == DeltaPhiSpec::Constant;
+    let value = c.delta_phi_value.as_ref();
+    let shown = |d: &Vec<f64>| format!("{d:?}");
+    if let Some(d) = paired(
+        "delta_phi_value",
+        value,
+        "delta_phi = \"constant\"",
+        constant,
+        shown,
+    )? {
+        len(
+            "controller.delta_phi_value",
+            d,
+            n,
+            "one per state: |phi~ theta| <= delta_phi^T |e| (23)",
+        )?;
+        each("controller.delta_phi_value", d, non_negative)?;
     }
     let nc = c.compensator.len();
     let first_order_law = n == 1 && nc == 0;
@@ -488,7 +544,6 @@ fn check_backstepping(
     pl: &PlantSpec,
 ) -> Result<Option<(InputPlan, f64)>, FieldError> {
     if c.law != LawKind::DcarcBackstepping {
-        check_no_backstepping_keys(c, pl)?;
         return Ok(None);
     }
     let input = check_input_layer(pl)?;
@@ -496,36 +551,15 @@ fn check_backstepping(
     Ok(Some((input, epsilon_u)))
 }
 
-/// A law other than backstepping: no `[plant.input]`, none of its keys.
-fn check_no_backstepping_keys(c: &ControllerSpec, pl: &PlantSpec) -> Result<(), FieldError> {
+/// A law other than backstepping: no `[plant.input]` (its keys are checked
+/// by [`check_law_specific_keys`]).
+fn check_no_input_layer(pl: &PlantSpec) -> Result<(), FieldError> {
     if pl.input.is_some() {
         return Err(FieldError::new(
             "plant.input",
             "(given)",
             "input dynamics (42)-(43) are only simulated with law = \"dcarc_backstepping\"",
         ));
-    }
-    for (f, given) in [
-        ("epsilon_u", c.epsilon_u.is_some()),
-        ("k_su", c.k_su.is_some()),
-        ("d_1", c.d_1.is_some()),
-        ("d_2", c.d_2.is_some()),
-        ("d_3", c.d_3.is_some()),
-        ("robust_u", c.robust_u.is_some()),
-        ("h_u_bound", c.h_u_bound.is_some()),
-        ("h_u_given", c.h_u_given.is_some()),
-        ("delta_phi_u3", c.delta_phi_u3.is_some()),
-        ("delta_phi_u4", c.delta_phi_u4.is_some()),
-        ("alpha_s_xi_bound", c.alpha_s_xi_bound.is_some()),
-        ("partials", c.partials.is_some()),
-    ] {
-        if given {
-            return Err(FieldError::new(
-                format!("controller.{f}"),
-                "(given)",
-                "only used by law = \"dcarc_backstepping\": remove it",
-            ));
-        }
     }
     Ok(())
 }
@@ -589,23 +623,16 @@ fn check_backstepping_gains(c: &ControllerSpec, input: &InputPlan) -> Result<f64
             positive(&format!("controller.{f}"), v)?;
         }
     }
-    match (c.h_u_bound.unwrap_or_default(), c.h_u_given) {
-        (HBoundSpec::Given, None) => {
-            return Err(FieldError::new(
-                "controller.h_u_given",
-                "(missing)",
-                "required when h_u_bound = \"given\"",
-            ))
-        }
-        (HBoundSpec::Given, Some(h)) => non_negative("controller.h_u_given", h)?,
-        (_, Some(h)) => {
-            return Err(FieldError::new(
-                "controller.h_u_given",
-                h,
-                "only allowed with h_u_bound = \"given\"",
-            ))
-        }
-        _ => {}
+    let given = c.h_u_bound.unwrap_or_default() == HBoundSpec::Given;
+    let h_u = c.h_u_given.as_ref();
+    if let Some(&h) = paired(
+        "h_u_given",
+        h_u,
+        "h_u_bound = \"given\"",
+        given,
+        |h: &f64| *h,
+    )? {
+        non_negative("controller.h_u_given", h)?;
     }
     let varying = input.regressor.iter().any(|t| t.is_varying());
     for (f, v) in [
