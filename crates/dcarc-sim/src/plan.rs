@@ -115,13 +115,6 @@ impl PlantPlan {
             .map(|(lo, hi)| lo.abs().max(hi.abs()))
             .collect()
     }
-
-    /// `true` when `th` lies in `[θ_min, θ_max]`.
-    pub fn in_box(&self, th: &[f64]) -> bool {
-        th.iter()
-            .zip(self.theta_min.iter().zip(&self.theta_max))
-            .all(|(v, (lo, hi))| v >= lo && v <= hi)
-    }
 }
 
 /// The input layer (43): `u̇ = φ_u(x,u)ᵀθ + Δ_u(x,t) + v`, with the plant's θ.

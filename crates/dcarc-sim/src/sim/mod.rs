@@ -305,7 +305,8 @@ impl<'a> Run<'a> {
             f64::NAN
         };
         let th = &self.theta_log;
-        let in_box = !self.setup.projects() || self.setup.theta_in_box(th);
+        // P1, checked by the core's box wherever θ̂ is projected.
+        let in_box = self.ctrl.projection_box().is_none_or(|b| b.contains(th));
         let tm = &self.terms;
         self.acc.push(
             t,

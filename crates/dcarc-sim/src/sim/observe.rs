@@ -173,37 +173,34 @@ impl Quantity {
     /// of backstepping is `v_in`: `v` is the Lyapunov function.
     pub fn name(self) -> String {
         use Quantity::*;
-        match self {
-            X(i) => format!("x{}", i + 1),
-            XMeas(i) => format!("x{}_meas", i + 1),
-            ThetaHat(i) => format!("theta_hat{}", i + 1),
-            Tau(i) => format!("tau{}", i + 1),
-            q => match q {
-                T => "t",
-                YD => "y_d",
-                Y => "y",
-                E => "e",
-                U => "u",
-                UF => "u_f",
-                US1 => "u_s1",
-                US2 => "u_s2",
-                Xi => "xi",
-                H => "h",
-                KS1 => "k_s1",
-                DeltaPhi => "delta_phi",
-                V => "v",
-                VEnvelope => "v_envelope",
-                Status => "status",
-                VIn => "v_in",
-                VF => "v_f",
-                VS1 => "v_s1",
-                VS2 => "v_s2",
-                VS3 => "v_s3",
-                ZU => "z_u",
-                X(_) | XMeas(_) | ThetaHat(_) | Tau(_) => unreachable!(),
-            }
-            .to_string(),
-        }
+        let name = match self {
+            X(i) => return format!("x{}", i + 1),
+            XMeas(i) => return format!("x{}_meas", i + 1),
+            ThetaHat(i) => return format!("theta_hat{}", i + 1),
+            Tau(i) => return format!("tau{}", i + 1),
+            T => "t",
+            YD => "y_d",
+            Y => "y",
+            E => "e",
+            U => "u",
+            UF => "u_f",
+            US1 => "u_s1",
+            US2 => "u_s2",
+            Xi => "xi",
+            H => "h",
+            KS1 => "k_s1",
+            DeltaPhi => "delta_phi",
+            V => "v",
+            VEnvelope => "v_envelope",
+            Status => "status",
+            VIn => "v_in",
+            VF => "v_f",
+            VS1 => "v_s1",
+            VS2 => "v_s2",
+            VS3 => "v_s3",
+            ZU => "z_u",
+        };
+        name.to_string()
     }
 }
 

@@ -351,11 +351,6 @@ impl Setup {
     pub fn projects(&self) -> bool {
         self.plan.controller.law().is_none_or(|l| l.projection)
     }
-
-    /// `true` when `th` lies in the parameter box.
-    pub fn theta_in_box(&self, th: &[f64]) -> bool {
-        self.plan.plant.in_box(th)
-    }
 }
 
 /// Designs the ARC-family law `law` (first order or normal form) and, for
