@@ -4,7 +4,7 @@
 
 use crate::output::{write_atomic, OutputDir};
 use crate::plot::{render, BarChart, Figure, HeatMap, LineStyle, Panel, Series};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use base64::Engine;
 use dcarc_sim::sim::{Recording, Setup};
 use dcarc_sim::study::{
@@ -68,7 +68,7 @@ fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
         if t == 0 {
-            bail!("--threads 0: must be at least 1");
+            crate::usage!("--threads 0: must be at least 1");
         }
         b = b.num_threads(t);
     }
@@ -485,19 +485,14 @@ pub struct SweepMeta {
 
 /// Parses `I/N`.
 pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let (i, n) = s
-        .split_once('/')
-        .with_context(|| format!("--shard {s}: expected I/N, e.g. 0/4"))?;
-    let (i, n): (usize, usize) = (
-        i.trim()
-            .parse()
-            .with_context(|| format!("--shard {s}: I is not a number"))?,
-        n.trim()
-            .parse()
-            .with_context(|| format!("--shard {s}: N is not a number"))?,
-    );
+    let Some((i, n)) = s.split_once('/') else {
+        crate::usage!("--shard {s}: expected I/N, e.g. 0/4")
+    };
+    let (Ok(i), Ok(n)) = (i.trim().parse::<usize>(), n.trim().parse::<usize>()) else {
+        crate::usage!("--shard {s}: I and N must be whole numbers, e.g. 0/4")
+    };
     if n == 0 || i >= n {
-        bail!("--shard {s}: need 0 <= I < N");
+        crate::usage!("--shard {s}: need 0 <= I < N");
     }
     Ok((i, n))
 }
@@ -563,7 +558,7 @@ pub fn sweep(
 ) -> Result<()> {
     let study = Study::from_file(study_path)?;
     let Some(sw) = study.spec.sweep.clone() else {
-        bail!("{}: the study has no [sweep] table", study_path.display())
+        crate::invalid!("{}: the study has no [sweep] table", study_path.display())
     };
     let dir = OutputDir::create(out, force)?;
     let jobs = study.sweep_jobs(shard);
@@ -607,7 +602,7 @@ pub fn sweep(
 /// the unsharded sweep (same rows, same order, same summary and heat maps).
 pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<()> {
     if dirs.is_empty() {
-        bail!("merge: give at least one shard directory");
+        crate::usage!("merge: give at least one shard directory");
     }
     let mut meta: Option<SweepMeta> = None;
     let mut rows: Vec<JobResult> = Vec::new();
@@ -623,7 +618,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<()> {
                 || prev.controllers != m.controllers
                 || prev.seeds != m.seeds
             {
-                bail!(
+                crate::invalid!(
                     "{}: belongs to a different sweep than {}",
                     d.display(),
                     dirs[0].display()
@@ -637,11 +632,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<()> {
     rows.sort_by_key(|r| r.index);
     for w in rows.windows(2) {
         if w[0].index == w[1].index {
-            bail!("merge: run {} appears in more than one shard", w[0].index);
+            crate::invalid!("merge: run {} appears in more than one shard", w[0].index);
         }
     }
     if rows.len() != meta.total_jobs {
-        bail!(
+        crate::invalid!(
             "merge: {} of {} runs present — a shard is missing",
             rows.len(),
             meta.total_jobs

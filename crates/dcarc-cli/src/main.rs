@@ -1,11 +1,17 @@
 //! The `dcarc` command-line tool.
 
 use clap::{Parser, Subcommand};
+use dcarc_cli::exit::Exit;
 use dcarc_cli::{compare, run};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Adaptive robust control (ARC) and desired compensation ARC (DCARC): design, simulate, compare.
+///
+/// Exit status: 0 success; 1 --strict refused the result (a covered guarantee
+/// broken, or a vouched constant that did not hold); 2 usage error; 3 invalid
+/// input (a scenario or study refused); 4 failed run (stopped early, or output
+/// not written).
 #[derive(Debug, Parser)]
 #[command(name = "dcarc", version, about)]
 struct Cli {
@@ -28,6 +34,10 @@ enum Command {
         /// Print nothing on success.
         #[arg(long)]
         quiet: bool,
+        /// Exit with status 1 when the run is covered by its theorem and the
+        /// bound did not hold, or when a vouched constant did not hold.
+        #[arg(long)]
+        strict: bool,
     },
     /// Run a comparative study: controllers × conditions × seeds; tables, plots, report, claim verdict.
     Compare {
@@ -95,15 +105,22 @@ fn main() -> ExitCode {
             out,
             force,
             quiet,
-        } => run::run(&scenario, &out, force, quiet).map(|_| ()),
-        Command::Design { scenario, json } => design(&scenario, json),
+            strict,
+        } => run::run(&scenario, &out, force, quiet).map(|o| match o.strict_failure() {
+            Some(why) if strict => {
+                eprintln!("strict: {why}");
+                Exit::Strict
+            }
+            _ => Exit::Success,
+        }),
+        Command::Design { scenario, json } => design(&scenario, json).map(|()| Exit::Success),
         Command::Compare {
             study,
             out,
             force,
             threads,
             quiet,
-        } => compare::compare(&study, &out, force, threads, quiet).map(|_| ()),
+        } => compare::compare(&study, &out, force, threads, quiet).map(|_| Exit::Success),
         Command::Sweep {
             study,
             out,
@@ -115,14 +132,17 @@ fn main() -> ExitCode {
             .as_deref()
             .map(compare::parse_shard)
             .transpose()
-            .and_then(|s| compare::sweep(&study, &out, force, s, threads, quiet)),
-        Command::Merge { dirs, out, force } => compare::merge(&dirs, &out, force),
+            .and_then(|s| compare::sweep(&study, &out, force, s, threads, quiet))
+            .map(|()| Exit::Success),
+        Command::Merge { dirs, out, force } => {
+            compare::merge(&dirs, &out, force).map(|()| Exit::Success)
+        }
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(exit) => exit.into(),
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            Exit::of(&e).into()
         }
     }
 }
@@ -130,10 +150,30 @@ fn main() -> ExitCode {
 fn design(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
     let setup = dcarc_sim::Setup::from_plan(dcarc_sim::Plan::from_file(path)?)?;
     if json {
-        let d = run::design_json(&setup);
+        let mut d = run::design_json(&setup);
+        d["vouched_before_run"] = serde_json::to_value(dcarc_sim::sim::vouched_before_run(&setup))?;
+        d["warnings"] = serde_json::to_value(dcarc_sim::sim::warnings(&setup))?;
         println!("{}", serde_json::to_string_pretty(&d)?);
     } else {
         run::print_design(&setup.plan.name, &setup);
+        let vouched = dcarc_sim::sim::vouched_before_run(&setup);
+        let warnings = dcarc_sim::sim::warnings(&setup);
+        for c in &vouched {
+            if let Some(b) = &c.before_run {
+                println!(
+                    "  vouched {} = {:?}: {}: worst required/vouched = {:.4} at t = {:.4} s ({})",
+                    c.name,
+                    c.value,
+                    b.rule,
+                    b.worst_ratio,
+                    b.at_t,
+                    if b.held { "held" } else { "DOES NOT HOLD" }
+                );
+            }
+        }
+        for w in &warnings {
+            println!("  warning {}: {}", w.field, w.message);
+        }
     }
     Ok(())
 }

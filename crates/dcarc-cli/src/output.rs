@@ -20,14 +20,14 @@ impl OutputDir {
     pub fn create(target: &Path, force: bool) -> Result<Self> {
         if target.exists() {
             if !target.is_dir() {
-                bail!("--out {}: exists and is not a directory", target.display());
+                crate::usage!("--out {}: exists and is not a directory", target.display());
             }
             let non_empty = std::fs::read_dir(target)
                 .with_context(|| format!("--out {}: cannot read directory", target.display()))?
                 .next()
                 .is_some();
             if non_empty && !force {
-                bail!(
+                crate::usage!(
                     "--out {}: directory exists and is not empty; pass --force to replace it",
                     target.display()
                 );

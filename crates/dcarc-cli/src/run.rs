@@ -7,8 +7,8 @@ use anyhow::{Context, Result};
 use dcarc_sim::plan::{ControllerPlan, Plan};
 use dcarc_sim::scenario::Mode;
 use dcarc_sim::sim::{
-    simulate, status_name, Decimated, Observer, Quantity, Recording, Row, RunStatus, RunSummary,
-    Setup, SimError,
+    simulate_report, status_name, Decimated, Finished, Guarantee, Observer, Progress, Quantity,
+    Recording, Row, RunStatus, RunSummary, Setup, VouchedCheck, Warning,
 };
 use serde::Serialize;
 use std::io::Write;
@@ -74,26 +74,23 @@ pub struct Summary<'a> {
     pub controller: dcarc_sim::scenario::LawKind,
     /// Simulation mode.
     pub mode: Mode,
-    /// `"completed"` or `"diverged"`.
+    /// `"completed"`, `"diverged"` or `"failed: …"`.
     pub status: RunStatus,
     /// Error message when the run stopped early.
     pub error: Option<String>,
-    /// Predicted final bound on |e_1|: √(ε/k) for the first-order laws (Theorems 1/2),
-    /// `c √(ε/λ_V)` for the normal form (Theorem 3, docs/theory.md §4).
-    pub predicted_final_bound: f64,
-    /// What `run.metrics.envelope_max_excess` measures: `"z^2"` (Theorem 1/2),
-    /// `"V_s"` (Theorem 3) or `"V_st"` (Theorem 4, backstepping).
-    pub envelope_quantity: &'a str,
-    /// Whether the final-window max |e_1| is within the predicted bound.
-    pub final_error_within_bound: Option<bool>,
-    /// Whether the Theorem 1/2 part A envelope held along the run (max excess ≤ tolerance).
-    pub envelope_held: Option<bool>,
-    /// Tolerance used for `envelope_held` (integration error allowance).
-    pub envelope_tolerance: f64,
+    /// Which theorem speaks of the run, whether the run is covered by its
+    /// hypotheses (and if not, why), the envelope excess over every
+    /// evaluation point, and the verdict — only where covered.
+    pub guarantee: &'a Guarantee,
+    /// Every constant the scenario vouches for, checked along the run
+    /// (and before it where the reference alone determines it).
+    pub vouched: &'a [VouchedCheck],
+    /// Valid but doubtful settings.
+    pub warnings: &'a [Warning],
     /// The design report (gains, λ_V, conditions): [`design_json`].
     pub design: serde_json::Value,
     /// Metrics and run statistics.
-    pub run: Option<RunSummary>,
+    pub run: &'a RunSummary,
 }
 
 /// The error system of (28)–(30) as plain rows (`XiSystem` holds nalgebra
@@ -166,15 +163,6 @@ impl XiJson {
     }
 }
 
-/// Every design condition of `setup`: for backstepping the α layer's, then
-/// the input layer's (51), (55).
-fn all_conditions(setup: &Setup) -> Vec<&dcarc::Condition> {
-    match &setup.backstepping {
-        Some(b) => b.report.all_conditions().collect(),
-        None => setup.report.conditions.as_slice().iter().collect(),
-    }
-}
-
 fn object(v: impl Serialize) -> serde_json::Map<String, serde_json::Value> {
     match serde_json::to_value(v) {
         Ok(serde_json::Value::Object(m)) => m,
@@ -202,7 +190,7 @@ pub fn design_json(setup: &Setup) -> serde_json::Value {
         let (dphi_u3, dphi_u4, delta_u) = input_layer_bounds(setup);
         j.insert(
             "conditions".into(),
-            serde_json::to_value(all_conditions(setup)).unwrap_or_default(),
+            serde_json::to_value(setup.conditions()).unwrap_or_default(),
         );
         let mut bj = object(b.report);
         bj.remove("alpha_layer");
@@ -250,7 +238,7 @@ pub fn print_design(name: &str, setup: &Setup) {
             println!("  (delta_phi from the catalogue, valid while |x_j| <= {m:?})");
         }
     }
-    for c in all_conditions(setup) {
+    for c in setup.conditions() {
         let tag = if c.holds { " ok " } else { "FAIL" };
         println!(
             "  [{tag}] {:<62} lhs = {:<12.6} rhs = {:<12.6}",
@@ -287,58 +275,108 @@ pub fn print_design(name: &str, setup: &Setup) {
     }
 }
 
-/// The tolerance on the envelope check: the bound is exact in continuous
-/// time; an integrator adds an error of the order of its tolerance.
-fn envelope_tolerance(setup: &Setup) -> f64 {
-    let v0 = setup.predicted_final_v().max(1e-12);
-    1e-6 * (1.0 + v0)
+/// What a finished `run` found, for the exit status of `--strict`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutcome {
+    /// The run is covered by its theorem and the bound did not hold.
+    pub guarantee_broken: bool,
+    /// The vouched constants that did not hold (their scenario keys).
+    pub vouched_failed: Vec<String>,
+}
+
+impl RunOutcome {
+    /// What `--strict` refuses, in words (`None`: nothing).
+    pub fn strict_failure(&self) -> Option<String> {
+        let mut why = Vec::new();
+        if self.guarantee_broken {
+            why.push("the covered guarantee did not hold".to_string());
+        }
+        if !self.vouched_failed.is_empty() {
+            why.push(format!(
+                "vouched constants did not hold: {}",
+                self.vouched_failed.join("; ")
+            ));
+        }
+        (!why.is_empty()).then(|| why.join(", and "))
+    }
+}
+
+/// Shows a progress bar on a terminal while `work` runs longer than a
+/// second, from the simulated time in `progress` (up to `t_end`).
+fn with_progress<R>(show: bool, t_end: f64, progress: &Progress, work: impl FnOnce() -> R) -> R {
+    use std::io::IsTerminal;
+    if !show || !std::io::stderr().is_terminal() {
+        return work();
+    }
+    let done = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let start = std::time::Instant::now();
+            let mut bar: Option<indicatif::ProgressBar> = None;
+            while !done.load(std::sync::atomic::Ordering::Relaxed) {
+                std::thread::sleep(std::time::Duration::from_millis(100));
+                if bar.is_none() && start.elapsed().as_secs_f64() > 1.0 {
+                    let b = indicatif::ProgressBar::new(1000);
+                    if let Ok(style) = indicatif::ProgressStyle::with_template(
+                        "{bar:40} {msg} (elapsed {elapsed}, about {eta} left)",
+                    ) {
+                        b.set_style(style);
+                    }
+                    bar = Some(b);
+                }
+                if let Some(b) = &bar {
+                    let t = progress.get();
+                    b.set_position((1000.0 * t / t_end).clamp(0.0, 1000.0) as u64);
+                    b.set_message(format!("t = {t:.4} of {t_end} s"));
+                }
+            }
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
+        });
+        let r = work();
+        done.store(true, std::sync::atomic::Ordering::Relaxed);
+        r
+    })
 }
 
 /// Runs `scenario_path` and writes `out/{trajectory.csv, summary.json, plot.png, plot.svg}`.
-pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result<bool> {
+/// A run that stops early still writes what it has and then returns the
+/// [`dcarc_sim::sim::SimError`] (with where the data is) as the error.
+pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result<RunOutcome> {
     let setup = Setup::from_plan(Plan::from_file(scenario_path)?)?;
     let plan = &setup.plan;
+    let warnings = dcarc_sim::sim::warnings(&setup);
     let dir = OutputDir::create(out, force)?;
     let file = std::fs::File::create(dir.file("trajectory.csv"))
         .context("cannot create trajectory.csv")?;
     let mut csv_obs = CsvObserver::new(std::io::BufWriter::new(file));
     let mut dec = Decimated::for_horizon(&plan.horizon, 20_000);
-    let result = simulate(&setup, &mut Tee(&mut csv_obs, &mut dec));
+    let progress = Progress::new();
+    let finished = with_progress(!quiet, plan.horizon.t_end, &progress, || {
+        simulate_report(&setup, &mut Tee(&mut csv_obs, &mut dec), Some(&progress))
+    })?;
     csv_obs.flush().context("cannot write trajectory.csv")?;
     drop(csv_obs);
 
-    let tol = envelope_tolerance(&setup);
-    let bound = setup.predicted_final_e1();
-    let (status, error, run) = match result {
-        Ok(s) => (RunStatus::Completed, None, Some(s)),
-        Err(e @ SimError::Diverged { .. }) => (RunStatus::from(&e), Some(e.to_string()), None),
-        Err(e) => return Err(e.into()),
-    };
+    let Finished {
+        summary: run,
+        stopped,
+    } = finished;
+    let status = stopped
+        .as_ref()
+        .map_or(RunStatus::Completed, RunStatus::from);
     let summary = Summary {
         scenario: &plan.name,
         controller: plan.controller.kind(),
         mode: plan.mode(),
         status,
-        error: error.clone(),
-        predicted_final_bound: bound,
-        envelope_quantity: if setup.is_backstepping() {
-            "V_st"
-        } else if setup.is_first_order() {
-            "z^2"
-        } else {
-            "V_s"
-        },
-        final_error_within_bound: run
-            .as_ref()
-            .filter(|_| setup.has_guarantee())
-            .map(|r| r.metrics.max_e_final <= bound),
-        envelope_held: run
-            .as_ref()
-            .filter(|_| setup.has_guarantee())
-            .map(|r| r.metrics.envelope_max_excess <= tol),
-        envelope_tolerance: tol,
+        error: stopped.as_ref().map(|e| e.to_string()),
+        guarantee: &run.guarantee,
+        vouched: &run.vouched,
+        warnings: &warnings,
         design: design_json(&setup),
-        run,
+        run: &run,
     };
     write_atomic(
         &dir.file("summary.json"),
@@ -353,57 +391,131 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
     if !quiet {
         print_summary(&summary, &target);
     }
-    if let Some(e) = error {
-        anyhow::bail!("{e} (data up to that time is in {})", target.display());
+    if let Some(e) = stopped {
+        return Err(anyhow::Error::new(e).context(format!(
+            "the run stopped early (data up to that time is in {})",
+            target.display()
+        )));
     }
-    Ok(summary.envelope_held.unwrap_or(false))
+    Ok(RunOutcome {
+        guarantee_broken: run.guarantee.broken(),
+        vouched_failed: run
+            .vouched
+            .iter()
+            .filter(|c| !c.held)
+            .map(|c| c.name.clone())
+            .collect(),
+    })
+}
+
+/// `x` with 4 significant digits, plain or in e-notation as fits.
+fn num(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e4).contains(&x.abs()) {
+        format!("{}", (x * 1e4).round() / 1e4)
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// The guarantee, the vouched constants and the warnings for people.
+pub fn print_guarantee(g: &Guarantee, vouched: &[VouchedCheck], warnings: &[Warning]) {
+    match g.theorem {
+        None => println!(
+            "guarantee     none: {}",
+            g.not_covered_because.first().map_or("", |s| s.as_str())
+        ),
+        Some(th) => {
+            println!("{:<13} {}", th.to_string(), g.statement);
+            let excess = format!(
+                "max[{} - envelope] = {} at t = {} s",
+                g.quantity,
+                num(g.envelope_max_excess),
+                num(g.envelope_max_excess_t)
+            );
+            match g.held {
+                Some(true) => println!("              covered: {excess} -> bound held"),
+                Some(false) => println!(
+                    "              covered: {excess} -> bound VIOLATED (tolerance {})",
+                    num(g.envelope_tolerance)
+                ),
+                None => {
+                    println!("              NOT covered by its hypotheses, no verdict:");
+                    for why in &g.not_covered_because {
+                        println!("                - {why}");
+                    }
+                    println!("              (for information: {excess})");
+                }
+            }
+        }
+    }
+    for c in vouched {
+        let before = c.before_run.as_ref().map_or(String::new(), |b| {
+            format!(
+                "; before the run, worst case over the box: {} at t = {} s{}",
+                num(b.worst_ratio),
+                num(b.at_t),
+                if b.held { "" } else { " (exceeds 1)" }
+            )
+        });
+        println!(
+            "vouched       {} = {:?}: worst actual/vouched = {} at t = {} s -> {}{before}",
+            c.name,
+            c.value,
+            num(c.worst_ratio),
+            num(c.at_t),
+            if c.held { "held" } else { "DOES NOT HOLD" },
+        );
+    }
+    for w in warnings {
+        println!("warning       {}: {}", w.field, w.message);
+    }
 }
 
 fn print_summary(s: &Summary<'_>, target: &Path) {
     println!("scenario      {}", s.scenario);
-    println!("controller    {:?} ({:?} mode)", s.controller, s.mode);
-    if let Some(r) = &s.run {
-        let m = &r.metrics;
-        println!(
-            "tracking      rms |e| = {:.4e}, max |e| = {:.4e}",
-            m.rms_e, m.max_e
-        );
-        println!(
-            "final window  rms |e| = {:.4e}, max |e| = {:.4e}   (predicted final bound = {:.4e}: {})",
-            m.rms_e_final,
-            m.max_e_final,
-            s.predicted_final_bound,
-            match s.final_error_within_bound {
-                Some(true) => "within",
-                Some(false) => "EXCEEDED",
-                None => "no guarantee for this law",
-            }
-        );
-        println!(
-            "Theorem A     max[{} - envelope] = {:.3e} at t = {:.3} ({})",
-            s.envelope_quantity,
-            m.envelope_max_excess,
-            m.envelope_max_excess_t,
-            if s.envelope_held == Some(true) {
-                "bound held"
-            } else {
-                "bound VIOLATED"
-            }
-        );
-        println!(
-            "input         max |u| = {:.4e}, rms u = {:.4e}, chattering = {:.3e}",
-            m.max_u, m.rms_u, m.chattering
-        );
-        println!(
-            "estimates     theta_hat = {:?} (true {:?}), stayed in box: {}",
-            r.theta_hat_final
-                .iter()
-                .map(|v| (v * 1e4).round() / 1e4)
-                .collect::<Vec<_>>(),
-            r.theta_true,
-            m.theta_hat_in_box
-        );
-    }
+    println!(
+        "controller    {} ({} mode)",
+        s.controller.name(),
+        match s.mode {
+            Mode::Continuous => "continuous",
+            Mode::Sampled => "sampled-data",
+        }
+    );
+    let r = s.run;
+    let m = &r.metrics;
+    println!(
+        "tracking      rms |e| = {}, max |e| = {}  (over {} evaluation points)",
+        num(m.rms_e),
+        num(m.max_e),
+        m.points
+    );
+    println!(
+        "final window  rms |e| = {}, max |e| = {}  (from t = {} s; predicted final bound {})",
+        num(m.rms_e_final),
+        num(m.max_e_final),
+        num(m.final_window_start),
+        if s.guarantee.theorem.is_some() {
+            num(s.guarantee.predicted_final_e1)
+        } else {
+            "none for this law".into()
+        }
+    );
+    print_guarantee(s.guarantee, s.vouched, s.warnings);
+    println!(
+        "input         max |u| = {}, rms u = {}, chattering = {} per s",
+        num(m.max_u),
+        num(m.rms_u),
+        num(m.chattering)
+    );
+    println!(
+        "estimates     theta_hat = {:?} (true {:?}), stayed in box: {}",
+        r.theta_hat_final
+            .iter()
+            .map(|v| (v * 1e4).round() / 1e4)
+            .collect::<Vec<_>>(),
+        r.theta_true,
+        m.theta_hat_in_box
+    );
     println!(
         "wrote         {}/{{trajectory.csv, summary.json, plot.png, plot.svg}}",
         target.display()

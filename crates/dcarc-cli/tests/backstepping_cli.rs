@@ -66,8 +66,19 @@ fn run_writes_z_u_column_and_the_theorem4_check() {
         .iter()
         .any(|r| r[iz].parse::<f64>().unwrap().abs() > 1e-6));
     let s = read_json(&dir.join("summary.json"));
-    assert_eq!(s["envelope_quantity"], "V_st");
-    assert_eq!(s["envelope_held"], true);
-    assert_eq!(s["final_error_within_bound"], true);
+    let g = &s["guarantee"];
+    assert_eq!(g["theorem"], "4");
+    assert_eq!(g["quantity"], "V_st");
+    assert_eq!(g["covered"], true, "{g}");
+    assert_eq!(g["held"], true);
+    // Every vouched constant of the example is checked and held.
+    let names: Vec<&str> = s["vouched"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert!(names.contains(&"controller.h_given"), "{names:?}");
+    assert!(s["vouched"].as_array().unwrap().iter().all(|c| c["held"] == true));
     let _ = std::fs::remove_dir_all(&dir);
 }

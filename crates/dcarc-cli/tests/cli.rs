@@ -17,9 +17,14 @@ fn run_writes_every_output_and_the_bound_holds() {
     }
     let s = read_json(&out.join("summary.json"));
     assert_eq!(s["status"], "completed");
-    assert_eq!(s["envelope_held"], true);
-    assert_eq!(s["final_error_within_bound"], true);
-    let bound = s["predicted_final_bound"].as_f64().unwrap();
+    // Continuous-time first-order DCARC: Theorem 2, covered, and it held.
+    let g = &s["guarantee"];
+    assert_eq!(g["theorem"], "2");
+    assert_eq!(g["covered"], true, "{g}");
+    assert_eq!(g["not_covered_because"].as_array().unwrap().len(), 0);
+    assert_eq!(g["held"], true);
+    assert!(s["run"]["metrics"]["max_e_final"].as_f64().unwrap() <= g["predicted_final_e1"].as_f64().unwrap());
+    let bound = g["predicted_final_e1"].as_f64().unwrap();
     assert!(
         (bound - (0.005f64 / 10.0).sqrt()).abs() < 1e-12,
         "√(ε/k) = {bound}"
@@ -52,6 +57,7 @@ fn run_writes_every_output_and_the_bound_holds() {
         .unwrap()
         .contains("theta_hat1"));
     // A second run into the same directory is refused without --force, accepted with it.
+    // (exit status 2: a usage error)
     let o = dcarc_on(&["run"], &example("first_order_dcarc.toml"), &out);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
@@ -129,7 +135,8 @@ fn invalid_scenarios_exit_non_zero_with_field_value_rule_and_no_output() {
     for (from, to, needles) in cases {
         assert!(base.contains(from), "test setup: {from}");
         let (code, err, leftovers) = run_bad(&base.replacen(from, to, 1));
-        assert_eq!(code, 2, "{to}: {err}");
+        // exit status 3: an invalid input
+        assert_eq!(code, 3, "{to}: {err}");
         for n in *needles {
             assert!(err.contains(n), "{to}: message lacks {n:?}: {err}");
         }
@@ -143,7 +150,7 @@ fn invalid_scenarios_exit_non_zero_with_field_value_rule_and_no_output() {
     );
     assert_ne!(doc, base, "test setup: the example's four-term regressor");
     let (code, err, _) = run_bad(&doc);
-    assert_eq!(code, 2);
+    assert_eq!(code, 3);
     assert!(
         err.contains("plant.regressor") && err.contains("at least one term"),
         "{err}"

@@ -180,7 +180,8 @@ fn merged_shards_equal_the_unsharded_sweep() {
         .arg(tmp.path().join("bad"))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2));
+    // (exit status 3: an invalid input)
+    assert_eq!(o.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&o.stderr).contains("shard is missing"));
 }
 
@@ -206,7 +207,7 @@ fn bad_studies_are_refused_with_the_field() {
         let bad = tmp.path().join("bad.toml");
         std::fs::write(&bad, text.replacen(from, to, 1)).unwrap();
         let o = dcarc_on(&["compare"], &bad, &tmp.path().join("o"));
-        assert_eq!(o.status.code(), Some(2), "{to}");
+        assert_eq!(o.status.code(), Some(3), "{to}");
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(needle), "{to}: {err}");
         assert!(!tmp.path().join("o").exists());

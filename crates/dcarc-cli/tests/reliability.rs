@@ -33,7 +33,8 @@ fn a_diverging_run_exits_non_zero_and_leaves_valid_complete_output() {
     let out = tmp.path().join("out");
     let o = run(&scn, &out);
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    // (exit status 4: a failed run)
+    assert_eq!(o.status.code(), Some(4), "{stderr}");
     assert!(stderr.contains("diverged at t = "), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     // The directory was committed (nothing partial is left beside it).

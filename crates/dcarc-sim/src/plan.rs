@@ -400,6 +400,19 @@ pub enum LawKind {
 }
 
 impl LawKind {
+    /// The name a scenario file gives the law (`law = "..."`).
+    pub fn name(self) -> &'static str {
+        match self {
+            LawKind::Dcarc => "dcarc",
+            LawKind::Arc => "arc",
+            LawKind::Drc => "drc",
+            LawKind::Ac => "ac",
+            LawKind::Dcac => "dcac",
+            LawKind::Pid => "pid",
+            LawKind::DcarcBackstepping => "dcarc_backstepping",
+        }
+    }
+
     /// `true` for the laws Theorems 1–4 speak of (ARC, DCARC, DRC = Γ = 0,
     /// DCARC backstepping).
     pub fn has_guarantee(self) -> bool {

@@ -6,13 +6,13 @@ use crate::plan::Integrator;
 
 /// Integrates `[x | controller states]` from 0 to `t_end`, landing on every
 /// logging instant `t_j = j·output_interval`; returns the number of
-/// right-hand-side evaluations.
+/// right-hand-side evaluations (with the error if the run stopped early).
 pub(super) fn run(
     run: &mut Run<'_>,
     integrator: &Integrator,
     x: Vec<f64>,
     obs: &mut dyn Observer,
-) -> Result<u64, SimError> {
+) -> Result<u64, (SimError, u64)> {
     let h = &run.setup.plan.horizon;
     let (t_end, out_dt, bound) = (h.t_end, h.log_interval(), h.divergence_bound);
     let nz = run.nz;
@@ -30,31 +30,37 @@ pub(super) fn run(
         Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(z.len()), *step),
         Integrator::DormandPrince(opts) => Stepper::DormandPrince(
             DormandPrince54::new(z.len(), *opts)
-                .map_err(|e| SimError::Integration(e.to_string()))?,
+                .map_err(|e| (SimError::Integration(e.to_string()), 0))?,
         ),
     };
     let mut t = 0.0;
     let mut xs = vec![0.0; nz];
-    for j in 0..=steps {
-        let tj = if j == steps { t_end } else { j as f64 * out_dt };
-        if j > 0 {
-            match &mut stepper {
-                Stepper::DormandPrince(dp) => dp
-                    .integrate_to(run, &mut t, &mut z, tj)
-                    .map_err(|e| SimError::Integration(e.to_string()))?,
-                Stepper::Rk4(rk4, step) => rk4.integrate_to(run, &mut t, &mut z, tj, *step),
+    let mut drive = || -> Result<(), SimError> {
+        for j in 0..=steps {
+            let tj = if j == steps { t_end } else { j as f64 * out_dt };
+            if j > 0 {
+                match &mut stepper {
+                    Stepper::DormandPrince(dp) => dp
+                        .integrate_to(run, &mut t, &mut z, tj)
+                        .map_err(|e| SimError::Integration(e.to_string()))?,
+                    Stepper::Rk4(rk4, step) => rk4.integrate_to(run, &mut t, &mut z, tj, *step),
+                }
+                t = tj;
             }
-            t = tj;
+            check_divergence(t, &z[..nz], bound)?;
+            run.ctrl.load(&z[nz..]);
+            xs.copy_from_slice(&z[..nz]);
+            // The metrics saw t_j at the step that landed there (t = 0: here).
+            run.evaluate_and_record(t, &xs, j == 0, obs)?;
         }
-        check_divergence(t, &z[..nz], bound)?;
-        run.ctrl.load(&z[nz..]);
-        xs.copy_from_slice(&z[..nz]);
-        run.evaluate_and_record(t, &xs, obs)?;
-    }
-    Ok(match &stepper {
+        Ok(())
+    };
+    let result = drive();
+    let rhs = match &stepper {
         Stepper::Rk4(rk4, _) => rk4.rhs_evals(),
         Stepper::DormandPrince(dp) => dp.rhs_evals(),
-    })
+    };
+    result.map(|()| rhs).map_err(|e| (e, rhs))
 }
 
 impl OdeSystem for Run<'_> {
@@ -70,18 +76,26 @@ impl OdeSystem for Run<'_> {
     }
 
     /// Clamps θ̂ into its box after an accepted step (an RK stage can
-    /// overshoot the discontinuous projection by O(h)).
-    fn post_step(&mut self, _t: f64, z: &mut [f64]) -> bool {
+    /// overshoot the discontinuous projection by O(h)), then evaluates the
+    /// law at the accepted state for the metrics, the envelope check and
+    /// the vouched constants.
+    fn post_step(&mut self, t: f64, z: &mut [f64]) -> bool {
         let n = self.nz;
         let p = self.ctrl.theta_hat().len();
-        let Some(theta_box) = self.ctrl.projection_box().filter(|_| p > 0) else {
-            return false;
+        let clamped = match self.ctrl.projection_box().filter(|_| p > 0) {
+            Some(theta_box) if !theta_box.contains(&z[n..n + p]) => {
+                theta_box.clamp_in_place(&mut z[n..n + p]);
+                true
+            }
+            _ => false,
         };
-        let th = &mut z[n..n + p];
-        if theta_box.contains(th) {
-            return false;
-        }
-        theta_box.clamp_in_place(th);
-        true
+        self.ctrl.load(&z[n..]);
+        let mut xs = std::mem::take(&mut self.xs_buf);
+        xs.clear();
+        xs.extend_from_slice(&z[..n]);
+        let v = self.evaluate_at(t, &xs);
+        self.measure(t, &xs, v);
+        self.xs_buf = xs;
+        clamped
     }
 }

@@ -41,6 +41,8 @@ pub(crate) trait Control {
     );
     /// θ̂ (empty for PID).
     fn theta_hat(&self) -> &[f64];
+    /// The compensator state `x_c` (empty for PID and without compensator).
+    fn x_c(&self) -> &[f64];
     /// The box θ̂ is projected onto, if it is.
     fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>>;
     /// The Lyapunov function from the TRUE plant state `xs` (`e` its error,
@@ -128,6 +130,8 @@ trait Kind: SampledControl<f64> {
     fn cstate_dot(out: &Self::Output, dz: &mut [f64]);
     /// θ̂ (empty without one).
     fn theta_hat(state: &Self::State) -> &[f64];
+    /// The compensator state.
+    fn x_c(state: &Self::State) -> &[f64];
     /// The parameter box.
     fn theta_box(&self) -> Option<&ParamBox<f64, Dyn>>;
     /// V from the true error (NaN without a guarantee).
@@ -162,6 +166,12 @@ impl Kind for DynController {
         tm.status = out.status;
         tm.tau.clear();
         tm.tau.extend_from_slice(out.tau.as_slice());
+        tm.phi.clear();
+        tm.phi.extend_from_slice(out.phi.as_slice());
+    }
+
+    fn x_c(state: &DynState) -> &[f64] {
+        state.x_c.as_slice()
     }
 
     fn cstate_len(state: &DynState) -> usize {
@@ -232,6 +242,10 @@ impl Kind for Pid<f64> {
         &[]
     }
 
+    fn x_c(_: &PidState<f64>) -> &[f64] {
+        &[]
+    }
+
     fn theta_box(&self) -> Option<&ParamBox<f64, Dyn>> {
         None
     }
@@ -296,6 +310,10 @@ impl<C: Kind> Control for Stepped<C> {
         C::theta_hat(&self.state)
     }
 
+    fn x_c(&self) -> &[f64] {
+        C::x_c(&self.state)
+    }
+
     fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>> {
         self.ctrl.theta_box().filter(|_| self.projects)
     }
@@ -342,6 +360,12 @@ impl BacksteppingRun {
         tm.status = out.status;
         tm.tau.clear();
         tm.tau.extend_from_slice(out.tau.as_slice());
+        tm.phi.clear();
+        tm.phi.extend_from_slice(a.phi.as_slice());
+        tm.phi_ud.clear();
+        tm.phi_ud.extend_from_slice(out.phi_ud.as_slice());
+        tm.varphi_u.clear();
+        tm.varphi_u.extend_from_slice(out.varphi_u.as_slice());
         tm.backstepping = Some(BacksteppingTerms {
             v: out.v,
             v_f: out.v_f,
@@ -349,6 +373,8 @@ impl BacksteppingRun {
             v_s2: out.v_s2,
             v_s3: out.v_s3,
             z_u: out.z_u,
+            h_u: out.h_u,
+            d_alpha_s_dxi: out.partials.d_xi,
         });
     }
 }
@@ -399,6 +425,10 @@ impl Control for BacksteppingRun {
 
     fn theta_hat(&self) -> &[f64] {
         self.state.theta_hat.as_slice()
+    }
+
+    fn x_c(&self) -> &[f64] {
+        self.state.x_c.as_slice()
     }
 
     fn projection_box(&self) -> Option<&ParamBox<f64, Dyn>> {

@@ -8,8 +8,10 @@
 //! `dθ̂/dt = Proj(Γτ)` and `dx_c/dt = A_c x_c + B_c e_1`. After every accepted
 //! integrator step θ̂ is clamped into its box (an RK stage can overshoot the
 //! box by O(h) because the projection is discontinuous). Rows are logged at
-//! `t_j = j·output_interval` (the integrator lands on them exactly); metrics
-//! use the logged rows.
+//! `t_j = j·output_interval` (the integrator lands on them exactly). The
+//! metrics, the envelope check and the vouched constants are evaluated at
+//! every accepted integrator step (the law is evaluated once more at the
+//! accepted, clamped state), so they do not depend on `output_interval`.
 //!
 //! # Sampled mode (what a real controller runs)
 //! For every sample `k = 0, 1, …, K−1` with `t_k = k·T_s`, in this order:
@@ -44,12 +46,19 @@
 //! The logged `V` is `V_st` of (49) from the TRUE state (the law is evaluated
 //! once more at the true `x, u` to get `z_u`), against the Theorem 4 envelope (56).
 
+mod advice;
 mod continuous;
 mod control;
+mod guarantee;
 mod observe;
 mod plant;
 mod sampled;
 mod setup;
+mod vouch;
+
+pub use advice::{warnings, Warning};
+pub use guarantee::{Ending, Guarantee, Theorem};
+pub use vouch::{before_run as vouched_before_run, BeforeRun, VouchedCheck};
 
 pub use observe::{
     status_name, BacksteppingTerms, Decimated, NullObserver, Observer, Quantity, Recording, Row,
@@ -61,12 +70,13 @@ pub use setup::{
     DynController, DynOutput, DynState, LoopController, Setup,
 };
 
-use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::metrics::{Metrics, MetricsAccumulator, Point};
 use crate::plan::Timing;
 use control::Control;
 use dcarc::Status;
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 impl From<&SimError> for RunStatus {
     fn from(e: &SimError) -> Self {
@@ -172,6 +182,48 @@ pub struct RunSummary {
     /// Whether the true state stayed in that region (if not, the δ_φ of (23),
     /// and with it the Theorem 3 guarantee, was not valid along the whole run).
     pub operating_region_held: Option<bool>,
+    /// When the true state first left that region, s.
+    pub operating_region_left_at: Option<f64>,
+    /// Every constant the scenario vouches for, checked along the run
+    /// (`summary.json` writes it at the top level).
+    #[serde(skip)]
+    pub vouched: Vec<VouchedCheck>,
+    /// Which theorem speaks of the run, whether it is covered, and only
+    /// then whether its bound held (`summary.json` writes it at the top level).
+    #[serde(skip)]
+    pub guarantee: Guarantee,
+}
+
+/// How far a running simulation has got, readable from another thread
+/// (a progress bar): the simulated time of the last evaluation point.
+#[derive(Debug, Default)]
+pub struct Progress(AtomicU64);
+
+impl Progress {
+    /// At t = 0.
+    pub fn new() -> Self {
+        Self(AtomicU64::new(0f64.to_bits()))
+    }
+
+    /// Notes the simulated time `t`.
+    pub fn set(&self, t: f64) {
+        self.0.store(t.to_bits(), Ordering::Relaxed);
+    }
+
+    /// The simulated time last noted, s.
+    pub fn get(&self) -> f64 {
+        f64::from_bits(self.0.load(Ordering::Relaxed))
+    }
+}
+
+/// A run that started: its summary (metrics up to where it got) and, if it
+/// stopped before `t_end`, why.
+#[derive(Debug, Clone)]
+pub struct Finished {
+    /// The summary, with the guarantee record.
+    pub summary: RunSummary,
+    /// Why the run stopped early (`None`: it completed).
+    pub stopped: Option<SimError>,
 }
 
 /// What both loops share: the running controller, the plant, the reference
@@ -199,14 +251,22 @@ pub(crate) struct Run<'a> {
     e_buf: Vec<f64>,
     /// θ̂ as the law used it at the point being logged.
     theta_log: Vec<f64>,
-    region_held: bool,
+    region_left_at: Option<f64>,
+    checks: vouch::Checks,
+    progress: Option<&'a Progress>,
+    /// Scratch for the plant state at an accepted step (continuous mode).
+    xs_buf: Vec<f64>,
     rows: u64,
 }
 
 impl<'a> Run<'a> {
     /// Builds the controller from the initial state; `x` is the plant state
     /// (extended by `u(0)` for backstepping).
-    fn new(setup: &'a Setup, x: &mut Vec<f64>) -> Result<Self, SimError> {
+    fn new(
+        setup: &'a Setup,
+        x: &mut Vec<f64>,
+        progress: Option<&'a Progress>,
+    ) -> Result<Self, SimError> {
         let n = setup.plan.order();
         let h = &setup.plan.horizon;
         let mut y_d0 = vec![0.0; n + 1];
@@ -238,6 +298,9 @@ impl<'a> Run<'a> {
                 delta_phi: 0.0,
                 status: Status::Ok,
                 tau: vec![0.0; p],
+                phi: vec![0.0; p],
+                phi_ud: Vec::new(),
+                varphi_u: Vec::new(),
                 backstepping: None,
             },
             ctrl,
@@ -248,7 +311,10 @@ impl<'a> Run<'a> {
             excess_scale: if setup.is_first_order() { 2.0 } else { 1.0 },
             e_buf: vec![0.0; n],
             theta_log: vec![0.0; p],
-            region_held: true,
+            region_left_at: None,
+            checks: vouch::Checks::new(setup),
+            progress,
+            xs_buf: Vec::new(),
             rows: 0,
         };
         if run.guarantee {
@@ -277,7 +343,9 @@ impl<'a> Run<'a> {
             self.e_buf[i] = xs[i] - self.y_d[i];
         }
         if let Some(m) = &self.setup.region {
-            self.region_held &= xs.iter().zip(m).all(|(v, m)| v.abs() <= *m);
+            if self.region_left_at.is_none() && !xs.iter().zip(m).all(|(v, m)| v.abs() <= *m) {
+                self.region_left_at = Some(t);
+            }
         }
         self.theta_log.copy_from_slice(self.ctrl.theta_hat());
         if self.guarantee {
@@ -288,17 +356,9 @@ impl<'a> Run<'a> {
         }
     }
 
-    /// Feeds the metrics with the point observed last (V = `v`) and the
-    /// terms of the step taken there, and logs a row if `log`.
-    fn record(
-        &mut self,
-        t: f64,
-        xs: &[f64],
-        y_meas: &[f64],
-        v: f64,
-        log: bool,
-        obs: &mut dyn Observer,
-    ) -> Result<(), SimError> {
+    /// Feeds the metrics and the vouched checks with the point observed
+    /// last (V = `v`) and the terms of the step taken there.
+    fn measure(&mut self, t: f64, xs: &[f64], v: f64) {
         let env = if self.guarantee {
             self.setup.envelope(self.v0, t)
         } else {
@@ -308,26 +368,64 @@ impl<'a> Run<'a> {
         // P1, checked by the core's box wherever θ̂ is projected.
         let in_box = self.ctrl.projection_box().is_none_or(|b| b.contains(th));
         let tm = &self.terms;
-        self.acc.push(
+        self.acc.push(Point {
             t,
-            self.e_buf[0],
-            tm.u,
-            self.excess_scale * (v - env),
+            e1: self.e_buf[0],
+            u: tm.u,
+            excess: self.excess_scale * (v - env),
             in_box,
-            !tm.is_ok(),
-            matches!(tm.status, Status::Saturated),
+            fault: !tm.is_ok(),
+            saturated: matches!(tm.status, Status::Saturated),
+        });
+        self.checks.observe(
+            self.setup,
+            &vouch::At {
+                t,
+                xs,
+                e: &self.e_buf,
+                y_d: &self.y_d,
+                theta_hat: th,
+                x_c: self.ctrl.x_c(),
+                terms: tm,
+            },
         );
+        if let Some(p) = self.progress {
+            p.set(t);
+        }
+    }
+
+    /// Logs a row of the point observed last (V = `v`) and the terms of
+    /// the step taken there; with `measure`, feeds the metrics too.
+    #[allow(clippy::too_many_arguments)]
+    fn record(
+        &mut self,
+        t: f64,
+        xs: &[f64],
+        y_meas: &[f64],
+        v: f64,
+        measure: bool,
+        log: bool,
+        obs: &mut dyn Observer,
+    ) -> Result<(), SimError> {
+        if measure {
+            self.measure(t, xs, v);
+        }
         if log {
             let n = self.n;
+            let env = if self.guarantee {
+                self.setup.envelope(self.v0, t)
+            } else {
+                f64::NAN
+            };
             let row = Row {
                 t,
                 y_d: &self.y_d,
                 x: &xs[..n],
                 y_meas: &y_meas[..n],
-                theta_hat: th,
-                terms: tm,
+                theta_hat: &self.theta_log,
+                terms: &self.terms,
                 v,
-                v_envelope: if self.guarantee { env } else { f64::NAN },
+                v_envelope: env,
             };
             obs.record(&row).map_err(SimError::Output)?;
             self.rows += 1;
@@ -335,23 +433,30 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// The continuous-time law at `(t, x)` with the state held, observed and
-    /// recorded (the evaluation points of continuous mode and the final row).
+    /// The continuous-time law at `(t, x)` with the state held, observed
+    /// (V returned).
+    fn evaluate_at(&mut self, t: f64, xs: &[f64]) -> f64 {
+        self.reference(t);
+        self.ctrl.evaluate(t, xs, &self.y_d, &mut self.terms);
+        self.evals += 1;
+        self.observe_state(t, xs)
+    }
+
+    /// [`Run::evaluate_at`] and a logged row; with `measure`, the metrics
+    /// too (continuous mode measures at its accepted steps instead).
     fn evaluate_and_record(
         &mut self,
         t: f64,
         xs: &[f64],
+        measure: bool,
         obs: &mut dyn Observer,
     ) -> Result<(), SimError> {
-        self.reference(t);
-        self.ctrl.evaluate(t, xs, &self.y_d, &mut self.terms);
-        self.evals += 1;
-        let v = self.observe_state(t, xs);
-        self.record(t, xs, xs, v, true, obs)
+        let v = self.evaluate_at(t, xs);
+        self.record(t, xs, xs, v, measure, true, obs)
     }
 
-    /// The summary once the loop has ended, with the wall time since `start`.
-    fn finish(self, rhs_evaluations: u64, start: std::time::Instant) -> RunSummary {
+    /// The summary once the loop has ended (`ending`), with the wall time since `start`.
+    fn finish(self, rhs_evaluations: u64, start: std::time::Instant, ending: Ending) -> RunSummary {
         let th = self.ctrl.theta_hat().to_vec();
         let pl = &self.setup.plan.plant;
         let theta_error_final = if th.is_empty() {
@@ -361,8 +466,12 @@ impl<'a> Run<'a> {
                 .map(|i| ((th[i] - pl.theta[i]) / (pl.theta_max[i] - pl.theta_min[i])).abs())
                 .fold(0.0, f64::max)
         };
+        let metrics = self.acc.finish();
+        let vouched = self.checks.finish();
+        let guarantee =
+            Guarantee::assess(self.setup, &metrics, &vouched, self.region_left_at, ending);
         RunSummary {
-            metrics: self.acc.finish(),
+            metrics,
             theta_hat_final: th,
             theta_true: self.setup.plant.theta().to_vec(),
             theta_error_final,
@@ -371,7 +480,14 @@ impl<'a> Run<'a> {
             rows: self.rows,
             wall_time_s: start.elapsed().as_secs_f64(),
             operating_region: self.setup.region.clone(),
-            operating_region_held: self.setup.region.as_ref().map(|_| self.region_held),
+            operating_region_held: self
+                .setup
+                .region
+                .as_ref()
+                .map(|_| self.region_left_at.is_none()),
+            operating_region_left_at: self.region_left_at,
+            vouched,
+            guarantee,
         }
     }
 }
@@ -391,12 +507,40 @@ fn check_divergence(t: f64, x: &[f64], bound: f64) -> Result<(), SimError> {
 /// Runs the scenario, sending logged rows to `obs`; returns the summary.
 /// On divergence the rows already recorded stay valid and an error is returned.
 pub fn simulate(setup: &Setup, obs: &mut dyn Observer) -> Result<RunSummary, SimError> {
+    let f = simulate_report(setup, obs, None)?;
+    match f.stopped {
+        Some(e) => Err(e),
+        None => Ok(f.summary),
+    }
+}
+
+/// Runs the scenario as [`simulate`] does, noting the simulated time in
+/// `progress`; a run that stops early (divergence, integration failure)
+/// still returns its summary up to that point, with the reason. Fails only
+/// when the run cannot start (the controller's initial state).
+pub fn simulate_report(
+    setup: &Setup,
+    obs: &mut dyn Observer,
+    progress: Option<&Progress>,
+) -> Result<Finished, SimError> {
     let start = std::time::Instant::now();
     let mut x = setup.plan.plant.x0.clone();
-    let mut run = Run::new(setup, &mut x)?;
-    let rhs_evaluations = match &setup.plan.timing {
-        Timing::Continuous(integrator) => continuous::run(&mut run, integrator, x, obs)?,
-        Timing::Sampled(sampling) => sampled::run(&mut run, sampling, x, obs)?,
+    let mut run = Run::new(setup, &mut x, progress)?;
+    let result = match &setup.plan.timing {
+        Timing::Continuous(integrator) => continuous::run(&mut run, integrator, x, obs),
+        Timing::Sampled(sampling) => sampled::run(&mut run, sampling, x, obs),
     };
-    Ok(run.finish(rhs_evaluations, start))
+    Ok(match result {
+        Ok(rhs) => Finished {
+            summary: run.finish(rhs, start, Ending::Completed),
+            stopped: None,
+        },
+        Err((e, rhs)) => {
+            let t = run.acc.last_t().unwrap_or(0.0);
+            Finished {
+                summary: run.finish(rhs, start, Ending::Stopped(t)),
+                stopped: Some(e),
+            }
+        }
+    })
 }

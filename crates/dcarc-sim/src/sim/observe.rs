@@ -28,6 +28,13 @@ pub struct Terms {
     pub status: Status,
     /// Adaptation function τ (empty for PID).
     pub tau: Vec<f64>,
+    /// The regressor the law used: `φ_d` (DCARC family) or `φ(x)` at the
+    /// measured state (ARC, AC); empty for PID.
+    pub phi: Vec<f64>,
+    /// Backstepping only: `φ_ud = φ_u(x_d, u_d)` (empty otherwise).
+    pub phi_ud: Vec<f64>,
+    /// Backstepping only: `ϕ_u = φ_ud − (∂α_s/∂ξ)φ_d` of (48) (empty otherwise).
+    pub varphi_u: Vec<f64>,
     /// Backstepping (§5) only: `v` and its terms, `z_u`. Then `u` is the
     /// plant's input state and `alpha`, `alpha_f`, `alpha_s1`, `alpha_s2`
     /// are the α layer's (the desired u).
@@ -49,6 +56,10 @@ pub struct BacksteppingTerms {
     pub v_s3: f64,
     /// `z_u = u − α`.
     pub z_u: f64,
+    /// The robust gain `h_u` of (52).
+    pub h_u: f64,
+    /// `∂α_s/∂ξ`.
+    pub d_alpha_s_dxi: f64,
 }
 
 impl Terms {

@@ -74,6 +74,34 @@ impl Plant {
         &self.theta
     }
 
+    /// The true uncertain nonlinearity `Δ(x, t)` of (1)/(22).
+    pub fn disturbance(&self, t: f64, x: &[f64]) -> f64 {
+        self.disturbance.eval(t, x)
+    }
+
+    /// The true regressor `φ(x)` into `phi` (p entries).
+    pub fn regressor(&self, x: &[f64], phi: &mut [f64]) {
+        self.regressor.eval(x, phi);
+    }
+
+    /// The input layer's true `Δ_u(x, t)` of (43) (0 without input dynamics).
+    pub fn input_disturbance(&self, t: f64, x: &[f64]) -> f64 {
+        self.input
+            .as_ref()
+            .map_or(0.0, |i| i.disturbance.eval(t, x))
+    }
+
+    /// The input layer's regressor `φ_u(x, u)` into `phi` (zeros without
+    /// input dynamics).
+    pub fn input_regressor(&self, x: &[f64], u: f64, phi: &mut [f64]) {
+        phi.fill(0.0);
+        if let Some(inp) = &self.input {
+            for (p, term) in phi.iter_mut().zip(&inp.terms) {
+                *p = term.eval_xu(x, u);
+            }
+        }
+    }
+
     /// `x⁽ⁿ⁾ = φ(x)ᵀθ + Δ(x,t) + u`.
     #[inline]
     pub fn highest_derivative(&mut self, t: f64, x: &[f64], u: f64) -> f64 {

@@ -14,13 +14,27 @@ use crate::sim::LoopController;
 const TABLE_BLOCK: usize = 1 << 14;
 
 /// Runs the samples `k = 0 … K−1` and the final row at `t_end`; returns the
-/// number of plant right-hand-side evaluations.
+/// number of plant right-hand-side evaluations (with the error if the run
+/// stopped early).
 pub(super) fn run(
+    run: &mut Run<'_>,
+    sampling: &Sampling,
+    x: Vec<f64>,
+    obs: &mut dyn Observer,
+) -> Result<u64, (SimError, u64)> {
+    let mut rk4 = Rk4::new(run.nz);
+    let result = samples(run, sampling, x, obs, &mut rk4);
+    let rhs = rk4.rhs_evals();
+    result.map(|()| rhs).map_err(|e| (e, rhs))
+}
+
+fn samples(
     run: &mut Run<'_>,
     sampling: &Sampling,
     mut x: Vec<f64>,
     obs: &mut dyn Observer,
-) -> Result<u64, SimError> {
+    rk4: &mut Rk4,
+) -> Result<(), SimError> {
     let setup = run.setup;
     let h = &setup.plan.horizon;
     let (t_end, bound) = (h.t_end, h.divergence_bound);
@@ -53,7 +67,6 @@ pub(super) fn run(
     };
     let mut table = table_ctrl.map(|_| (vec![0.0; TABLE_BLOCK * p], usize::MAX));
     let mut table_scratch = vec![0.0; n + 2];
-    let mut rk4 = Rk4::new(nz);
     // With input dynamics the measured u (last entry) is exact.
     let mut y_meas = x.clone();
     // Differencing: history of the measured x_1 (and of its differences).
@@ -107,7 +120,7 @@ pub(super) fn run(
             .step(tk, &y_meas, &run.y_d, row, ts, &mut run.terms);
         run.evals += 1;
         // 4. log and metrics
-        run.record(tk, &x, &y_meas, v, k.is_multiple_of(decim), obs)?;
+        run.record(tk, &x, &y_meas, v, true, k.is_multiple_of(decim), obs)?;
         // 5. hold u_k (v_k with input dynamics) and integrate the plant over [t_k, t_{k+1}]
         let u = run.drive();
         let mut held = HeldPlant {
@@ -132,6 +145,5 @@ pub(super) fn run(
     }
     // Final row at t_end, with the law evaluated (not applied) there.
     let xs = x.clone();
-    run.evaluate_and_record(t, &xs, obs)?;
-    Ok(rk4.rhs_evals())
+    run.evaluate_and_record(t, &xs, true, obs)
 }

@@ -347,6 +347,23 @@ impl Setup {
         self.plan.controller.kind().has_guarantee()
     }
 
+    /// Every design condition checked: for backstepping the α layer's, then
+    /// the input layer's (51), (55); none for PID.
+    pub fn conditions(&self) -> Vec<&dcarc::Condition> {
+        match &self.backstepping {
+            Some(b) => b.report.all_conditions().collect(),
+            None => self.report.conditions.as_slice().iter().collect(),
+        }
+    }
+
+    /// The tolerance of the envelope check: the bound is exact in
+    /// continuous time; the integrator adds an error of the order of its
+    /// tolerance, `1e-6 (1 + ε/λ_V)` in the units of V.
+    pub fn envelope_tolerance(&self) -> f64 {
+        let v_final = self.predicted_final_v().max(1e-12);
+        1e-6 * (1.0 + v_final)
+    }
+
     /// `true` when θ̂ is projected (every law but the plain adaptive ones).
     pub fn projects(&self) -> bool {
         self.plan.controller.law().is_none_or(|l| l.projection)

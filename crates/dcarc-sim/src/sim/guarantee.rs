@@ -1,0 +1,264 @@
+//! The guarantee record of a run: which theorem speaks of it, whether the
+//! run is covered by its hypotheses, and only then whether its bound held
+//! (docs/theory.md §9).
+
+use super::setup::Setup;
+use super::vouch::VouchedCheck;
+use crate::metrics::Metrics;
+use crate::plan::{ControllerPlan, LawKind, Structure, Timing};
+use serde::{Serialize, Serializer};
+use std::fmt;
+
+/// A theorem of the paper, by its number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Theorem {
+    /// Theorem 1: first-order ARC (§2).
+    One,
+    /// Theorem 2: first-order DCARC (§3); also DRC, its Γ = 0 case.
+    Two,
+    /// Theorem 3: DCARC/ARC for the n-th order normal form (§4).
+    Three,
+    /// Theorem 4: DCARC backstepping with input dynamics (§5).
+    Four,
+}
+
+impl Theorem {
+    /// The theorem's number as the paper writes it.
+    pub fn number(self) -> &'static str {
+        match self {
+            Theorem::One => "1",
+            Theorem::Two => "2",
+            Theorem::Three => "3",
+            Theorem::Four => "4",
+        }
+    }
+
+    /// Part A, as the run checks it.
+    pub fn statement(self) -> &'static str {
+        match self {
+            Theorem::One | Theorem::Two => {
+                "z(t)^2 <= exp(-2kt) z(0)^2 + (eps/k)(1 - exp(-2kt)) (part A)"
+            }
+            Theorem::Three => {
+                "V_s(t) <= exp(-lambda_V t) V_s(0) + (eps/lambda_V)(1 - exp(-lambda_V t)) (38)"
+            }
+            Theorem::Four => {
+                "V_st(t) <= exp(-lambda_V t) V_st(0) + (eps_V/lambda_V)(1 - exp(-lambda_V t)) (56)"
+            }
+        }
+    }
+
+    /// The quantity whose envelope is checked: `z^2`, `V_s` or `V_st`.
+    pub fn quantity(self) -> &'static str {
+        match self {
+            Theorem::One | Theorem::Two => "z^2",
+            Theorem::Three => "V_s",
+            Theorem::Four => "V_st",
+        }
+    }
+
+    /// The theorem that speaks of `setup`'s law and structure, if any: ARC
+    /// first order → 1; DCARC and DRC first order → 2; the normal form
+    /// (n ≥ 2, or a compensator) → 3; backstepping → 4; PID and the plain
+    /// adaptive laws (no robust term, no projection) → none.
+    pub fn of(setup: &Setup) -> Option<Theorem> {
+        match &setup.plan.controller {
+            ControllerPlan::Backstepping(_) => Some(Theorem::Four),
+            ControllerPlan::Law(l) => match (l.law, &l.structure) {
+                (LawKind::Arc, Structure::FirstOrder { .. }) => Some(Theorem::One),
+                (LawKind::Dcarc | LawKind::Drc, Structure::FirstOrder { .. }) => Some(Theorem::Two),
+                (LawKind::Arc | LawKind::Dcarc | LawKind::Drc, _) => Some(Theorem::Three),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for Theorem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Theorem {}", self.number())
+    }
+}
+
+impl Serialize for Theorem {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.number())
+    }
+}
+
+/// What a run may claim about its theorem (`summary.json` `guarantee`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Guarantee {
+    /// The theorem by the paper's number (`null`: the law has none).
+    pub theorem: Option<Theorem>,
+    /// Its part A as checked (empty without a theorem).
+    pub statement: &'static str,
+    /// The quantity checked against the envelope: `z^2`, `V_s`, `V_st`.
+    pub quantity: &'static str,
+    /// Whether every hypothesis of the theorem held for this run.
+    pub covered: bool,
+    /// Why not, one reason per broken hypothesis.
+    pub not_covered_because: Vec<String>,
+    /// `max_t [V(t) − envelope(t)]` over every evaluation point (every
+    /// accepted integrator step, every sample); NaN without a theorem.
+    pub envelope_max_excess: f64,
+    /// When, s.
+    pub envelope_max_excess_t: f64,
+    /// The integration-error allowance: `held` means excess ≤ tolerance.
+    pub envelope_tolerance: f64,
+    /// The predicted final bound on |e_1| (NaN without a theorem).
+    pub predicted_final_e1: f64,
+    /// The verdict, only where covered: `true` if the envelope held at
+    /// every evaluation point; `null` where not covered.
+    pub held: Option<bool>,
+}
+
+/// How a run ended, as the guarantee needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Ending {
+    /// It reached `t_end`.
+    Completed,
+    /// It stopped early at `t`.
+    Stopped(f64),
+}
+
+fn time(t: f64) -> String {
+    format!("{t:.6}")
+        .trim_end_matches('0')
+        .trim_end_matches('.')
+        .to_string()
+}
+
+/// `T_s` for people: `0.2 ms`, `1 ms`, `0.05 s`.
+fn period(ts: f64) -> String {
+    if ts < 1e-3 {
+        format!("{} us", time(ts * 1e6))
+    } else if ts < 1.0 {
+        format!("{} ms", time(ts * 1e3))
+    } else {
+        format!("{} s", time(ts))
+    }
+}
+
+impl Guarantee {
+    /// The record of a run of `setup` that produced `metrics`, with the
+    /// vouched checks, the time the operating region was left (if it was)
+    /// and how it ended.
+    pub fn assess(
+        setup: &Setup,
+        metrics: &Metrics,
+        vouched: &[VouchedCheck],
+        region_left_at: Option<f64>,
+        ending: Ending,
+    ) -> Self {
+        let theorem = Theorem::of(setup);
+        let mut why = Vec::new();
+        let Some(th) = theorem else {
+            why.push(format!(
+                "law = \"{}\" has no guarantee in this theory (no robust term with a \
+                 parameter box)",
+                setup.plan.controller.kind().name()
+            ));
+            return Guarantee {
+                theorem,
+                statement: "",
+                quantity: "",
+                covered: false,
+                not_covered_because: why,
+                envelope_max_excess: f64::NAN,
+                envelope_max_excess_t: f64::NAN,
+                envelope_tolerance: f64::NAN,
+                predicted_final_e1: f64::NAN,
+                held: None,
+            };
+        };
+        for c in setup.conditions() {
+            if !c.holds {
+                why.push(format!(
+                    "design condition {} fails: {} < {}",
+                    c.name, c.lhs, c.rhs
+                ));
+            }
+        }
+        if let Timing::Sampled(s) = &setup.plan.timing {
+            why.push(format!(
+                "sampled-data (T_s = {}): the theorems are continuous-time statements",
+                period(s.ts)
+            ));
+        }
+        if metrics.saturated > 0 {
+            why.push(format!(
+                "actuator saturation active at {} of {} evaluation points (first at t = {} s)",
+                metrics.saturated,
+                metrics.points,
+                time(metrics.first_saturated_t.unwrap_or(f64::NAN))
+            ));
+        }
+        if metrics.faults > 0 {
+            why.push(format!(
+                "the controller reported a fault at {} evaluation points (first at t = {} s)",
+                metrics.faults,
+                time(metrics.first_fault_t.unwrap_or(f64::NAN))
+            ));
+        }
+        if !metrics.theta_hat_in_box && setup.projects() {
+            why.push("theta_hat left its box (property P1 of the projection)".into());
+        }
+        if let Some(t) = region_left_at {
+            why.push(format!(
+                "operating region of delta_phi (23) left at t = {} s: delta_phi no longer bounds \
+                 the regressor mismatch",
+                time(t)
+            ));
+        }
+        for c in vouched.iter().filter(|c| !c.held) {
+            why.push(format!(
+                "{} does not hold: {} reached {:.3} times the vouched value at t = {} s",
+                c.name,
+                c.rule,
+                c.worst_ratio,
+                time(c.at_t)
+            ));
+        }
+        if let Ending::Stopped(t) = ending {
+            why.push(format!("the run stopped early at t = {} s", time(t)));
+        }
+        let tol = setup.envelope_tolerance();
+        let covered = why.is_empty();
+        Guarantee {
+            theorem,
+            statement: th.statement(),
+            quantity: th.quantity(),
+            covered,
+            not_covered_because: why,
+            envelope_max_excess: metrics.envelope_max_excess,
+            envelope_max_excess_t: metrics.envelope_max_excess_t,
+            envelope_tolerance: tol,
+            predicted_final_e1: setup.predicted_final_e1(),
+            held: covered.then_some(metrics.envelope_max_excess <= tol),
+        }
+    }
+
+    /// `true` when the run is covered and its bound did not hold — the one
+    /// outcome that contradicts the theory (or the implementation).
+    pub fn broken(&self) -> bool {
+        self.held == Some(false)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn human_times_and_periods() {
+        assert_eq!(time(3.2), "3.2");
+        assert_eq!(time(0.0), "0");
+        assert_eq!(period(2e-4), "200 us");
+        assert_eq!(period(1e-3), "1 ms");
+        assert_eq!(period(0.05), "50 ms");
+        assert_eq!(period(2.0), "2 s");
+    }
+}
