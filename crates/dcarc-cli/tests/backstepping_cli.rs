@@ -79,6 +79,10 @@ fn run_writes_z_u_column_and_the_theorem4_check() {
         .map(|c| c["name"].as_str().unwrap())
         .collect();
     assert!(names.contains(&"controller.h_given"), "{names:?}");
-    assert!(s["vouched"].as_array().unwrap().iter().all(|c| c["held"] == true));
+    assert!(s["vouched"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|c| c["held"] == true));
     let _ = std::fs::remove_dir_all(&dir);
 }

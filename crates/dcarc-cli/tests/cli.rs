@@ -23,7 +23,10 @@ fn run_writes_every_output_and_the_bound_holds() {
     assert_eq!(g["covered"], true, "{g}");
     assert_eq!(g["not_covered_because"].as_array().unwrap().len(), 0);
     assert_eq!(g["held"], true);
-    assert!(s["run"]["metrics"]["max_e_final"].as_f64().unwrap() <= g["predicted_final_e1"].as_f64().unwrap());
+    assert!(
+        s["run"]["metrics"]["max_e_final"].as_f64().unwrap()
+            <= g["predicted_final_e1"].as_f64().unwrap()
+    );
     let bound = g["predicted_final_e1"].as_f64().unwrap();
     assert!(
         (bound - (0.005f64 / 10.0).sqrt()).abs() < 1e-12,
@@ -166,4 +169,47 @@ fn design_prints_conditions() {
         .unwrap()
         .iter()
         .all(|c| c["holds"] == true));
+}
+
+/// A δ below the example's disturbance amplitude: the run says which
+/// theorem, that it is not covered and why, and `--strict` exits 1; without
+/// `--strict` the run succeeds (exit 0) — the output is honest either way.
+#[test]
+fn strict_refuses_a_vouched_constant_that_did_not_hold() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = example_text("first_order_dcarc.toml");
+    assert!(base.contains("[plant]\n"), "test setup");
+    let scn = tmp.path().join("low_delta.toml");
+    std::fs::write(
+        &scn,
+        base.replacen("[plant]\n", "[plant]\ndelta = 0.01\n", 1),
+    )
+    .unwrap();
+    let o = dcarc_on(&["run"], &scn, &tmp.path().join("a"));
+    assert_success(&o);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("Theorem 2"), "{stdout}");
+    assert!(stdout.contains("NOT covered"), "{stdout}");
+    assert!(
+        stdout.contains("plant.delta = [0.01]") && stdout.contains("DOES NOT HOLD"),
+        "{stdout}"
+    );
+    let s = read_json(&tmp.path().join("a").join("summary.json"));
+    assert_eq!(s["guarantee"]["covered"], false);
+    assert!(s["guarantee"]["held"].is_null());
+    let d = &s["vouched"][0];
+    assert_eq!(d["name"], "plant.delta");
+    assert_eq!(d["held"], false);
+    assert!(d["worst_ratio"].as_f64().unwrap() > 19.0);
+    let o = dcarc_on(&["run", "--strict"], &scn, &tmp.path().join("b"));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr)
+        .contains("strict: vouched constants did not hold: plant.delta"));
+    // The example as shipped passes --strict.
+    let o = dcarc_on(
+        &["run", "--strict"],
+        &example("first_order_dcarc.toml"),
+        &tmp.path().join("c"),
+    );
+    assert_success(&o);
 }

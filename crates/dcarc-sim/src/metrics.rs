@@ -4,9 +4,13 @@
 //! continuous mode — so they do not depend on how densely the run is
 //! logged (`output_interval`).
 //!
-//! Averages are time averages: `rms_e = √(∫e₁² dt / T)` by the trapezoidal
-//! rule over the evaluation points, so that the adaptive integrator's
-//! uneven steps do not weight the result.
+//! Averages are time averages, `rms_e = √(∫e₁² dt / T)`, so that the
+//! adaptive integrator's uneven steps do not weight the result. `∫e₁²` uses
+//! the cubic Hermite rule `h/2 (f₀ + f₁) + h²/12 (f₀' − f₁')` with
+//! `f = e₁²`, `f' = 2e₁ė₁` where the loop knows `ė₁` (continuous mode), which
+//! is exact for cubics and fourth-order accurate, so that the few long steps
+//! an adaptive integrator takes do not bias it; elsewhere (sampled mode, on
+//! its uniform grid of samples, and `∫u²`) the trapezoidal rule.
 
 use serde::{Deserialize, Serialize};
 
@@ -17,6 +21,8 @@ pub struct Point {
     pub t: f64,
     /// Tracking error e_1 (true state).
     pub e1: f64,
+    /// Its rate ė_1 where the loop knows it (continuous mode).
+    pub e1_dot: Option<f64>,
     /// Applied input u.
     pub u: f64,
     /// `V(t) − envelope(t)` (NaN without a guarantee).
@@ -34,8 +40,8 @@ pub struct Point {
 pub struct MetricsAccumulator {
     final_start: f64,
     n: u64,
-    /// The previous point's (t, e², u²).
-    prev: Option<(f64, f64, f64)>,
+    /// The previous point's (t, e², u², d(e²)/dt).
+    prev: Option<(f64, f64, f64, Option<f64>)>,
     int_e2: f64,
     int_u2: f64,
     int_e2_final: f64,
@@ -158,22 +164,29 @@ impl MetricsAccumulator {
             self.last_outside = t;
         }
         let (e2, u2) = (e1 * e1, u * u);
+        let de2 = p.e1_dot.map(|d| 2.0 * e1 * d);
         let in_final = t >= self.final_start - 1e-12;
         match self.prev {
             None => self.t_first = t,
-            Some((t0, e20, u20)) => {
+            Some((t0, e20, u20, de20)) => {
                 let dt = t - t0;
-                self.int_e2 += 0.5 * dt * (e20 + e2);
+                let mut int_e2 = 0.5 * dt * (e20 + e2);
+                if let (Some(a), Some(b)) = (de20, de2) {
+                    // Hermite correction; never below zero (e² ≥ 0).
+                    int_e2 = (int_e2 + dt * dt / 12.0 * (a - b)).max(0.0);
+                }
+                self.int_e2 += int_e2;
                 self.int_u2 += 0.5 * dt * (u20 + u2);
                 self.span += dt;
                 let w = t - t0.max(self.final_start);
                 if w > 0.0 {
-                    self.int_e2_final += 0.5 * w * (e20 + e2);
+                    // A window starting inside the step takes its share.
+                    self.int_e2_final += int_e2 * (w / dt);
                     self.span_final += w;
                 }
             }
         }
-        self.prev = Some((t, e2, u2));
+        self.prev = Some((t, e2, u2, de2));
         self.sum_e2 += e2;
         self.sum_u2 += u2;
         self.max_e = self.max_e.max(ae);
@@ -255,6 +268,7 @@ mod tests {
         Point {
             t,
             e1,
+            e1_dot: None,
             u,
             excess,
             in_box: true,
@@ -295,6 +309,20 @@ mod tests {
         );
         // |e| > 1.5 last at t = 2
         assert_eq!(r.settling_time, 2.0);
+    }
+
+    #[test]
+    fn the_hermite_rule_is_exact_for_a_cubic_e_squared() {
+        // e(t) = t on [0, 1] in two uneven steps with ė = 1: e² = t² is a
+        // quadratic, so the Hermite rule gives ∫t² = 1/3 exactly.
+        let mut m = MetricsAccumulator::new(0.0, 10.0);
+        for t in [0.0, 0.3, 1.0] {
+            m.push(Point {
+                e1_dot: Some(1.0),
+                ..point(t, t, 0.0, 0.0)
+            });
+        }
+        assert!((m.finish().rms_e - (1.0f64 / 3.0).sqrt()).abs() < 1e-14);
     }
 
     #[test]

@@ -94,7 +94,8 @@ impl OdeSystem for Run<'_> {
         xs.clear();
         xs.extend_from_slice(&z[..n]);
         let v = self.evaluate_at(t, &xs);
-        self.measure(t, &xs, v);
+        let e1_dot = self.e1_dot(t, &xs);
+        self.measure(t, &xs, v, Some(e1_dot));
         self.xs_buf = xs;
         clamped
     }

@@ -254,6 +254,8 @@ pub(crate) struct Run<'a> {
     region_left_at: Option<f64>,
     checks: vouch::Checks,
     progress: Option<&'a Progress>,
+    /// Continuous mode (the loop knows ė_1 at its points).
+    continuous: bool,
     /// Scratch for the plant state at an accepted step (continuous mode).
     xs_buf: Vec<f64>,
     rows: u64,
@@ -314,6 +316,7 @@ impl<'a> Run<'a> {
             region_left_at: None,
             checks: vouch::Checks::new(setup),
             progress,
+            continuous: matches!(setup.plan.timing, Timing::Continuous(_)),
             xs_buf: Vec::new(),
             rows: 0,
         };
@@ -357,8 +360,9 @@ impl<'a> Run<'a> {
     }
 
     /// Feeds the metrics and the vouched checks with the point observed
-    /// last (V = `v`) and the terms of the step taken there.
-    fn measure(&mut self, t: f64, xs: &[f64], v: f64) {
+    /// last (V = `v`) and the terms of the step taken there; `e1_dot` is
+    /// the error's rate where the loop knows it (continuous mode).
+    fn measure(&mut self, t: f64, xs: &[f64], v: f64, e1_dot: Option<f64>) {
         let env = if self.guarantee {
             self.setup.envelope(self.v0, t)
         } else {
@@ -371,6 +375,7 @@ impl<'a> Run<'a> {
         self.acc.push(Point {
             t,
             e1: self.e_buf[0],
+            e1_dot,
             u: tm.u,
             excess: self.excess_scale * (v - env),
             in_box,
@@ -408,7 +413,8 @@ impl<'a> Run<'a> {
         obs: &mut dyn Observer,
     ) -> Result<(), SimError> {
         if measure {
-            self.measure(t, xs, v);
+            let e1_dot = self.continuous.then(|| self.e1_dot(t, xs));
+            self.measure(t, xs, v, e1_dot);
         }
         if log {
             let n = self.n;
@@ -431,6 +437,20 @@ impl<'a> Run<'a> {
             self.rows += 1;
         }
         Ok(())
+    }
+
+    /// `ė_1 = ẋ_1 − ẏ_d` at the true state `xs` under the input of the
+    /// last evaluation (the reference in `y_d`).
+    fn e1_dot(&mut self, t: f64, xs: &[f64]) -> f64 {
+        let n = self.n;
+        let x1_dot = if n >= 2 {
+            xs[1]
+        } else {
+            // With input dynamics the plant's u is its state.
+            let u = if self.nz > n { xs[n] } else { self.terms.u };
+            self.plant.highest_derivative(t, &xs[..n], u)
+        };
+        x1_dot - self.y_d[1]
     }
 
     /// The continuous-time law at `(t, x)` with the state held, observed
