@@ -284,6 +284,35 @@ fn html_table(rows: &[Vec<String>]) -> String {
     s + "</table>\n"
 }
 
+/// What `--strict` refuses in a study's results: the runs whose covered
+/// guarantee broke and those with a vouched constant that did not hold,
+/// as `controller / condition / seed` (empty: nothing to refuse).
+pub fn strict_failures(rows: &[JobResult]) -> Vec<String> {
+    rows.iter()
+        .filter(|r| r.guarantee_held == 0.0 || r.vouched_failed > 0)
+        .map(|r| {
+            let what = if r.guarantee_held == 0.0 {
+                "covered guarantee broken"
+            } else {
+                "a vouched constant did not hold"
+            };
+            format!(
+                "{} / {} / seed {}: {what}",
+                r.controller, r.condition, r.seed
+            )
+        })
+        .collect()
+}
+
+/// What `dcarc compare` found.
+#[derive(Debug, Clone)]
+pub struct CompareOutcome {
+    /// The claim's verdict, if the study states a claim.
+    pub verdict: Option<Verdict>,
+    /// [`strict_failures`] of the results.
+    pub strict_failures: Vec<String>,
+}
+
 /// `dcarc compare STUDY --out DIR`.
 pub fn compare(
     study_path: &Path,
@@ -291,7 +320,7 @@ pub fn compare(
     force: bool,
     threads: Option<usize>,
     quiet: bool,
-) -> Result<Option<Verdict>> {
+) -> Result<CompareOutcome> {
     let study = Study::from_file(study_path)?;
     let dir = OutputDir::create(out, force)?;
     let jobs = study.compare_jobs();
@@ -448,7 +477,10 @@ pub fn compare(
         }
         println!("wrote {}/{{results.csv, summary.csv, timing.csv, report.md, report.html, *.png, *.svg}}", target.display());
     }
-    Ok(verdict)
+    Ok(CompareOutcome {
+        verdict,
+        strict_failures: strict_failures(&rows),
+    })
 }
 
 fn machine_line() -> String {

@@ -55,6 +55,10 @@ enum Command {
         /// Print nothing on success.
         #[arg(long)]
         quiet: bool,
+        /// Exit with status 1 when a run's covered guarantee broke or a
+        /// vouched constant did not hold.
+        #[arg(long)]
+        strict: bool,
     },
     /// Run the study's [sweep] grid in parallel; heat maps per controller.
     Sweep {
@@ -120,7 +124,15 @@ fn main() -> ExitCode {
             force,
             threads,
             quiet,
-        } => compare::compare(&study, &out, force, threads, quiet).map(|_| Exit::Success),
+            strict,
+        } => compare::compare(&study, &out, force, threads, quiet).map(|o| {
+            if strict && !o.strict_failures.is_empty() {
+                eprintln!("strict: {}", o.strict_failures.join("; "));
+                Exit::Strict
+            } else {
+                Exit::Success
+            }
+        }),
         Command::Sweep {
             study,
             out,

@@ -116,6 +116,10 @@ fn compare_writes_every_run_and_is_independent_of_threads() {
             let v: f64 = r[col(m)].parse().unwrap();
             assert!(v.is_finite(), "{m} = {v} in {r:?}");
         }
+        // The base scenario of this study is sampled-data: no run is covered
+        // by a theorem, so none gets a verdict; PID and AC have no theorem.
+        assert_eq!(r[col("covered")], "0", "{r:?}");
+        assert_eq!(r[col("guarantee_held")], "NaN", "{r:?}");
     }
     // The two repetitions differ (different noise seeds).
     let dc: Vec<&Vec<&str>> = rows

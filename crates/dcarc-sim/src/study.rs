@@ -281,7 +281,7 @@ job_result! {
     max_u: f64 => MaxU = run.metrics.max_u,
     /// RMS u.
     rms_u: f64 => RmsU = run.metrics.rms_u,
-    /// Mean |Δu| between samples.
+    /// Chattering: the total variation of u per second.
     chattering: f64 => Chattering = run.metrics.chattering,
     /// Settling time, s.
     settling_time: f64 => SettlingTime = run.metrics.settling_time,
@@ -299,6 +299,16 @@ job_result! {
     faults: u64 => Faults = run.metrics.faults,
     /// Saturated steps.
     saturated: u64 => Saturated = run.metrics.saturated,
+    /// 1 if the run is covered by its theorem's hypotheses, else 0.
+    covered: u64 => Covered = u64::from(run.guarantee.covered),
+    /// 1 if covered and the envelope held, 0 if covered and broken, NaN where not covered.
+    guarantee_held: f64 => GuaranteeHeld = match run.guarantee.held {
+        Some(true) => 1.0,
+        Some(false) => 0.0,
+        None => f64::NAN,
+    },
+    /// Number of vouched constants that did not hold along the run.
+    vouched_failed: u64 => VouchedFailed = run.vouched.iter().filter(|c| !c.held).count() as u64,
 }
 
 impl std::fmt::Display for Metric {
