@@ -217,6 +217,13 @@ pub fn print_design(name: &str, setup: &Setup) {
     let r = &setup.report;
     let d = XiJson::new(setup);
     println!("design of {name}: n = {}, n_c = {}", r.n, r.n_c);
+    match dcarc_sim::sim::Theorem::of(setup) {
+        Some(th) => println!("  guarantee: {th}, part A: {}", th.statement()),
+        None => println!(
+            "  guarantee: none (law = \"{}\" has no theorem in this theory)",
+            setup.plan.controller.kind().name()
+        ),
+    }
     if !d.a_xi.is_empty() {
         println!("  A_xi (29) = {:?}", d.a_xi);
         println!("  eigenvalues of A_xi = {:?}", d.a_xi_eigenvalues);
