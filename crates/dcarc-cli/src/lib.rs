@@ -4,6 +4,7 @@
 #![deny(missing_docs)]
 
 pub mod compare;
+pub mod figure;
 pub mod output;
 pub mod plot;
 pub mod run;
