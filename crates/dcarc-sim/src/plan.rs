@@ -104,6 +104,8 @@ pub struct PlantPlan {
     pub delta: f64,
     /// First-order input dynamics (43) (`law = "dcarc_backstepping"` only).
     pub input: Option<InputPlan>,
+    /// Units of time, output and input for labels (default: all `None`).
+    pub units: crate::scenario::UnitsSpec,
 }
 
 impl PlantPlan {

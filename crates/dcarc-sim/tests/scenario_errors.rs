@@ -356,6 +356,7 @@ fn schema_errors() {
         // Unknown keys.
         schema("unknown key at the top level", BASE, &[set("colour", s("red"))], "colour", &["unknown field `colour`"]),
         schema("unknown key in plant", BASE, &[set("plant.mass", f(1.0))], "plant.mass", &["unknown field `mass`"]),
+        schema("unknown unit", BASE, &[set("plant.units.x", s("m"))], "plant.units.x", &["unknown field `x`"]),
         schema("unknown key in controller", BASE, &[set("controller.kp", f(1.0))], "controller.kp", &["unknown field `kp`"]),
         schema("unknown key in simulation", BASE, &[set("simulation.dt", f(1e-3))], "simulation.dt", &["unknown field `dt`"]),
         schema("unknown key in sensor", BASE, &[set("sensor.bias", f(0.1))], "sensor.bias", &["unknown field `bias`"]),
@@ -547,6 +548,10 @@ fn plant_rules() {
         refused("delta negative", BASE, &[set("plant.delta", f(-0.5))], "plant.delta", "-0.5", ">= 0"),
         refused("delta inf", BASE, &[set("plant.delta", f(f64::INFINITY))], "plant.delta", "inf", "finite"),
         ok("delta 0", BASE, &[set("plant.delta", f(0.0))]),
+        ok("units", BASE, &[set("plant.units.y", s("m")), set("plant.units.u", s("N·m")), set("plant.units.time", s("s"))]),
+        refused("empty unit", BASE, &[set("plant.units.y", s(" "))], "plant.units.y", "\" \"", "1 to 16 printable"),
+        refused("long unit", BASE, &[set("plant.units.u", s("abcdefghijklmnopq"))], "plant.units.u", "abcdefghijklmnopq", "1 to 16 printable"),
+        refused("control character in a unit", BASE, &[set("plant.units.time", s("s\n"))], "plant.units.time", "\"s\\n\"", "printable"),
     ];
     // A plant of order n needs n initial states (the base has one).
     for n in 2..=6 {

@@ -92,6 +92,30 @@ pub struct PlantSpec {
     /// First-order input dynamics (42)–(43) (`law = "dcarc_backstepping"` only).
     #[serde(default)]
     pub input: Option<InputSpec>,
+    /// Units of time, output and input, for plot labels only (default: none shown).
+    #[serde(default)]
+    pub units: Option<UnitsSpec>,
+}
+
+/// Units of the plant's signals, used only to label plots and reports (`y [m]`); the
+/// simulation does not read them.
+///
+/// ```toml
+/// [plant]
+/// units = { time = "s", y = "m", u = "N" }   # every entry optional
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UnitsSpec {
+    /// Unit of time t (non-empty, at most 16 printable characters).
+    #[serde(default)]
+    pub time: Option<String>,
+    /// Unit of the output y = x_1 and of the reference y_d (same rule).
+    #[serde(default)]
+    pub y: Option<String>,
+    /// Unit of the input u (same rule).
+    #[serde(default)]
+    pub u: Option<String>,
 }
 
 /// The input layer (43) of a plant with first-order input dynamics:

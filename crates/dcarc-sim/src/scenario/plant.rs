@@ -70,6 +70,13 @@ pub(super) fn resolve_plant(pl: &PlantSpec) -> Result<PlantPlan, FieldError> {
         non_negative("plant.delta", d)?;
     }
 
+    let units = pl.units.clone().unwrap_or_default();
+    for (key, unit) in [("time", &units.time), ("y", &units.y), ("u", &units.u)] {
+        if let Some(u) = unit {
+            unit_text(&format!("plant.units.{key}"), u)?;
+        }
+    }
+
     Ok(PlantPlan {
         order: n,
         regressor: pl.regressor.clone(),
@@ -80,7 +87,20 @@ pub(super) fn resolve_plant(pl: &PlantSpec) -> Result<PlantPlan, FieldError> {
         disturbance: pl.disturbance.clone(),
         delta: spec_delta(pl),
         input: None,
+        units,
     })
+}
+
+/// A unit for labels: non-empty, at most 16 characters, none of them a control character.
+fn unit_text(path: &str, u: &str) -> Result<(), FieldError> {
+    if u.trim().is_empty() || u.chars().count() > 16 || u.chars().any(char::is_control) {
+        return Err(FieldError::new(
+            path,
+            format!("{u:?}"),
+            "must be 1 to 16 printable characters",
+        ));
+    }
+    Ok(())
 }
 
 /// δ of A1 as the plant table tells it: `plant.delta`, or the disturbance's
