@@ -3,6 +3,7 @@
 //! against its envelope, the input and its terms, and the estimates in their box.
 
 use crate::plot::{Figure, LineStyle, Panel, Series};
+use dcarc_sim::plan::{Plan, Timing};
 use dcarc_sim::sim::{Recording, Setup};
 
 fn series(label: &str, t: &[f64], y: Vec<f64>, style: LineStyle, color: usize) -> Series {
@@ -15,134 +16,218 @@ fn series(label: &str, t: &[f64], y: Vec<f64>, style: LineStyle, color: usize) -
     }
 }
 
+/// `name [unit]`, or `name` without a unit.
+pub fn with_unit(name: &str, unit: Option<&str>) -> String {
+    match unit {
+        Some(u) => format!("{name} [{u}]"),
+        None => name.to_string(),
+    }
+}
+
+/// The `|e_1|`-per-`√V` factor `c` of the design (`|e_1| ≤ c √V`): the α layer's for
+/// backstepping (Theorem 4 bounds `V_st ≥ V_s`, and `predicted_final_e1` applies the same
+/// factor to `ε_V/λ_V`), the design report's otherwise (√2 for n = 1 without compensator,
+/// `√(2/λ_min(P_ξ))` for n ≥ 2; docs/theory.md §4).
+pub fn e1_per_sqrt_v(setup: &Setup) -> f64 {
+    setup
+        .backstepping
+        .as_ref()
+        .map_or(setup.report.e1_per_sqrt_vs, |b| {
+            b.report.alpha_layer.e1_per_sqrt_vs
+        })
+}
+
+/// The bound on `|e_1(t)|` the envelope of `V` implies: `c √(V envelope)` at every logged time.
+pub fn e1_envelope(setup: &Setup, r: &Recording) -> Vec<f64> {
+    let c = e1_per_sqrt_v(setup);
+    r.v_envelope()
+        .iter()
+        .map(|&v| c * v.max(0.0).sqrt())
+        .collect()
+}
+
+/// A number for a legend, with three significant digits.
+fn num(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e4).contains(&a) {
+        let s = format!("{v:.2e}");
+        match s.split_once('e') {
+            Some((m, e)) => format!("{m}·10^{e}"),
+            None => s,
+        }
+    } else {
+        let d = if a == 0.0 {
+            0
+        } else {
+            (2 - a.log10().floor() as i32).clamp(0, 6) as usize
+        };
+        format!("{v:.d$}")
+    }
+}
+
+/// The sample period when the run is sampled-data.
+fn sample_period(plan: &Plan) -> Option<f64> {
+    match &plan.timing {
+        Timing::Sampled(s) => Some(s.ts),
+        _ => None,
+    }
+}
+
 /// The standard figure of a run.
 pub fn figure(setup: &Setup, r: &Recording) -> Figure {
     let scn = &setup.plan;
+    let units = &scn.plant.units;
+    let (uy, uu) = (units.y.as_deref(), units.u.as_deref());
     let t = r.t();
     let bound = setup.predicted_final_e1();
-    // Theorem 1/2 envelope on |z|: sqrt(2 V_env).
-    let env: Vec<f64> = r.v_envelope().iter().map(|v| (2.0 * v).sqrt()).collect();
+    let c = e1_per_sqrt_v(setup);
+    let first = setup.is_first_order();
+    let bs = setup.is_backstepping();
+    let v_name = if bs {
+        "V_st"
+    } else if first {
+        "½z²"
+    } else {
+        "V_s"
+    };
+    let sampled = sample_period(scn);
+    // A sampled input holds between samples: draw it as a staircase.
+    let input_style = if sampled.is_some() {
+        LineStyle::Steps
+    } else {
+        LineStyle::Solid
+    };
+    let theorem = if bs {
+        "Theorem 4"
+    } else if first {
+        "Theorem 1/2"
+    } else {
+        "Theorem 3"
+    };
     let mut panels = vec![
         Panel {
             title: "Output and reference".into(),
-            y_label: "y".into(),
+            y_label: with_unit("output y", uy),
             series: vec![
-                series("y_d", t, r.y_d().to_vec(), LineStyle::Dashed, 1),
-                series("y = x1", t, r.y().to_vec(), LineStyle::Solid, 0),
+                series("output y = x₁", t, r.y().to_vec(), LineStyle::Solid, 0),
+                // The reference last, dashed, so that it shows on top of the output.
+                series("reference y_d", t, r.y_d().to_vec(), LineStyle::Dashed, 1),
             ],
             log_y: false,
         },
         Panel {
-            title: if setup.is_first_order() {
-                "Tracking error |e| against the Theorem 1/2 envelope and final bound".into()
+            title: if setup.has_guarantee() {
+                format!("Tracking error against the bounds of {theorem}")
             } else {
-                if setup.is_backstepping() {
-                    "Output error |e1| against the bound implied by the Theorem 4 envelope".into()
-                } else {
-                    "Output error |e1| against the bound implied by the Theorem 3 envelope".into()
-                }
+                "Tracking error (this law has no bound)".into()
             },
-            y_label: "|e| (log)".into(),
+            y_label: with_unit("|e₁| (log)", uy),
+            series: vec![series(
+                "|e₁| = |y − y_d|",
+                t,
+                r.e().iter().map(|v| v.abs()).collect(),
+                LineStyle::Solid,
+                0,
+            )],
+            log_y: true,
+        },
+    ];
+    if setup.has_guarantee() {
+        panels[1].series.extend([
+            series(
+                &format!("bound {}·√({v_name} envelope)", num(c)),
+                t,
+                e1_envelope(setup, r),
+                LineStyle::Dashed,
+                1,
+            ),
+            series(
+                &format!("predicted final bound {}", num(bound)),
+                t,
+                vec![bound; t.len()],
+                LineStyle::Dotted,
+                2,
+            ),
+        ]);
+    }
+    if !first && setup.has_guarantee() {
+        let (eq, env_eq, final_name) = if bs {
+            ("(49)", "(56)", "ε_V/λ_V")
+        } else {
+            ("(37)", "(38)", "ε/λ_V")
+        };
+        panels.push(Panel {
+            title: format!("Lyapunov function {v_name} {eq} and its {theorem} envelope {env_eq}"),
+            y_label: format!("{v_name} (log)"),
             series: vec![
+                series(v_name, t, r.v().to_vec(), LineStyle::Solid, 0),
+                series("envelope", t, r.v_envelope().to_vec(), LineStyle::Dashed, 1),
                 series(
-                    "|e|",
+                    &format!("{final_name} = {}", num(setup.predicted_final_v())),
                     t,
-                    r.e().iter().map(|v| v.abs()).collect(),
-                    LineStyle::Solid,
-                    0,
-                ),
-                series(
-                    if setup.is_first_order() {
-                        "envelope sqrt(e^-2kt z0^2 + eps/k (1-e^-2kt))"
-                    } else {
-                        "c sqrt(V_s envelope)"
-                    },
-                    t,
-                    env.clone(),
-                    LineStyle::Dashed,
-                    1,
-                ),
-                series(
-                    if setup.is_first_order() {
-                        "sqrt(eps/k)"
-                    } else {
-                        "predicted final |e1|"
-                    },
-                    t,
-                    vec![bound; t.len()],
+                    vec![setup.predicted_final_v(); t.len()],
                     LineStyle::Dotted,
                     2,
                 ),
             ],
             log_y: true,
-        },
-        Panel {
-            title: "Control input and its terms".into(),
-            y_label: "u".into(),
-            series: vec![
-                series("u", t, r.u().to_vec(), LineStyle::Solid, 0),
-                series("u_f", t, r.alpha_f().to_vec(), LineStyle::Dashed, 1),
-                series("u_s1", t, r.alpha_s1().to_vec(), LineStyle::Dotted, 2),
-                series("u_s2", t, r.alpha_s2().to_vec(), LineStyle::Dotted, 4),
-            ],
-            log_y: false,
-        },
-    ];
-    if !setup.is_first_order() {
-        panels.insert(
-            2,
-            Panel {
-                title: if setup.is_backstepping() {
-                    "Lyapunov function V_st (49) against its Theorem 4 envelope (56)".into()
-                } else {
-                    "Lyapunov function V_s (37) against its Theorem 3 envelope (38)".into()
-                },
-                y_label: if setup.is_backstepping() {
-                    "V_st (log)".into()
-                } else {
-                    "V_s (log)".into()
-                },
-                series: vec![
-                    series(
-                        if setup.is_backstepping() {
-                            "V_st"
-                        } else {
-                            "V_s"
-                        },
-                        t,
-                        r.v().to_vec(),
-                        LineStyle::Solid,
-                        0,
-                    ),
-                    series("envelope", t, r.v_envelope().to_vec(), LineStyle::Dashed, 1),
-                    series(
-                        if setup.is_backstepping() {
-                            "eps_V/lambda_V"
-                        } else {
-                            "eps/lambda_V"
-                        },
-                        t,
-                        vec![setup.predicted_final_v(); t.len()],
-                        LineStyle::Dotted,
-                        2,
-                    ),
-                ],
-                log_y: true,
-            },
-        );
+        });
     }
-    if setup.is_backstepping() && r.z_u().len() == t.len() {
+    let mut input = vec![
+        series("input u", t, r.u().to_vec(), input_style, 0),
+        series(
+            "model comp. u_f",
+            t,
+            r.alpha_f().to_vec(),
+            LineStyle::Dashed,
+            1,
+        ),
+        series(
+            "linear fb. u_s1",
+            t,
+            r.alpha_s1().to_vec(),
+            LineStyle::Dotted,
+            2,
+        ),
+        series(
+            "robust fb. u_s2",
+            t,
+            r.alpha_s2().to_vec(),
+            LineStyle::Dotted,
+            4,
+        ),
+    ];
+    if let Some((lo, hi)) = scn.controller.law().and_then(|l| l.u_limits) {
+        input.push(series(
+            &format!("limits {} / {}", num(lo), num(hi)),
+            t,
+            vec![hi; t.len()],
+            LineStyle::Dashed,
+            6,
+        ));
+        input.push(series("", t, vec![lo; t.len()], LineStyle::Dashed, 6));
+    }
+    panels.push(Panel {
+        title: match sampled {
+            Some(ts) => format!("Control input and its terms (held for T_s = {} s)", num(ts)),
+            None => "Control input and its terms".into(),
+        },
+        y_label: with_unit("input u", uu),
+        series: input,
+        log_y: false,
+    });
+    if bs && r.z_u().len() == t.len() {
         panels.push(Panel {
-            title: "Input-layer error z_u = u - alpha (44)".into(),
-            y_label: "z_u".into(),
+            title: "Input-layer error z_u = u − α (44)".into(),
+            y_label: with_unit("z_u", uu),
             series: vec![series("z_u", t, r.z_u().to_vec(), LineStyle::Solid, 0)],
             log_y: false,
         });
         panels.push(Panel {
             title: "New input v (46) and its terms".into(),
-            y_label: "v".into(),
+            y_label: "new input v".into(),
             series: vec![
-                series("v", t, r.v_in().to_vec(), LineStyle::Solid, 0),
+                series("v", t, r.v_in().to_vec(), input_style, 0),
                 series("v_f", t, r.v_f().to_vec(), LineStyle::Dashed, 1),
                 series("v_s1", t, r.v_s1().to_vec(), LineStyle::Dotted, 2),
                 series("v_s2", t, r.v_s2().to_vec(), LineStyle::Dotted, 4),
@@ -157,38 +242,73 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
     for (i, col) in r.theta_hats().enumerate() {
         let (lo, hi) = (scn.plant.theta_min[i], scn.plant.theta_max[i]);
         let norm = |v: f64| (v - lo) / (hi - lo);
-        let color = i % 8;
+        let color = i % 6;
         est.push(series(
-            &format!("theta_hat{}", i + 1),
+            &format!("estimate θ{}", i + 1),
             t,
             col.iter().map(|&v| norm(v)).collect(),
             LineStyle::Solid,
             color,
         ));
         est.push(series(
-            &format!("theta{} true", i + 1),
+            &format!("true θ{}", i + 1),
             t,
             vec![norm(scn.plant.theta[i]); t.len()],
             LineStyle::Dashed,
             color,
         ));
     }
-    est.push(series("box", t, vec![0.0; t.len()], LineStyle::Dotted, 6));
-    est.push(series("", t, vec![1.0; t.len()], LineStyle::Dotted, 6));
-    panels.push(Panel {
-        title: "Estimates and true values, normalised to the box [theta_min, theta_max]".into(),
-        y_label: "(theta - theta_min)/theta_M".into(),
-        series: est,
-        log_y: false,
-    });
+    if !est.is_empty() {
+        est.push(series(
+            "box edges",
+            t,
+            vec![0.0; t.len()],
+            LineStyle::Dotted,
+            6,
+        ));
+        est.push(series("", t, vec![1.0; t.len()], LineStyle::Dotted, 6));
+        panels.push(Panel {
+            title: "Estimates and true values, normalised to the box [θ_min, θ_max]".into(),
+            y_label: "position in box".into(),
+            series: est,
+            log_y: false,
+        });
+    }
     Figure {
         title: format!(
-            "{} — {:?}, {:?} mode",
+            "{} — {}, {}",
             scn.name,
-            scn.controller.kind(),
-            scn.mode()
+            law_name(scn),
+            match sampled {
+                Some(ts) => format!("sampled at T_s = {} s", num(ts)),
+                None => "continuous time".into(),
+            }
         ),
-        x_label: "t [s]".into(),
+        x_label: with_unit("time t", Some(units.time.as_deref().unwrap_or("s"))),
         panels,
     }
+}
+
+/// The law as a reader names it.
+fn law_name(plan: &Plan) -> String {
+    let k = serde_json::to_value(plan.controller.kind())
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    match k.as_str() {
+        "dcarc" => "DCARC".into(),
+        "arc" => "ARC".into(),
+        "drc" => "DRC".into(),
+        "ac" => "AC".into(),
+        "dcac" | "dc_ac" => "DC-AC".into(),
+        "pid" => "PID".into(),
+        "dcarc_backstepping" => "DCARC backstepping".into(),
+        other => other.to_uppercase(),
+    }
+}
+
+/// The image height of a run figure with `panels` panels at 1200 px wide.
+pub fn run_figure_height(panels: usize) -> u32 {
+    // About 280 px per panel, so that a seven-panel backstepping figure stays readable.
+    (280 * panels as u32 + 160).max(1000)
 }

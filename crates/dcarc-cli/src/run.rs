@@ -346,8 +346,7 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     let fig = figure(&setup, &dec.rec);
-    // About 280 px per panel, so that a seven-panel backstepping figure stays readable.
-    let height = (280 * fig.panels.len() as u32 + 160).max(1000);
+    let height = crate::figure::run_figure_height(fig.panels.len());
     render(&fig, &dir.file("plot.png"), 1200, height)?;
     render(&fig, &dir.file("plot.svg"), 1200, height)?;
     let target = dir.commit()?;

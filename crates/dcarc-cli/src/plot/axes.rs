@@ -166,14 +166,15 @@ fn nice_step(span: f64, target: usize) -> (f64, usize) {
     }
 }
 
-/// Formats a tick value given the tick step.
-fn fmt_tick(v: f64, step: f64) -> String {
+/// Formats a tick value given the tick step and the largest magnitude on the axis (which
+/// decides, for the whole axis, between plain decimals and exponent notation).
+fn fmt_tick(v: f64, step: f64, axis_max: f64) -> String {
     if v == 0.0 || v.abs() < step * 1e-9 {
         return "0".to_string();
     }
     let mag = v.abs().log10().floor();
     let step_mag = step.log10().floor();
-    if v.abs() >= 1e5 || v.abs() < 1e-3 {
+    if axis_max >= 1e5 || axis_max < 1e-2 {
         let digits = (mag - step_mag).clamp(0.0, 8.0) as usize;
         let s = format!("{:.*e}", digits, v);
         return tidy_exp(&s);
@@ -243,6 +244,7 @@ pub(super) fn linear_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
     if !(k0.is_finite() && k1.is_finite()) || k1 < k0 || k1 - k0 > 200.0 {
         return fallback();
     }
+    let axis_max = (k0 * step).abs().max((k1 * step).abs());
     let mut major: Vec<Tick> = Vec::new();
     for i in 0..=((k1 - k0) as usize) {
         let mut v = (k0 + i as f64) * step;
@@ -254,7 +256,7 @@ pub(super) fn linear_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
         }
         major.push(Tick {
             pos: v,
-            label: fmt_tick(v, step),
+            label: fmt_tick(v, step, axis_max),
         });
     }
     if major.is_empty() {
@@ -296,11 +298,20 @@ fn superscript(k: i64) -> String {
         .collect()
 }
 
-fn fmt_pow10(k: i64) -> String {
-    match k {
-        -2..=3 => fmt_compact(10f64.powi(k as i32)),
-        _ => format!("10{}", superscript(k)),
+/// `m × 10^k` as a label: plain decimals when `plain`, else `10ᵏ` / `m×10ᵏ`.
+fn fmt_pow10(m: u32, k: i64, plain: bool) -> String {
+    if plain {
+        fmt_compact(f64::from(m) * 10f64.powi(k as i32))
+    } else if m == 1 {
+        format!("10{}", superscript(k))
+    } else {
+        format!("{m}×10{}", superscript(k))
     }
+}
+
+/// Whether every decade `10^k` with `k` in `[k0, k1]` reads well as a plain decimal.
+fn plain_decades(k0: f64, k1: f64) -> bool {
+    k0 >= -2.0 && k1 <= 3.0
 }
 
 /// Ticks for a log axis; `lo` and `hi` are `log10` of the range ends.
@@ -311,9 +322,10 @@ fn log_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
         // One or two decades: label 1, 2 and 5 times each power of ten.
         let mut major = Vec::new();
         let mut minor = Vec::new();
+        let plain = plain_decades(lo.floor(), hi.floor());
         let mut k = lo.floor();
         while k <= hi {
-            for m in 1..10 {
+            for m in 1..10u32 {
                 let pos = k + f64::from(m).log10();
                 if pos < lo || pos > hi {
                     continue;
@@ -321,7 +333,7 @@ fn log_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
                 if matches!(m, 1 | 2 | 5) {
                     major.push(Tick {
                         pos,
-                        label: fmt_compact(f64::from(m) * 10f64.powf(k)),
+                        label: fmt_pow10(m, k as i64, plain),
                     });
                 } else {
                     minor.push(pos);
@@ -336,12 +348,13 @@ fn log_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
         let stride = ndec.div_ceil(target.max(1)).max(1);
         let mut major = Vec::new();
         let mut minor = Vec::new();
+        let plain = plain_decades(d0, d1);
         for i in 0..ndec {
             let k = d0 + i as f64;
             if i % stride == 0 {
                 major.push(Tick {
                     pos: k,
-                    label: fmt_pow10(k as i64),
+                    label: fmt_pow10(1, k as i64, plain),
                 });
             } else {
                 minor.push(k);
@@ -446,21 +459,39 @@ mod tests {
         assert_eq!(t.positions(), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
         let t = log_ticks(-3.0, 1.0, 8);
         assert_eq!(t.positions(), vec![-3.0, -2.0, -1.0, 0.0, 1.0]);
-        assert_eq!(t.major[1].label, "0.01");
+        // One format per axis: 10⁻³ does not read as a decimal, so neither does 0.01.
+        assert_eq!(t.major[1].label, "10⁻²");
         assert_eq!(t.major[0].label, "10⁻³");
+        let t = log_ticks(-2.0, 1.0, 8);
+        assert_eq!(
+            t.major.iter().map(|t| t.label.as_str()).collect::<Vec<_>>(),
+            ["0.01", "0.1", "1", "10"]
+        );
         assert_eq!(fmt_compact(0.000123), "1.23e-4");
         assert_eq!(fmt_compact(12.5), "12.5");
     }
 
     #[test]
     fn tick_labels() {
-        assert_eq!(fmt_tick(0.25, 0.05), "0.25");
-        assert_eq!(fmt_tick(3.0, 1.0), "3");
-        assert_eq!(fmt_tick(2e5, 1e5), "2e5");
-        assert_eq!(fmt_tick(1.5e-5, 5e-6), "1.5e-5");
-        assert_eq!(fmt_tick(1e-15, 0.1), "0");
-        assert_eq!(fmt_pow10(-1), "0.1");
-        assert_eq!(fmt_pow10(6), "10⁶");
+        assert_eq!(fmt_tick(0.25, 0.05, 1.0), "0.25");
+        assert_eq!(fmt_tick(3.0, 1.0, 5.0), "3");
+        assert_eq!(fmt_tick(2e5, 1e5, 3e5), "2e5");
+        assert_eq!(fmt_tick(1.5e-5, 5e-6, 2e-5), "1.5e-5");
+        assert_eq!(fmt_tick(1e-15, 0.1, 1.0), "0");
+        assert_eq!(fmt_pow10(1, -1, true), "0.1");
+        assert_eq!(fmt_pow10(1, 6, false), "10⁶");
+        assert_eq!(fmt_pow10(2, -5, false), "2×10⁻⁵");
+        // One format per axis: 0.005 and 0.01 on an axis up to 0.015 are both decimals,
+        // 5e-4 and 1e-3 on an axis up to 1.5e-3 both in exponent notation.
+        let labels = |t: Ticks| t.major.into_iter().map(|t| t.label).collect::<Vec<_>>();
+        assert_eq!(
+            labels(linear_ticks(0.0, 0.015, 3)),
+            ["0", "0.005", "0.010", "0.015"]
+        );
+        assert_eq!(
+            labels(linear_ticks(0.0, 1.5e-3, 3)),
+            ["0", "5e-4", "1e-3", "1.5e-3"]
+        );
         assert_eq!(fmt_compact(f64::NAN), "NaN");
         assert_eq!(fmt_compact(-123456.0), "-1.23e5");
         assert_eq!(fmt_compact(1.0), "1");

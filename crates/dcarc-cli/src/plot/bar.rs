@@ -1,13 +1,22 @@
-//! Grouped bar charts with optional error bars.
+//! Grouped bar charts with optional error bars: bars rising from zero on a linear axis, or, on
+//! a log axis (where a bar has no base), dots with error bars.
 
 use anyhow::{bail, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::HPos;
 
-use super::axes::{axis_ticks, cell_ticks, min_max, padded_range, styled_mesh, to_axis, usable};
-use super::legend::{draw_legend, legend_fraction, make_room_for_legend, place_legend};
+use super::axes::{axis_ticks, min_max, padded_range, to_axis, usable};
+use super::figure::{
+    draw_layout, grid, legend_at, legend_size, line_width, place_legend, thin_labels, title_lines,
+    y_label_boxes, y_label_col, y_label_lines, y_range, y_tick_boxes, Map, PanelPlot, Stroke,
+};
+use super::layout::{
+    ellipsize, hbox, hbox_centred, text_height, text_width, Layout, PanelLayout, Rect, TextBox,
+};
 use super::sealed::Draw;
-use super::style::{draw_note, font, palette, text_width, titled, Frame, Sizes};
+use super::strokes::LineStyle;
+use super::style::{palette, Sizes};
 use super::Plot;
 
 /// Grouped bar chart: one group per entry of `groups` (e.g. conditions), one bar per entry of
@@ -28,7 +37,8 @@ pub struct BarChart {
     /// Optional symmetric error-bar half-lengths, same shape as `values`; NaN or negative entries
     /// draw no error bar.
     pub errors: Option<Vec<Vec<f64>>>,
-    /// Logarithmic (base 10) y axis; bars then rise from the bottom of the axis.
+    /// Logarithmic (base 10) y axis; values are then drawn as dots with error bars (a bar on a
+    /// log axis would have an arbitrary base).
     pub log_y: bool,
 }
 
@@ -76,6 +86,254 @@ impl BarChart {
     }
 }
 
+impl BarChart {
+    /// The layout of this chart on a `width` × `height` image.
+    pub fn layout(&self, width: u32, height: u32) -> Result<Layout> {
+        super::style::ensure_fonts()?;
+        super::check_dims(width, height)?;
+        Ok(self.plan(&Sizes::new(width, height), width, height)?.0)
+    }
+
+    fn plan(&self, sz: &Sizes, width: u32, height: u32) -> Result<(Layout, Vec<PanelPlot>)> {
+        self.validate()?;
+        let log = self.log_y;
+        let ng = self.groups.len();
+        let nb = self.bars.len();
+        let (w, h) = (f64::from(width), f64::from(height));
+
+        // Bar geometry in x units: group g spans [g, g+1).
+        let inner = 0.8;
+        let bw = inner / nb as f64;
+        let bar_x = |b: usize, g: usize| g as f64 + (1.0 - inner) / 2.0 + b as f64 * bw;
+
+        // What is drawn, in axis space: per bar the outline (bars) or the dot and its whisker.
+        struct Item {
+            b: usize,
+            x0: f64,
+            x1: f64,
+            v: f64,
+            whisker: Option<(f64, f64)>,
+        }
+        let mut items = Vec::new();
+        let mut extent = Vec::new();
+        for b in 0..nb {
+            for g in 0..ng {
+                let v = self.values[b][g];
+                let Some(va) = to_axis(v, log) else { continue };
+                extent.push(va);
+                let whisker = self.error(b, g).map(|e| {
+                    let hi = to_axis(v + e, log).unwrap_or(va);
+                    let lo = to_axis(v - e, log);
+                    extent.push(hi);
+                    if let Some(lo) = lo {
+                        extent.push(lo);
+                    }
+                    (lo.unwrap_or(f64::NEG_INFINITY), hi)
+                });
+                items.push(Item {
+                    b,
+                    x0: bar_x(b, g),
+                    x1: bar_x(b, g) + bw,
+                    v: va,
+                    whisker,
+                });
+            }
+        }
+        let mut yr = if log {
+            y_range(&mut extent.clone(), true)
+        } else {
+            // Bars rise from zero: include it, pad away from it.
+            let (lo, hi) = min_max(extent.iter().copied())
+                .map_or((0.0, 1.0), |(lo, hi)| (lo.min(0.0), hi.max(0.0)));
+            let pad_lo = if lo < 0.0 { 0.05 } else { 0.0 };
+            let pad_hi = if hi > 0.0 || lo >= 0.0 { 0.05 } else { 0.0 };
+            padded_range(Some((lo, hi)), pad_lo, pad_hi)
+        };
+        // A log floor for whiskers reaching zero or below.
+        let clamp_lo = |v: f64| if v.is_finite() { v } else { f64::NEG_INFINITY };
+
+        let (title, title_bottom) = title_lines(&self.title, w, 8.0 * sz.s, sz);
+        let top = if title.is_empty() {
+            12.0 * sz.s
+        } else {
+            title_bottom + 10.0 * sz.s
+        };
+        // Group labels: one line, shrunk to their slot (at most to 70 %), then cut.
+        let left = 8.0 * sz.s;
+        let th_tick = text_height(sz.tick, false);
+        let bottom = th_tick / 2.0 + 3.0 * sz.s + th_tick + 10.0 * sz.s;
+        let plot_h = h - top - bottom;
+        if plot_h < 60.0 * sz.s {
+            bail!("image too small for a bar chart");
+        }
+        let (yl, ysize) = y_label_lines(&self.y_label, plot_h, sz);
+        let label_col = y_label_col(yl.len(), ysize);
+        let y_target = ((plot_h / (45.0 * sz.s)) as usize).clamp(2, 10);
+        let labels = self.bars.clone();
+        let (lw, lh, ..) = legend_size(&labels, sz);
+        let mut tick_col = axis_ticks(yr.0, yr.1, log, y_target).max_label_width(sz.tick);
+        let mut outside = false;
+        let outline = |yr: (f64, f64)| -> Vec<Vec<(f64, f64)>> {
+            items
+                .iter()
+                .map(|it| {
+                    if log {
+                        let (lo, hi) = it.whisker.unwrap_or((it.v, it.v));
+                        let xm = (it.x0 + it.x1) / 2.0;
+                        let lo = clamp_lo(lo).max(yr.0);
+                        vec![(xm, lo), (xm, it.v), (xm, hi)]
+                    } else {
+                        let top = it.whisker.map_or(it.v, |(_, hi)| hi.max(it.v));
+                        vec![(it.x0, 0.0), (it.x0, top), (it.x1, top), (it.x1, 0.0)]
+                    }
+                })
+                .collect()
+        };
+        for _ in 0..4 {
+            let x0 = left + label_col + 6.0 * sz.s + tick_col + 6.0 * sz.s;
+            let x1 = w - 18.0 * sz.s - if outside { lw + 8.0 * sz.s } else { 0.0 };
+            let area = Rect::new(x0, top, x1, top + plot_h);
+            let runs = outline(yr);
+            let refs: Vec<&[(f64, f64)]> = runs.iter().map(Vec::as_slice).collect();
+            if !outside {
+                match place_legend(&refs, area, (0.0, ng as f64), yr, (lw, lh), 6.0 * sz.s) {
+                    Some((_, new)) => yr = new,
+                    None => {
+                        outside = true;
+                        continue;
+                    }
+                }
+            }
+            let need = axis_ticks(yr.0, yr.1, log, y_target).max_label_width(sz.tick);
+            if need <= tick_col {
+                break;
+            }
+            tick_col = need;
+        }
+        let x0 = left + label_col + 6.0 * sz.s + tick_col + 6.0 * sz.s;
+        let x1 = w - 18.0 * sz.s - if outside { lw + 8.0 * sz.s } else { 0.0 };
+        let area = Rect::new(x0, top, x1, top + plot_h);
+        let outside_legend = || legend_at(&labels, x1 + 8.0 * sz.s, area.y0, false, sz);
+        let legend = if outside {
+            outside_legend()
+        } else {
+            let runs = outline(yr);
+            let refs: Vec<&[(f64, f64)]> = runs.iter().map(Vec::as_slice).collect();
+            match place_legend(&refs, area, (0.0, ng as f64), yr, (lw, lh), 6.0 * sz.s) {
+                Some((r, new)) => {
+                    yr = new;
+                    legend_at(&labels, r.x0, r.y0, true, sz)
+                }
+                None => outside_legend(),
+            }
+        };
+        let m = Map {
+            area,
+            x: (0.0, ng as f64),
+            y: yr,
+        };
+        let yt = axis_ticks(yr.0, yr.1, log, y_target);
+
+        // Group labels fitted to their slots.
+        let slot = area.w() / ng as f64;
+        let widest = self
+            .groups
+            .iter()
+            .map(|g| text_width(g, sz.tick, false))
+            .fold(1.0, f64::max);
+        let gsize = (sz.tick * (0.92 * slot / widest).min(1.0)).max(sz.tick * 0.7);
+        let x_ticks: Vec<TextBox> = thin_labels(
+            self.groups
+                .iter()
+                .enumerate()
+                .map(|(g, name)| {
+                    let text = ellipsize(name, gsize, false, 0.92 * slot);
+                    hbox(
+                        &text,
+                        gsize,
+                        false,
+                        m.px_x(g as f64 + 0.5),
+                        area.y1 + th_tick / 2.0 + 3.0 * sz.s,
+                        HPos::Center,
+                    )
+                })
+                .collect(),
+        );
+
+        let mut plot = PanelPlot::empty();
+        plot.grid_major.1 = grid(&yt, |v| m.px_y(v)).0;
+        plot.grid_minor.1 = grid(&yt, |v| m.px_y(v)).1;
+        let whisker_w = line_width(sz);
+        let mut whiskers = Vec::new();
+        let mut drawn = Vec::new();
+        for it in &items {
+            let color = palette(it.b);
+            let gap = bw * 0.08;
+            let (xa, xb) = (m.px_x(it.x0 + gap), m.px_x(it.x1 - gap));
+            let xm = (xa + xb) / 2.0;
+            let cap = (xb - xa) * 0.25;
+            if log {
+                let r = (4.0 * sz.s).max(2.0);
+                plot.dots.push(((xm, m.px_y(it.v)), r, color));
+                drawn.push(vec![(xm - r, m.px_y(it.v)), (xm + r, m.px_y(it.v))]);
+            } else {
+                let r = Rect::new(xa, m.px_y(it.v.max(0.0)), xb, m.px_y(it.v.min(0.0)));
+                drawn.push(vec![(r.x0, r.y1), (r.x0, r.y0), (r.x1, r.y0), (r.x1, r.y1)]);
+                plot.bars.push((r, color));
+            }
+            if let Some((lo, hi)) = it.whisker {
+                let (plo, phi) = (m.px_y(clamp_lo(lo).max(yr.0)), m.px_y(hi));
+                whiskers.push(vec![(xm, plo), (xm, phi)]);
+                whiskers.push(vec![(xm - cap, plo), (xm + cap, plo)]);
+                whiskers.push(vec![(xm - cap, phi), (xm + cap, phi)]);
+            }
+        }
+        drawn.extend(whiskers.iter().cloned());
+        plot.strokes.push(Stroke {
+            color: BLACK,
+            style: LineStyle::Solid,
+            width: whisker_w,
+            runs: whiskers,
+        });
+        plot.legend_keys = (0..nb).map(|b| (palette(b), LineStyle::Solid)).collect();
+        plot.legend_width = Some(if log {
+            (8.0 * sz.s) as u32
+        } else {
+            (12.0 * sz.s) as u32
+        });
+        let mut extra = Vec::new();
+        if items.is_empty() {
+            extra.push(hbox_centred(
+                "no data",
+                sz.label,
+                false,
+                (area.x0 + area.x1) / 2.0,
+                (area.y0 + area.y1) / 2.0,
+                HPos::Center,
+            ));
+        }
+        let panel = PanelLayout {
+            plot_area: area,
+            title: None,
+            y_label: y_label_boxes(&yl, ysize, left, (area.y0 + area.y1) / 2.0),
+            y_ticks: y_tick_boxes(&yt, &m, x0 - 6.0 * sz.s, sz),
+            x_ticks,
+            x_label: None,
+            legend: Some(legend),
+            drawn,
+        };
+        Ok((
+            Layout {
+                canvas: Rect::new(0.0, 0.0, w, h),
+                title,
+                panels: vec![panel],
+                extra,
+            },
+            vec![plot],
+        ))
+    }
+}
+
 impl Plot for BarChart {}
 
 impl Draw for BarChart {
@@ -83,166 +341,8 @@ impl Draw for BarChart {
     where
         DB::ErrorType: 'static,
     {
-        self.validate()?;
-        let log = self.log_y;
-        let ng = self.groups.len();
-        let nb = self.bars.len();
-        let area = titled(root, &self.title, sz)?;
-        let (aw, ah) = area.dim_in_pixel();
-
-        // Bar geometry in x units: group g spans [g, g+1).
-        let inner = 0.8;
-        let bw = inner / nb as f64;
-        let bar_x = |b: usize, g: usize| g as f64 + (1.0 - inner) / 2.0 + b as f64 * bw;
-
-        // Values and whisker ends in axis space.
-        let mut extent = Vec::new();
-        let mut tops = Vec::new();
-        let mut boxes = Vec::new();
-        for b in 0..nb {
-            for g in 0..ng {
-                let v = self.values[b][g];
-                let Some(va) = to_axis(v, log) else { continue };
-                extent.push(va);
-                let mut top = va;
-                if let Some(e) = self.error(b, g) {
-                    if let Some(hi) = to_axis(v + e, log) {
-                        extent.push(hi);
-                        top = top.max(hi);
-                    }
-                    if let Some(lo) = to_axis(v - e, log) {
-                        extent.push(lo);
-                    }
-                }
-                tops.push((bar_x(b, g) + bw, top));
-                boxes.push((bar_x(b, g), bar_x(b, g) + bw, top));
-            }
-        }
-        let data = min_max(extent.iter().copied());
-        let (y_lo, mut y_hi) = if log {
-            padded_range(data, 0.05, 0.05)
-        } else {
-            // Bars rise from zero: include it, pad away from it.
-            let (lo, hi) = data.map_or((0.0, 1.0), |(lo, hi)| (lo.min(0.0), hi.max(0.0)));
-            let pad_lo = if lo < 0.0 { 0.05 } else { 0.0 };
-            let pad_hi = if hi > 0.0 || lo >= 0.0 { 0.05 } else { 0.0 };
-            padded_range(Some((lo, hi)), pad_lo, pad_hi)
-        };
-
-        let x_area = sz.px(if self.y_label.is_empty() { 40.0 } else { 44.0 });
-        let right_margin = sz.px(18.0);
-        let top_margin = sz.px(10.0);
-        let plot_h = (ah as i32 - x_area - top_margin).max(1) as f64;
-        if plot_h < 60.0 * sz.s {
-            bail!("image too small for a bar chart");
-        }
-        let y_target = ((plot_h / (45.0 * sz.s)) as usize).clamp(2, 10);
-        let pre_ticks = axis_ticks(y_lo, y_hi, log, y_target);
-        let y_area = sz.y_label_area(pre_ticks.max_label_width(sz.tick));
-        let plot_w = (aw as i32 - y_area - right_margin).max(1) as f64;
-
-        let labels: Vec<&str> = self.bars.iter().map(String::as_str).collect();
-        let frac = legend_fraction(&labels, plot_w, plot_h, sz);
-        // Bars rise from zero, or from the bottom of a log axis.
-        let base = if log { y_lo } else { 0.0 };
-        let legend_pos;
-        (legend_pos, y_hi) = place_legend(
-            |r| {
-                boxes.iter().any(|&(x0, x1, top)| {
-                    let (b0, b1) = (base.min(top), base.max(top));
-                    x0 < r[1] && x1 > r[0] && b0 < r[3] && b1 > r[2]
-                })
-            },
-            |fy| {
-                make_room_for_legend(
-                    tops.iter().copied(),
-                    (0.0, ng as f64),
-                    (y_lo, y_hi),
-                    (frac.0, fy),
-                )
-            },
-            (0.0, ng as f64),
-            (y_lo, y_hi),
-            frac,
-        );
-        let y_ticks = axis_ticks(y_lo, y_hi, log, y_target);
-
-        // Group labels at the group centres, shrunk to fit their slot.
-        let slot = plot_w / ng as f64;
-        let widest = self
-            .groups
-            .iter()
-            .map(|g| text_width(g, sz.tick))
-            .fold(1.0, f64::max);
-        let group_font = (sz.tick * (0.95 * slot / widest).min(1.0)).max(6.0);
-        let x_ticks = cell_ticks(self.groups.clone(), usize::MAX);
-
-        let frame = Frame {
-            top: top_margin,
-            right: right_margin,
-            x_area,
-            y_area,
-        };
-        let mut chart = frame
-            .builder(&area, sz)
-            .build_cartesian_2d(x_ticks.axis(0.0, ng as f64), y_ticks.axis(y_lo, y_hi))?;
-        styled_mesh(&mut chart, sz)
-            .disable_x_mesh()
-            .x_label_style(font(group_font))
-            .y_desc(self.y_label.as_str())
-            .draw()?;
-
-        let gap = bw * 0.08;
-        let whisker = sz.px(1.5).max(1) as u32;
-        for (b, name) in self.bars.iter().enumerate() {
-            let color = palette(b);
-            let mut rects = Vec::new();
-            let mut whiskers = Vec::new();
-            for g in 0..ng {
-                let v = self.values[b][g];
-                let Some(va) = to_axis(v, log) else { continue };
-                let x0 = bar_x(b, g) + gap;
-                let x1 = bar_x(b, g) + bw - gap;
-                rects.push(Rectangle::new([(x0, base), (x1, va)], color.filled()));
-                if let Some(e) = self.error(b, g) {
-                    let hi = to_axis(v + e, log).unwrap_or(va);
-                    let lo = to_axis(v - e, log).unwrap_or(y_lo).max(y_lo);
-                    let xm = (x0 + x1) / 2.0;
-                    let cap = (x1 - x0) * 0.25;
-                    whiskers.push(PathElement::new(
-                        vec![(xm, lo), (xm, hi)],
-                        BLACK.stroke_width(whisker),
-                    ));
-                    for y in [lo, hi] {
-                        whiskers.push(PathElement::new(
-                            vec![(xm - cap, y), (xm + cap, y)],
-                            BLACK.stroke_width(whisker),
-                        ));
-                    }
-                }
-            }
-            let legend_sz = sz.px(12.0);
-            chart
-                .draw_series(rects)?
-                .label(name.as_str())
-                .legend(move |(x, y)| {
-                    Rectangle::new(
-                        [
-                            (x, y - legend_sz / 2),
-                            (x + 2 * legend_sz, y + legend_sz / 2),
-                        ],
-                        color.filled(),
-                    )
-                });
-            chart.draw_series(whiskers)?;
-        }
-
-        if extent.is_empty() {
-            let centre = (ng as f64 / 2.0, (y_lo + y_hi) / 2.0);
-            draw_note(chart.plotting_area(), "no data", centre, sz)?;
-        }
-
-        draw_legend(&mut chart, legend_pos, sz)?;
-        Ok(())
+        let (w, h) = root.dim_in_pixel();
+        let (layout, plots) = self.plan(sz, w, h)?;
+        draw_layout(root, &layout, &plots, sz)
     }
 }

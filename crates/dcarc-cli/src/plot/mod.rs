@@ -33,7 +33,7 @@ mod axes;
 mod bar;
 mod figure;
 mod heatmap;
-mod legend;
+mod layout;
 mod strokes;
 mod style;
 #[cfg(test)]
@@ -42,6 +42,7 @@ mod tests;
 pub use bar::BarChart;
 pub use figure::{Figure, Panel};
 pub use heatmap::HeatMap;
+pub use layout::{Layout, LegendLayout, PanelLayout, Rect, TextBox};
 pub use strokes::{LineStyle, Series, MAX_DRAWN_POINTS};
 
 use style::{ensure_fonts, Sizes};
@@ -165,7 +166,7 @@ fn guarded<F: FnOnce() -> Result<()>>(f: F) -> Result<()> {
 }
 
 /// Checks that a `w` × `h` image is neither too small to lay out nor too large to allocate.
-fn check_dims(w: u32, h: u32) -> Result<()> {
+pub(crate) fn check_dims(w: u32, h: u32) -> Result<()> {
     if w < 200 || h < 150 {
         bail!("image size {w}x{h} is too small (minimum 200x150)");
     }

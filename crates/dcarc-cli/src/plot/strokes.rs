@@ -24,13 +24,16 @@ pub enum LineStyle {
     Dashed,
     /// Short dots.
     Dotted,
+    /// A solid zero-order-hold staircase: each value holds until the next sample
+    /// (a sampled-data input).
+    Steps,
 }
 
 impl LineStyle {
     /// The `(on, off)` dash lengths in pixels for a line `stroke` pixels wide (`None`: solid).
     pub(super) fn dash(self, stroke: u32, sz: &Sizes) -> Option<(i32, i32)> {
         match self {
-            LineStyle::Solid => None,
+            LineStyle::Solid | LineStyle::Steps => None,
             LineStyle::Dashed => Some((sz.px(9.0).max(2), sz.px(6.0).max(2))),
             LineStyle::Dotted => Some((stroke as i32, (2 * stroke as i32 + 1).max(3))),
         }
@@ -187,6 +190,37 @@ fn decimate_min_max(pts: &[(f64, f64)], max_points: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// Reduces a polyline in pixels to at most four points per pixel column (the first, lowest,
+/// highest and last point of the column, in their original order): what a screen can show
+/// of a dense series, without the zig-zag of drawing every point.
+pub(super) fn decimate_per_pixel(run: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(run.len().min(4096));
+    let mut i = 0;
+    while i < run.len() {
+        let col = run[i].0.floor();
+        let mut j = i;
+        let (mut lo, mut hi) = (i, i);
+        while j < run.len() && run[j].0.floor() == col {
+            if run[j].1 < run[lo].1 {
+                lo = j;
+            }
+            if run[j].1 > run[hi].1 {
+                hi = j;
+            }
+            j += 1;
+        }
+        let mut keep = [i, lo, hi, j - 1];
+        keep.sort_unstable();
+        for (k, &idx) in keep.iter().enumerate() {
+            if k == 0 || idx != keep[k - 1] {
+                out.push(run[idx]);
+            }
+        }
+        i = j;
+    }
+    out
+}
+
 /// One line of a panel: `y` against `t`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
@@ -216,9 +250,16 @@ pub(super) fn prepare_series(s: &Series, log: bool) -> Result<Vec<Vec<(f64, f64)
     }
     let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut current: Vec<(f64, f64)> = Vec::new();
+    let steps = s.style == LineStyle::Steps;
     for (&t, &y) in s.t.iter().zip(&s.y) {
         match (usable(t), to_axis(y, log)) {
-            (true, Some(y)) => current.push((t, y)),
+            (true, Some(y)) => {
+                // Zero-order hold: the previous value holds up to this sample.
+                if let (true, Some(&(_, prev))) = (steps, current.last()) {
+                    current.push((t, prev));
+                }
+                current.push((t, y));
+            }
             _ => {
                 if !current.is_empty() {
                     runs.push(std::mem::take(&mut current));

@@ -4,9 +4,8 @@
 use std::sync::OnceLock;
 
 use anyhow::{anyhow, Result};
-use plotters::coord::{CoordTranslate, Shift};
+use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Font family name under which the embedded DejaVu Sans is registered.
 const FONT_FAMILY: &str = "sans-serif";
@@ -52,13 +51,15 @@ pub struct Sizes {
 impl Sizes {
     /// The sizes for an image of `w` × `h` pixels.
     pub(super) fn new(w: u32, h: u32) -> Self {
-        let s = ((f64::from(w) * f64::from(h)).sqrt() / 900.0).clamp(0.75, 4.0);
+        // Tall images (many panels) scale with their width, so text stays in proportion.
+        let (w, h) = (f64::from(w), f64::from(h));
+        let s = ((w * h).sqrt() / 900.0).min(w / 900.0).clamp(0.75, 4.0);
         Sizes {
             s,
-            title: 24.0 * s,
-            label: 18.0 * s,
-            tick: 15.0 * s,
-            legend: 15.0 * s,
+            title: 21.0 * s,
+            label: 16.0 * s,
+            tick: 14.0 * s,
+            legend: 14.0 * s,
         }
     }
 
@@ -153,26 +154,4 @@ impl Frame {
             .y_label_area_size(self.y_area);
         builder
     }
-}
-
-/// Writes a grey note (such as "no data") centred at `at` in the plot area.
-pub(super) fn draw_note<DB, CT>(
-    area: &DrawingArea<DB, CT>,
-    text: &str,
-    at: (f64, f64),
-    sz: &Sizes,
-) -> Result<()>
-where
-    DB: DrawingBackend,
-    DB::ErrorType: 'static,
-    CT: CoordTranslate<From = (f64, f64)>,
-{
-    area.draw(&Text::new(
-        text,
-        at,
-        TextStyle::from(font(sz.label))
-            .color(&BLACK.mix(0.5))
-            .pos(Pos::new(HPos::Center, VPos::Center)),
-    ))?;
-    Ok(())
 }
