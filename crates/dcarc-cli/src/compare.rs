@@ -2,6 +2,7 @@
 //! (docs/theory.md §7) with tables, plots, a Markdown and a self-contained HTML report,
 //! and parameter sweeps that can be sharded over a batch scheduler.
 
+use crate::figure::with_unit;
 use crate::output::{write_atomic, OutputDir};
 use crate::plot::{render, BarChart, Figure, HeatMap, LineStyle, Panel, Series};
 use anyhow::{bail, Context, Result};
@@ -118,12 +119,22 @@ fn fmt(v: f64) -> String {
     }
 }
 
-fn overlay(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<Figure> {
+/// Image size of an overlay figure (one per condition).
+pub const OVERLAY_SIZE: (u32, u32) = (1200, 1000);
+/// Image size of a bar chart.
+pub const BAR_SIZE: (u32, u32) = (1000, 600);
+/// Image size of a sweep heat map.
+pub const HEATMAP_SIZE: (u32, u32) = (900, 700);
+
+/// The overlay figure of condition `cond`: every controller's `|e_1|`, input and estimation
+/// error (repetition 0), from the recordings `recs` (controller name, recording).
+pub fn overlay_figure(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<Figure> {
     let mut err = Vec::new();
     let mut inp = Vec::new();
     let mut est = Vec::new();
     let scn = study.plan(0, &study.spec.conditions[cond].set, 0)?;
     let pl = &scn.plant;
+    let sampled = matches!(scn.timing, dcarc_sim::plan::Timing::Sampled(_));
     for (i, (name, r)) in recs.iter().enumerate() {
         err.push(Series {
             label: name.clone(),
@@ -136,7 +147,11 @@ fn overlay(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<
             label: name.clone(),
             t: r.t().to_vec(),
             y: r.u().to_vec(),
-            style: LineStyle::Solid,
+            style: if sampled {
+                LineStyle::Steps
+            } else {
+                LineStyle::Solid
+            },
             color: i,
         });
         if r.num_params() > 0 {
@@ -160,34 +175,102 @@ fn overlay(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<
             });
         }
     }
+    let units = &pl.units;
+    let mut panels = vec![
+        Panel {
+            title: "Tracking error |e₁|".into(),
+            y_label: with_unit("|e₁| (log)", units.y.as_deref()),
+            series: err,
+            log_y: true,
+        },
+        Panel {
+            title: "Control input u".into(),
+            y_label: with_unit("input u", units.u.as_deref()),
+            series: inp,
+            log_y: false,
+        },
+    ];
+    if !est.is_empty() {
+        panels.push(Panel {
+            title: "Estimation error: largest |θ estimate − θ| as a fraction of the box width"
+                .into(),
+            y_label: "relative error".into(),
+            series: est,
+            log_y: false,
+        });
+    }
     Ok(Figure {
         title: format!(
             "{} — {} (repetition 0)",
             study.spec.name, study.spec.conditions[cond].name
         ),
-        x_label: "t [s]".into(),
-        panels: vec![
-            Panel {
-                title: "Tracking error |e1|".into(),
-                y_label: "|e1| (log)".into(),
-                series: err,
-                log_y: true,
-            },
-            Panel {
-                title: "Control input u".into(),
-                y_label: "u".into(),
-                series: inp,
-                log_y: false,
-            },
-            Panel {
-                title: "Parameter estimation error max_i |theta_hat_i - theta_i| / theta_M,i"
-                    .into(),
-                y_label: "relative error".into(),
-                series: est,
-                log_y: false,
-            },
-        ],
+        x_label: with_unit("time t", Some(units.time.as_deref().unwrap_or("s"))),
+        panels,
     })
+}
+
+/// The metrics of the bar charts, and whether each is drawn on a log axis (as dots with error
+/// bars: the controllers differ by orders of magnitude).
+const BAR_METRICS: [(Metric, bool); 4] = [
+    (Metric::RmsEFinal, true),
+    (Metric::MaxEFinal, true),
+    (Metric::MaxU, false),
+    (Metric::Chattering, true),
+];
+
+/// One chart per metric of [`BAR_METRICS`]: the mean over repetitions of every controller
+/// (bars) under every condition (groups), with the standard deviation as error bars when there
+/// is more than one repetition.
+pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChart)> {
+    let groups: Vec<String> = study
+        .spec
+        .conditions
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    let bars: Vec<String> = study
+        .spec
+        .controllers
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    BAR_METRICS
+        .iter()
+        .map(|&(metric, log)| {
+            let get = |c: &str, k: &str, f: fn(&SummaryRow) -> f64| {
+                summary
+                    .iter()
+                    .find(|r| r.controller == c && r.condition == k && r.metric == metric)
+                    .map_or(f64::NAN, f)
+            };
+            let spread = if study.spec.seeds > 1 {
+                format!(" ± std over {} repetitions", study.spec.seeds)
+            } else {
+                String::new()
+            };
+            let chart = BarChart {
+                title: format!(
+                    "{} — mean{spread}{}",
+                    metric.description().trim_end_matches('.'),
+                    if log { " (log axis)" } else { "" }
+                ),
+                y_label: metric.name().into(),
+                groups: groups.clone(),
+                bars: bars.clone(),
+                values: bars
+                    .iter()
+                    .map(|c| groups.iter().map(|k| get(c, k, |r| r.mean)).collect())
+                    .collect(),
+                errors: (study.spec.seeds > 1).then(|| {
+                    bars.iter()
+                        .map(|c| groups.iter().map(|k| get(c, k, |r| r.std)).collect())
+                        .collect()
+                }),
+                log_y: log,
+            };
+            (metric, chart)
+        })
+        .collect()
 }
 
 fn embed_png(path: &Path) -> String {
@@ -207,27 +290,58 @@ fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// The metric columns of the results table.
+const TABLE_METRICS: [Metric; 7] = [
+    Metric::RmsEFinal,
+    Metric::MaxEFinal,
+    Metric::PredictedFinalE1,
+    Metric::MaxU,
+    Metric::Chattering,
+    Metric::SettlingTime,
+    Metric::ThetaErrorFinal,
+];
+
+/// The columns of the results table, `(header, what it means)`: the one list both the table
+/// and its glossary are built from.
+pub fn table_columns() -> Vec<(String, String)> {
+    let mut c: Vec<(String, String)> = vec![
+        (
+            "controller".into(),
+            "the controller's name in the study file".into(),
+        ),
+        (
+            "condition".into(),
+            "the condition's name in the study file".into(),
+        ),
+        (
+            "completed".into(),
+            "repetitions that ran to the end / all repetitions (a diverged run has no metrics)"
+                .into(),
+        ),
+    ];
+    for m in TABLE_METRICS {
+        c.push((
+            m.name().into(),
+            format!(
+                "{} Mean over the completed repetitions (± sample standard deviation when there are several).",
+                m.description()
+            ),
+        ));
+    }
+    c.push((
+        "ns/step".into(),
+        "on-line time of one controller call, median of 9 batches: the sampled step at T_s, \
+         or one evaluation of the continuous-time law (a quick in-process timing; the rigorous \
+         figures come from `cargo bench`)"
+            .into(),
+    ));
+    c
+}
+
 /// Markdown table of the main metrics (means ± std over repetitions).
 fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timings) -> Vec<Vec<String>> {
-    let metrics = [
-        Metric::RmsEFinal,
-        Metric::MaxEFinal,
-        Metric::PredictedFinalE1,
-        Metric::MaxU,
-        Metric::Chattering,
-        Metric::SettlingTime,
-        Metric::ThetaErrorFinal,
-    ];
-    let mut rows = vec![{
-        let mut h = vec![
-            "controller".to_string(),
-            "condition".to_string(),
-            "completed".to_string(),
-        ];
-        h.extend(metrics.iter().map(|m| m.to_string()));
-        h.push("ns/step".into());
-        h
-    }];
+    let metrics = TABLE_METRICS;
+    let mut rows = vec![table_columns().into_iter().map(|(h, _)| h).collect()];
     for c in &study.spec.controllers {
         for k in &study.spec.conditions {
             let mut row = vec![c.name.clone(), k.name.clone()];
@@ -258,6 +372,128 @@ fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timings) -> Vec<
         }
     }
     rows
+}
+
+/// Why the verdict is what it is, in one paragraph computed from the numbers: the ratio or
+/// margin the claim compares, its range over the conditions, the criterion, and where it held.
+pub fn verdict_reason(
+    study: &Study,
+    summary: &[SummaryRow],
+    timing: &Timings,
+    v: &Verdict,
+) -> String {
+    let Some(claim) = &study.spec.claim else {
+        return String::new();
+    };
+    let dc = claim.dcarc.clone().unwrap_or_else(|| "DCARC".into());
+    let arc = claim.arc.clone().unwrap_or_else(|| "ARC".into());
+    let conds: Vec<&str> = study
+        .spec
+        .conditions
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    let reps = match study.spec.seeds {
+        1 => "one repetition".to_string(),
+        n => format!("the mean of {n} repetitions"),
+    };
+    let range = |xs: &[f64]| -> String {
+        let f: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite()).collect();
+        if f.is_empty() {
+            return "not measured".into();
+        }
+        let lo = f.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if (hi - lo).abs() <= 1e-12 * hi.abs() {
+            format!("{lo:.3}×")
+        } else {
+            format!("between {lo:.3}× and {hi:.3}×")
+        }
+    };
+    let mean = |c: &str, k: &str, m: Metric| {
+        summary
+            .iter()
+            .find(|r| r.controller == c && r.condition == k && r.metric == m)
+            .map_or(f64::NAN, |r| r.mean)
+    };
+    use dcarc_sim::study::ClaimKind;
+    let text = match claim.kind {
+        ClaimKind::Noise => {
+            let ratios: Vec<f64> = conds
+                .iter()
+                .map(|k| mean(&dc, k, Metric::RmsEFinal) / mean(&arc, k, Metric::RmsEFinal))
+                .collect();
+            let held = ratios.iter().filter(|r| **r < 1.0).count();
+            format!(
+                "{dc}'s steady-state RMS error (rms_e_final, {reps}) was {} {arc}'s across the \
+                 {} conditions; the claim needs a ratio below 1 at every condition; it held at \
+                 {held} of {}.",
+                range(&ratios),
+                conds.len(),
+                conds.len()
+            )
+        }
+        ClaimKind::Separation => {
+            let ratios: Vec<f64> = conds
+                .iter()
+                .map(|k| mean(&dc, k, Metric::MaxEFinal) / mean(&dc, k, Metric::PredictedFinalE1))
+                .collect();
+            let held = ratios.iter().filter(|r| **r <= 1.0).count();
+            format!(
+                "{dc}'s final-window max |e₁| ({reps}) was {} its predicted bound across the {} \
+                 conditions; the claim needs at most 1× in every condition; it held in {held} of {}.",
+                range(&ratios),
+                conds.len(),
+                conds.len()
+            )
+        }
+        ClaimKind::Computation => {
+            let get = |n: &str| timing.iter().find(|t| t.controller == n);
+            match (get(&dc), get(&arc)) {
+                (Some(d), Some(a)) => format!(
+                    "{dc}'s median step took {:.3}× {arc}'s ({:.0} vs {:.0} ns); the claim needs \
+                     {dc}'s inter-quartile range [{:.0}, {:.0}] ns entirely below {arc}'s [{:.0}, \
+                     {:.0}] ns.",
+                    d.ns_per_step_median / a.ns_per_step_median,
+                    d.ns_per_step_median,
+                    a.ns_per_step_median,
+                    d.ns_per_step_q1,
+                    d.ns_per_step_q3,
+                    a.ns_per_step_q1,
+                    a.ns_per_step_q3
+                ),
+                _ => format!("{dc} or {arc} was not timed."),
+            }
+        }
+        ClaimKind::FastAdaptation => {
+            let tol = claim.tolerance.unwrap_or(f64::INFINITY);
+            let count = |c: &str| {
+                conds
+                    .iter()
+                    .filter(|k| {
+                        mean(c, k, Metric::MaxEFinal) <= tol
+                            && summary
+                                .iter()
+                                .find(|r| r.controller == c && r.condition == **k)
+                                .is_some_and(|r| {
+                                    r.completed.split_once('/').is_some_and(|(a, b)| a == b)
+                                })
+                    })
+                    .count()
+            };
+            format!(
+                "With a run tolerated when its final max |e₁| is at most {tol:e}, {dc} tolerated \
+                 about {} and {arc} {} of the {} Γ multipliers (by the mean; the verdict asks every \
+                 repetition); the claim needs {dc} to tolerate every multiplier {arc} does and more, \
+                 settling at least as fast.",
+                count(&dc),
+                count(&arc),
+                conds.len()
+            )
+        }
+        _ => String::new(),
+    };
+    format!("{text} Verdict: {}.", v.verdict)
 }
 
 fn markdown_table(rows: &[Vec<String>]) -> String {
@@ -315,55 +551,18 @@ pub fn compare(
             .filter(|(r, _)| r.condition == k.name && r.seed == 0)
             .filter_map(|(r, rec)| rec.as_ref().map(|rec| (r.controller.clone(), rec)))
             .collect();
-        let fig = overlay(&study, ki, &list)?;
+        let fig = overlay_figure(&study, ki, &list)?;
         let name = format!("overlay_{ki}");
-        render(&fig, &dir.file(&format!("{name}.png")), 1200, 1000)?;
-        render(&fig, &dir.file(&format!("{name}.svg")), 1200, 1000)?;
+        let (w, h) = OVERLAY_SIZE;
+        render(&fig, &dir.file(&format!("{name}.png")), w, h)?;
+        render(&fig, &dir.file(&format!("{name}.svg")), w, h)?;
         figures.push((format!("Condition “{}”", k.name), format!("{name}.png")));
     }
     // Bar charts of the main metrics.
-    let groups: Vec<String> = study
-        .spec
-        .conditions
-        .iter()
-        .map(|c| c.name.clone())
-        .collect();
-    let bars: Vec<String> = study
-        .spec
-        .controllers
-        .iter()
-        .map(|c| c.name.clone())
-        .collect();
-    for (metric, log) in [
-        (Metric::RmsEFinal, true),
-        (Metric::MaxEFinal, true),
-        (Metric::MaxU, false),
-        (Metric::Chattering, true),
-    ] {
-        let get = |c: &str, k: &str, f: fn(&SummaryRow) -> f64| {
-            summary
-                .iter()
-                .find(|r| r.controller == c && r.condition == k && r.metric == metric)
-                .map_or(f64::NAN, f)
-        };
-        let chart = BarChart {
-            title: format!("{metric} (mean over repetitions)"),
-            y_label: metric.name().into(),
-            groups: groups.clone(),
-            bars: bars.clone(),
-            values: bars
-                .iter()
-                .map(|c| groups.iter().map(|k| get(c, k, |r| r.mean)).collect())
-                .collect(),
-            errors: (study.spec.seeds > 1).then(|| {
-                bars.iter()
-                    .map(|c| groups.iter().map(|k| get(c, k, |r| r.std)).collect())
-                    .collect()
-            }),
-            log_y: log,
-        };
-        render(&chart, &dir.file(&format!("bars_{metric}.png")), 1000, 600)?;
-        render(&chart, &dir.file(&format!("bars_{metric}.svg")), 1000, 600)?;
+    for (metric, chart) in bar_charts(&study, &summary) {
+        let (w, h) = BAR_SIZE;
+        render(&chart, &dir.file(&format!("bars_{metric}.png")), w, h)?;
+        render(&chart, &dir.file(&format!("bars_{metric}.svg")), w, h)?;
         figures.push((format!("Bar chart: {metric}"), format!("bars_{metric}.png")));
     }
 
@@ -380,9 +579,14 @@ pub fn compare(
         study.spec.seeds,
         rows.len()
     );
+    let reason = verdict
+        .as_ref()
+        .map(|v| verdict_reason(&study, &summary, &timing, v))
+        .unwrap_or_default();
+    let columns = table_columns();
     if let Some(v) = &verdict {
         md += &format!(
-            "## Claim: {}\n\n**Verdict: {}**\n\nCriterion: {}\n\n",
+            "## Claim: {}\n\n**Verdict: {}**\n\nCriterion: {}\n\nWhy: {reason}\n\n",
             v.statement, v.verdict, v.criterion
         );
         for e in &v.evidence {
@@ -392,14 +596,18 @@ pub fn compare(
     }
     md += "## Results (mean ± std over repetitions)\n\n";
     md += &markdown_table(&table);
-    md += "\n`ns/step` is a quick in-process timing of one controller call (median of 9 batches: the sampled step at T_s, or one evaluation of the continuous-time law for a continuous scenario); the rigorous figures come from `cargo bench`.\nFull data: `results.csv` (one row per run), `summary.csv`, `timing.csv`.\n\n## Plots\n\n";
+    md += "\nColumns:\n\n";
+    for (name, what) in &columns {
+        md += &format!("- `{name}`: {what}\n");
+    }
+    md += "\nFull data: `results.csv` (one row per run), `summary.csv`, `timing.csv`.\n\n## Plots\n\n";
     for (title, file) in &figures {
         md += &format!("### {title}\n\n![{title}]({file})\n\n");
     }
     write_atomic(&dir.file("report.md"), md.as_bytes())?;
 
     let mut html = format!(
-        "<!doctype html><html><head><meta charset=\"utf-8\"><title>{0}</title><style>body{{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#222}}table{{border-collapse:collapse;font-size:13px}}td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}}th{{background:#f3f3f3}}img{{max-width:100%;border:1px solid #eee;margin:0.5em 0}}.PASS{{color:#060}}.FAIL{{color:#a00}}.MIXED{{color:#a60}}</style></head><body><h1>{0}</h1><p>{1}</p><p>Study file <code>{2}</code>; {3} runs. Generated by <code>dcarc compare</code> on {4}.</p>",
+        "<!doctype html><html><head><meta charset=\"utf-8\"><title>{0}</title><style>body{{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#222}}table{{border-collapse:collapse;font-size:13px}}td,th{{border:1px solid #ccc;padding:3px 6px;text-align:right}}th{{background:#f3f3f3}}img{{max-width:100%;border:1px solid #eee;margin:0.5em 0}}dl.glossary{{font-size:13px}}dl.glossary dt{{float:left;clear:left;width:11em;font-weight:bold}}dl.glossary dd{{margin-left:12em;margin-bottom:0.3em}}.PASS{{color:#060}}.FAIL{{color:#a00}}.MIXED{{color:#a60}}</style></head><body><h1>{0}</h1><p>{1}</p><p>Study file <code>{2}</code>; {3} runs. Generated by <code>dcarc compare</code> on {4}.</p>",
         html_escape(&study.spec.name),
         html_escape(&study.spec.description),
         html_escape(&study_path.display().to_string()),
@@ -408,11 +616,12 @@ pub fn compare(
     );
     if let Some(v) = &verdict {
         html += &format!(
-            "<h2>Claim</h2><p>{}</p><p><b class=\"{}\">Verdict: {}</b></p><p>Criterion: {}</p><ul>",
+            "<h2>Claim</h2><p>{}</p><p><b class=\"{}\">Verdict: {}</b></p><p>Criterion: {}</p><p>Why: {}</p><p>Evidence:</p><ul>",
             html_escape(&v.statement),
             v.verdict,
             v.verdict,
-            html_escape(&v.criterion)
+            html_escape(&v.criterion),
+            html_escape(&reason)
         );
         for e in &v.evidence {
             html += &format!("<li>{}</li>", html_escape(e));
@@ -421,6 +630,15 @@ pub fn compare(
     }
     html += "<h2>Results (mean ± std over repetitions)</h2>";
     html += &html_table(&table);
+    html += "<p>Columns:</p><dl class=\"glossary\">";
+    for (name, what) in &columns {
+        html += &format!(
+            "<dt><code>{}</code></dt><dd>{}</dd>",
+            html_escape(name),
+            html_escape(what)
+        );
+    }
+    html += "</dl><p>Full data: <code>results.csv</code> (one row per run), <code>summary.csv</code>, <code>timing.csv</code>.</p>";
     html += "<h2>Plots</h2>";
     for (title, file) in &figures {
         html += &format!(
@@ -545,8 +763,9 @@ fn heatmaps(dir: &OutputDir, meta: &SweepMeta, rows: &[JobResult]) -> Result<Vec
             .chars()
             .map(|ch| if ch.is_ascii_alphanumeric() { ch } else { '_' })
             .collect();
-        render(&map, &dir.file(&format!("heatmap_{safe}.png")), 900, 700)?;
-        render(&map, &dir.file(&format!("heatmap_{safe}.svg")), 900, 700)?;
+        let (w, h) = HEATMAP_SIZE;
+        render(&map, &dir.file(&format!("heatmap_{safe}.png")), w, h)?;
+        render(&map, &dir.file(&format!("heatmap_{safe}.svg")), w, h)?;
         files.push(format!("heatmap_{safe}.png"));
     }
     Ok(files)

@@ -240,6 +240,14 @@ macro_rules! job_result {
                 }
             }
 
+            /// What the column measures, in words (its documentation above; for the
+            /// glossaries of the reports).
+            pub fn description(self) -> &'static str {
+                match self {
+                    $(Metric::$variant => concat!($($doc),*).trim(),)*
+                }
+            }
+
             /// The value in a result row.
             pub fn of(self, r: &JobResult) -> f64 {
                 match self {

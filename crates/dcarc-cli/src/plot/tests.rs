@@ -289,3 +289,66 @@ fn format_follows_the_extension() {
     assert!(format!("{err:#}").contains("no extension"), "{err:#}");
     assert!(!dir.file("plot.jpg").exists() && !dir.file("plot").exists());
 }
+
+#[test]
+fn the_layout_check_can_fail() {
+    style::ensure_fonts().unwrap();
+    let (w, h) = (800, 600);
+    let mut fig = sample_figure(500);
+    fig.title = "A deliberately over-long title that names everything: the scenario, the law, \
+                 the mode, the sample period, the noise level and the seed of every run"
+        .into();
+    // Fitted, the long title passes (it is shrunk, wrapped and cut).
+    let good = fig.layout(w, h).unwrap();
+    assert!(good.problems().is_empty(), "{:?}", good.problems());
+    assert!(good.title.len() <= 2);
+
+    // The same title unfitted, at the title size: detected.
+    let sz = Sizes::new(w, h);
+    let mut bad = good.clone();
+    bad.title = vec![layout::hbox(
+        &fig.title,
+        sz.title,
+        true,
+        f64::from(w) / 2.0,
+        8.0,
+        plotters::style::text_anchor::HPos::Center,
+    )];
+    let p = bad.problems();
+    assert!(p.iter().any(|m| m.contains("leaves the canvas")), "{p:?}");
+
+    // A legend moved onto the data: detected.
+    let mut bad = good.clone();
+    let panel = &mut bad.panels[0];
+    let legend = panel.legend.as_mut().unwrap();
+    let (lw, lh) = (legend.rect.w(), legend.rect.h());
+    let mid = panel.drawn[0][panel.drawn[0].len() / 2];
+    legend.rect = layout::Rect::new(
+        mid.0 - lw / 2.0,
+        mid.1 - lh / 2.0,
+        mid.0 + lw / 2.0,
+        mid.1 + lh / 2.0,
+    );
+    let p = bad.problems();
+    assert!(p.iter().any(|m| m.contains("hides")), "{p:?}");
+
+    // A y label taller than its panel, and two overlapping labels: detected.
+    let mut bad = good.clone();
+    let a = bad.panels[0].plot_area;
+    bad.panels[0].y_label = vec![layout::vbox(
+        &"a very long y label ".repeat(20),
+        sz.label,
+        20.0,
+        (a.y0 + a.y1) / 2.0,
+    )];
+    let p = bad.problems();
+    assert!(
+        p.iter().any(|m| m.contains("taller than its plot area")),
+        "{p:?}"
+    );
+    let mut bad = good;
+    let first = bad.panels[1].y_ticks[0].clone();
+    bad.panels[1].y_ticks.push(first);
+    let p = bad.problems();
+    assert!(p.iter().any(|m| m.contains("overlaps text")), "{p:?}");
+}
