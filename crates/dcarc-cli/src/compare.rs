@@ -179,7 +179,7 @@ pub fn overlay_figure(study: &Study, cond: usize, recs: &[(String, &Recording)])
     let mut panels = vec![
         Panel {
             title: "Tracking error |e₁|".into(),
-            y_label: with_unit("|e₁| (log)", units.y.as_deref()),
+            y_label: format!("{} (log)", with_unit("|e₁|", units.y.as_deref())),
             series: err,
             log_y: true,
         },
@@ -234,6 +234,14 @@ pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChar
         .iter()
         .map(|c| c.name.clone())
         .collect();
+    let units = study
+        .spec
+        .conditions
+        .first()
+        .and_then(|c| study.plan(0, &c.set, 0).ok())
+        .map(|p| p.plant.units)
+        .unwrap_or_default();
+    let (uy, uu) = (units.y.as_deref(), units.u.as_deref());
     BAR_METRICS
         .iter()
         .map(|&(metric, log)| {
@@ -254,7 +262,13 @@ pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChar
                     metric.description().trim_end_matches('.'),
                     if log { " (log axis)" } else { "" }
                 ),
-                y_label: metric.name().into(),
+                y_label: match metric {
+                    Metric::RmsEFinal => with_unit("RMS |e₁|, final window", uy),
+                    Metric::MaxEFinal => with_unit("max |e₁|, final window", uy),
+                    Metric::MaxU => with_unit("max |u|", uu),
+                    Metric::Chattering => with_unit("mean |Δu| per sample", uu),
+                    m => m.name().into(),
+                },
                 groups: groups.clone(),
                 bars: bars.clone(),
                 values: bars

@@ -61,7 +61,12 @@ fn num(v: f64) -> String {
         } else {
             (2 - a.log10().floor() as i32).clamp(0, 6) as usize
         };
-        format!("{v:.d$}")
+        let s = format!("{v:.d$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
     }
 }
 
@@ -121,7 +126,7 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
             } else {
                 "Tracking error (this law has no bound)".into()
             },
-            y_label: with_unit("|e₁| (log)", uy),
+            y_label: format!("{} (log)", with_unit("|e₁|", uy)),
             series: vec![series(
                 "|e₁| = |y − y_d|",
                 t,

@@ -48,9 +48,10 @@ fn run_writes_every_output_and_the_bound_holds() {
         );
     }
     assert_eq!(csv.lines().count(), 1 + 10_001);
-    assert!(std::fs::read_to_string(out.join("plot.svg"))
-        .unwrap()
-        .contains("theta_hat1"));
+    let svg = std::fs::read_to_string(out.join("plot.svg")).unwrap();
+    for legend in ["estimate θ1", "bound 1.41·√(½z² envelope)", "reference y_d"] {
+        assert!(svg.contains(legend), "plot.svg lacks '{legend}'");
+    }
     // A second run into the same directory is refused without --force, accepted with it.
     let o = dcarc_on(&["run"], &example("first_order_dcarc.toml"), &out);
     assert_eq!(o.status.code(), Some(2));

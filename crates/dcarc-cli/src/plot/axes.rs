@@ -174,7 +174,7 @@ fn fmt_tick(v: f64, step: f64, axis_max: f64) -> String {
     }
     let mag = v.abs().log10().floor();
     let step_mag = step.log10().floor();
-    if axis_max >= 1e5 || axis_max < 1e-2 {
+    if !(1e-2..1e5).contains(&axis_max) {
         let digits = (mag - step_mag).clamp(0.0, 8.0) as usize;
         let s = format!("{:.*e}", digits, v);
         return tidy_exp(&s);

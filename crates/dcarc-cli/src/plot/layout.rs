@@ -532,7 +532,7 @@ mod tests {
         assert_eq!((lines.len(), sz), (1, 20.0));
         let (lines, sz) = fit_text(long, 20.0, 16.0, false, w * 0.9, 2);
         assert_eq!(lines.len(), 1, "shrinking by 10 % suffices: {lines:?}");
-        assert!(sz < 20.0 && sz >= 16.0);
+        assert!((16.0..20.0).contains(&sz));
         let (lines, sz) = fit_text(long, 20.0, 16.0, false, w * 0.5, 2);
         assert_eq!((lines.len(), sz), (2, 16.0), "{lines:?}");
         assert!(lines.iter().all(|l| text_width(l, sz, false) <= w * 0.5));
