@@ -201,8 +201,9 @@ pub(super) fn legend_at(
     }
 }
 
-/// Where a legend of `size` goes in `area`: the corner whose box meets the fewest drawn segments
-/// (preferring upper right, upper left, lower right, lower left on ties), or, when every corner
+/// Where a legend of `size` goes in `area`: the corner (or mid-height side) whose box meets the
+/// fewest drawn segments (preferring upper right, upper left, lower right, lower left, middle
+/// right, middle left on ties), or, when every one
 /// meets some, the top or bottom corner freed by the smallest stretch of the y range (stretching
 /// so that the data keep at least 55 % of the height). `runs` are the axis-space runs; returns
 /// the legend's box and the y range, or `None` when no corner can be freed.
@@ -218,6 +219,7 @@ pub(super) fn place_legend(
         return None;
     }
     let corners = |a: Rect| {
+        let ym = (a.y0 + a.y1 - h) / 2.0;
         [
             Rect::new(
                 a.x1 - inset - w,
@@ -243,6 +245,9 @@ pub(super) fn place_legend(
                 a.x0 + inset + w,
                 a.y1 - inset,
             ),
+            // Mid-height on either side: free when the data leave a band empty.
+            Rect::new(a.x1 - inset - w, ym, a.x1 - inset, ym + h),
+            Rect::new(a.x0 + inset, ym, a.x0 + inset + w, ym + h),
         ]
     };
     let hits = |y: (f64, f64), r: &Rect| -> usize {
@@ -253,7 +258,7 @@ pub(super) fn place_legend(
     };
     let boxes = corners(area);
     let counts: Vec<usize> = boxes.iter().map(|r| hits(y, r)).collect();
-    let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
+    let best = (0..boxes.len()).min_by_key(|&i| counts[i]).unwrap_or(0);
     if counts[best] == 0 {
         return Some((boxes[best], y));
     }
@@ -265,7 +270,7 @@ pub(super) fn place_legend(
     }
     let mut options: Vec<(f64, Rect, (f64, f64))> = Vec::new();
     let m0 = Map { area, x, y };
-    for (i, r) in boxes.iter().enumerate() {
+    for (i, r) in boxes.iter().take(4).enumerate() {
         let top = i < 2;
         let cols = |px: f64| px >= r.x0 - 3.0 && px <= r.x1 + 3.0;
         let ys = runs
