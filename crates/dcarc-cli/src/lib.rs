@@ -5,6 +5,7 @@
 
 pub mod compare;
 pub mod exit;
+pub mod figure;
 pub mod output;
 pub mod plot;
 pub mod run;
