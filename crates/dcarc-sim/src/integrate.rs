@@ -106,7 +106,11 @@ impl Rk4 {
 
     /// Advances from `*t` to `t_end` in `n = max(1, ⌈(t_end − t)/h_max⌉)`
     /// equal steps (so `t_end` is hit exactly) and sets `*t = t_end`.
-    /// Does nothing if `t_end == *t`.
+    /// Does nothing if `t_end == *t`. The ceiling forgives a relative
+    /// rounding excess of `1e-9` in the ratio, so that a span of
+    /// `10 · h_max` up to rounding (e.g. `0.001 / 0.0001 = 10.000000000000002`)
+    /// takes exactly 10 steps: the step counts computed up front
+    /// (`simulation.max_steps`) are exact.
     ///
     /// # Panics
     /// If `x.len() != self.dim()` or `h_max` is not positive.
@@ -123,7 +127,8 @@ impl Rk4 {
         if span == 0.0 {
             return;
         }
-        let n = ((span.abs() / h_max).ceil() as u64).max(1);
+        let ratio = span.abs() / h_max;
+        let n = ((ratio - 1e-9 * ratio).ceil() as u64).max(1);
         let h = span / n as f64;
         let t0 = *t;
         for i in 0..n {
@@ -151,10 +156,12 @@ pub struct DpOptions {
     pub h_min: f64,
     /// Largest step size `h_max > 0` (may be `∞`).
     pub h_max: f64,
-    /// Largest number of attempted steps (accepted + rejected) in one
-    /// [`DormandPrince54::integrate_to`] or
-    /// [`DormandPrince54::integrate_dense`] call (the latter covers the whole
-    /// span with all its output times in one call).
+    /// Largest number of attempted steps (accepted + rejected) since the
+    /// integrator was constructed, summed over all its
+    /// [`DormandPrince54::integrate_to`] and
+    /// [`DormandPrince54::integrate_dense`] calls: a budget for a whole run
+    /// that calls the integrator once per logging interval. A call that
+    /// reaches it returns [`IntegrationError::TooManySteps`].
     pub max_steps: u64,
 }
 
@@ -216,7 +223,7 @@ pub enum IntegrationError {
         /// Step size that was rejected.
         h: f64,
     },
-    /// `max_steps` attempts did not reach `t_end`.
+    /// `max_steps` attempts since construction did not reach `t_end`.
     TooManySteps {
         /// Time reached.
         t: f64,
@@ -502,7 +509,8 @@ impl DormandPrince54 {
     /// end; with an inactive projection the two differ only by the step
     /// placement.)
     ///
-    /// `max_steps` bounds the attempted steps of the whole call. On error,
+    /// `max_steps` bounds the attempted steps since construction (this call's
+    /// and the earlier ones'). On error,
     /// every output time up to the last accepted step has been reported, and
     /// `*t` and `x` hold the last accepted state. Allocation-free.
     ///
@@ -563,15 +571,14 @@ impl DormandPrince54 {
             None => self.initial_step(sys, *t, x, t_end - *t),
         };
         h = h.clamp(self.opts.h_min, self.opts.h_max);
-        let mut attempts = 0u64;
         let mut just_rejected = false;
         let mut next_out = 0usize;
         while *t < t_end {
-            if attempts >= self.opts.max_steps {
+            // The budget counts the attempts of every call since construction.
+            if self.accepted + self.rejected >= self.opts.max_steps {
                 self.h = Some(h);
                 return Err(IntegrationError::TooManySteps { t: *t });
             }
-            attempts += 1;
             let remaining = t_end - *t;
             // Shorten the last step to land exactly on t_end (also when it would
             // overshoot by a hair, to avoid a useless sliver step afterwards).
@@ -1358,6 +1365,41 @@ mod tests {
             )
             .unwrap_err();
         assert_eq!(e, IntegrationError::NonFinite { t: 0.0 });
+    }
+
+    #[test]
+    fn max_steps_counts_attempts_across_calls() {
+        // Every call needs a few steps, far fewer than max_steps; their sum
+        // exceeds it, and the call that reaches it fails.
+        let opts = DpOptions {
+            max_steps: 40,
+            h_max: 0.01,
+            ..Default::default()
+        };
+        let mut dp = DormandPrince54::new(1, opts).unwrap();
+        let (mut t, mut x) = (0.0, [1.0]);
+        let mut calls = 0;
+        let e = loop {
+            let before = dp.accepted() + dp.rejected();
+            let t_next = t + 0.05;
+            match dp.integrate_to(&mut Decay { lambda: 1.0 }, &mut t, &mut x, t_next) {
+                Ok(()) => assert!(dp.accepted() + dp.rejected() - before <= 6),
+                Err(e) => break e,
+            }
+            calls += 1;
+        };
+        assert!(matches!(e, IntegrationError::TooManySteps { .. }));
+        assert!(calls >= 6, "{calls}");
+        assert_eq!(dp.accepted() + dp.rejected(), 40);
+    }
+
+    #[test]
+    fn rk4_takes_the_intended_number_of_steps_despite_rounding() {
+        // 0.001 / 0.0001 = 10.000000000000002 in f64.
+        let mut rk = Rk4::new(1);
+        let (mut t, mut x) = (0.0, [1.0]);
+        rk.integrate_to(&mut Forced, &mut t, &mut x, 0.001, 0.001 / 10.0);
+        assert_eq!(rk.rhs_evals(), 4 * 10);
     }
 
     #[test]

@@ -40,6 +40,18 @@ pub mod defaults {
     pub const DIVERGENCE_BOUND: f64 = 1e6;
     /// `simulation.final_window` as a fraction of `t_end`.
     pub const FINAL_WINDOW_FRACTION: f64 = 0.2;
+    /// `simulation.max_steps`: integrator steps over the whole run (sampled:
+    /// samples × substeps RK4 steps; continuous RK4: its fixed steps;
+    /// Dormand–Prince: attempted steps, accepted and rejected, across all
+    /// logging intervals). 100 times the largest shipped example (the
+    /// sampled `first_order_dcarc_sampled.toml`, 2e5 steps), 500 times the
+    /// largest continuous one (about 4e4 Dormand–Prince steps).
+    pub const MAX_STEPS: u64 = 20_000_000;
+    /// `simulation.h_min` of Dormand–Prince as a fraction of `t_end`: the
+    /// step-size floor below which the run stops (`StepCollapsed`).
+    pub const H_MIN_PER_T_END: f64 = 1e-12;
+    /// Largest number of logged rows `t_end / output_interval`.
+    pub const MAX_ROWS: f64 = 5e7;
 }
 
 /// A resolved scenario: what [`crate::sim::Setup::from_plan`] designs and

@@ -392,6 +392,7 @@ fn schema_errors() {
         schema("regressor a string", BASE, &[set("plant.regressor", s("constant"))], "plant.regressor", &["invalid type"]),
         schema("name an integer", BASE, &[set("name", i(3))], "name", &["invalid type"]),
         schema("t_end a boolean", BASE, &[set("simulation.t_end", Value::Boolean(true))], "simulation.t_end", &["invalid type"]),
+        schema("max_steps negative", BASE, &[set("simulation.max_steps", i(-5))], "simulation.max_steps", &["expected u64"]),
         schema("substeps a float", BASE, &[set("simulation.substeps", f(10.0))], "simulation.substeps", &["invalid type"]),
         schema("seed negative", BASE, &[set("sensor.seed", i(-1))], "sensor.seed", &["-1"]),
         schema("gamma entry a boolean", BASE, &[set("controller.gamma[0]", Value::Boolean(false))], "controller.gamma[0]", &["invalid type"]),
@@ -908,6 +909,46 @@ fn simulation_rules() {
     ]);
 }
 
+/// The work of a run is bounded (docs/theory.md §6, "Bounded work"): the
+/// step budget `simulation.max_steps` (default 2e7) and the floor `h_min`,
+/// and the refusals of work that is predictably beyond the budget.
+#[test]
+#[rustfmt::skip]
+fn budget_rules() {
+    let sin = |w: f64| tbl(&[("kind", s("sin")), ("omega", f(w))]);
+    run("budget", &[
+        refused("max_steps 0", BASE, &[set("simulation.max_steps", i(0))], "simulation.max_steps", "0", ">= 1"),
+        ok("max_steps 1 resolves", BASE, &[set("simulation.max_steps", i(1))]),
+        refused("h_min 0", BASE, &[set("simulation.h_min", f(0.0))], "simulation.h_min", "0", "> 0"),
+        refused("h_min NaN", BASE, &[set("simulation.h_min", f(f64::NAN))], "simulation.h_min", "NaN", "finite"),
+        refused("h_min at t_end", BASE, &[set("simulation.h_min", f(0.2))], "simulation.h_min", "0.2", "< t_end"),
+        ok("h_min 1e-9", BASE, &[set("simulation.h_min", f(1e-9))]),
+        refused("h_min in sampled mode", BASE_SAMPLED, &[set("simulation.h_min", f(1e-9))], "simulation.h_min", "(given)", "not used in sampled mode"),
+        refused("h_min with rk4", BASE, &[set("simulation.integrator", s("rk4")), set("simulation.h_min", f(1e-9))], "simulation.h_min", "0.000000001", "not used by integrator = \"rk4\""),
+        // Sampled: 200 samples × 10 substeps = 2000 RK4 steps.
+        ok("sampled at the budget", BASE_SAMPLED, &[set("simulation.max_steps", i(2000))]),
+        refused("sampled beyond the budget", BASE_SAMPLED, &[set("simulation.max_steps", i(1999))], "simulation.sample_period", "0.001", "2.000e3 integrator steps, more than the run's budget simulation.max_steps = 1999"),
+        refused("sampled beyond the default budget", BASE_SAMPLED, &[set("simulation.t_end", f(1e4)), set("controller.phi_d", s("online"))], "simulation.sample_period", "0.001", "simulation.max_steps = 20000000: use a longer sample_period, fewer substeps or a shorter t_end, or raise"),
+        ok("sampled default budget raised", BASE_SAMPLED, &[set("simulation.t_end", f(1e4)), set("controller.phi_d", s("online")), set("simulation.max_steps", i(100_000_000))]),
+        // Continuous RK4: 20 intervals of 0.01 s, 100 steps of 1e-4 each (+1 interval of margin).
+        refused("rk4 beyond the budget", BASE, &[set("simulation.integrator", s("rk4")), set("simulation.step", f(1e-4)), set("simulation.max_steps", i(2000))], "simulation.step", "0.0001", "more than the run's budget simulation.max_steps = 2000"),
+        ok("rk4 within the budget", BASE, &[set("simulation.integrator", s("rk4")), set("simulation.step", f(1e-4)), set("simulation.max_steps", i(2100))]),
+        refused("rk4 beyond the default budget", BASE, &[set("simulation.integrator", s("rk4")), set("simulation.step", f(1e-9))], "simulation.step", "0.000000001", "simulation.max_steps = 20000000: use a longer step"),
+        refused("5e7 rows", BASE, &[set("simulation.output_interval", f(1e-9))], "simulation.output_interval", "0.000000001", "logged rows; at most 5e7"),
+        // Continuous Dormand–Prince: ≥ 20 steps per period of every frequency.
+        refused("disturbance frequency beyond the budget", BASE, &[set("plant.disturbance.frequency_hz", f(1e9))], "plant.disturbance.frequency_hz", "1000000000", "goes through 2.000e8 periods over t_end = 0.2 s"),
+        refused("state_dependent frequency beyond the budget", BASE, &[state_dependent(0.1, 1.0, 1e9)], "plant.disturbance.frequency_hz", "1000000000", "at least 20 steps"),
+        refused("random_smooth knot_period beyond the budget", BASE, &[disturbance(&[("kind", s("random_smooth")), ("amplitude", f(0.1)), ("knot_period", f(1e-9)), ("seed", i(1))])], "plant.disturbance.knot_period", "0.000000001", "simulation.max_steps"),
+        refused("disturbance frequency beyond a small budget", BASE, &[set("plant.disturbance.frequency_hz", f(2e3)), set("simulation.max_steps", i(1000))], "plant.disturbance.frequency_hz", "2000", "needs 8.000e3 integrator steps"),
+        ok("disturbance frequency within the budget", BASE, &[set("plant.disturbance.frequency_hz", f(2e3))]),
+        refused("reference frequency beyond the budget", BASE, &[set("reference.terms[1].frequency_hz", f(1e9))], "reference.terms[1].frequency_hz", "1000000000", "or use mode = \"sampled\""),
+        refused("regressor omega beyond the budget", BASE, &[set("plant.regressor[1]", sin(1e9))], "plant.regressor[1].omega", "1000000000", "periods along the reference"),
+        ok("regressor omega with a constant reference", BASE, &[set("plant.regressor[1]", sin(1e9)), reference(&[("kind", s("constant")), ("value", f(0.0))])]),
+        ok("frequencies are not refused in sampled mode", BASE_SAMPLED, &[set("plant.disturbance", tbl(&[("kind", s("sinusoid")), ("amplitude", f(0.1)), ("frequency_hz", f(1e9))]))]),
+        ok("frequencies are not refused with rk4", BASE, &[set("simulation.integrator", s("rk4")), set("plant.disturbance.frequency_hz", f(1e9))]),
+    ]);
+}
+
 #[test]
 #[rustfmt::skip]
 fn sensor_rules() {
@@ -976,7 +1017,7 @@ fn dp_options_rules() {
 #[rustfmt::skip]
 fn continuous_output_interval_count_is_bounded() {
     run("regression", &[
-        refused("2e299 rows", BASE, &[set("simulation.output_interval", f(1e-300))], "simulation.output_interval", "0.000000000000000", "logged rows; at most 1e8"),
+        refused("2e299 rows", BASE, &[set("simulation.output_interval", f(1e-300))], "simulation.output_interval", "0.000000000000000", "logged rows; at most 5e7"),
     ]);
 }
 
@@ -986,7 +1027,7 @@ fn continuous_output_interval_count_is_bounded() {
 #[rustfmt::skip]
 fn continuous_t_end_is_bounded() {
     run("regression", &[
-        refused("t_end 1e300", BASE, &[set("simulation.t_end", f(1e300)), del("simulation.output_interval")], "simulation.output_interval", "0.001", "logged rows; at most 1e8"),
+        refused("t_end 1e300", BASE, &[set("simulation.t_end", f(1e300)), del("simulation.output_interval")], "simulation.output_interval", "0.001", "logged rows; at most 5e7"),
     ]);
 }
 

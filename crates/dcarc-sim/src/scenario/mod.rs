@@ -387,6 +387,26 @@ pub struct SimulationSpec {
     /// Continuous Dormand–Prince: absolute tolerance (default 1e-10).
     #[serde(default)]
     pub atol: Option<f64>,
+    /// Continuous Dormand–Prince: the step-size floor, s (default
+    /// `1e-12 · t_end`, `plan::defaults::H_MIN_PER_T_END`). When the error
+    /// control rejects a step at this size the run stops with
+    /// `SimError::StepCollapsed`, naming the fastest term of the scenario
+    /// (docs/theory.md §6, "Bounded work"). `0 < h_min < t_end`.
+    #[serde(default)]
+    pub h_min: Option<f64>,
+    /// The step budget of the WHOLE run, ≥ 1 (default 2e7,
+    /// `plan::defaults::MAX_STEPS`): sampled mode, `⌈t_end/sample_period⌉ ·
+    /// substeps` RK4 steps; continuous RK4, its fixed steps — both refused
+    /// up front beyond the budget; continuous Dormand–Prince, the attempted
+    /// steps (accepted and rejected) summed over all logging intervals,
+    /// stopping the run with `SimError::Budget` when used up. A step costs 4
+    /// (RK4) or 6 (Dormand–Prince) right-hand-side evaluations; with
+    /// Dormand–Prince add one per logging interval and one per projection of
+    /// θ̂. Continuous Dormand–Prince also refuses a disturbance, reference or
+    /// regressor frequency that needs more than the budget at 20 steps per
+    /// period (docs/theory.md §6, "Bounded work").
+    #[serde(default)]
+    pub max_steps: Option<u64>,
     /// Sampled mode: sample period T_s, s.
     #[serde(default)]
     pub sample_period: Option<f64>,

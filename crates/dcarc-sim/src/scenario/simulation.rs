@@ -2,6 +2,7 @@
 //! horizon and the sensor models.
 
 use super::{ControllerSpec, IntegratorKind, Mode, PhiDSource, SensorSpec, SimulationSpec};
+use crate::budget;
 use crate::error::FieldError;
 use crate::integrate::DpOptions;
 use crate::plan::{defaults, Horizon, Integrator, PlantPlan, Sampling, Sensor, Timing};
@@ -24,6 +25,9 @@ pub(super) fn resolve_simulation(
         Mode::Sampled => Some(check_sampled(sm, c, p)?),
         Mode::Continuous => {
             check_continuous(sm, sensor, c)?;
+            if sm.integrator == IntegratorKind::Dopri5 {
+                check_frequencies(sm, pl, reference)?;
+            }
             None
         }
     };
@@ -77,12 +81,60 @@ pub(super) fn resolve_simulation(
     Ok((timing, horizon))
 }
 
-/// The Dormand–Prince options of a continuous scenario.
+/// The Dormand–Prince options of a continuous scenario: the tolerances,
+/// the step-size floor `h_min` (default `1e-12 · t_end`) and the whole-run
+/// step budget `max_steps`.
 fn dp_options(sm: &SimulationSpec) -> DpOptions {
     DpOptions {
         rtol: sm.rtol.unwrap_or(defaults::RTOL),
         atol: sm.atol.unwrap_or(defaults::ATOL),
+        h_min: sm.h_min.unwrap_or(defaults::H_MIN_PER_T_END * sm.t_end),
+        max_steps: max_steps(sm),
         ..DpOptions::default()
+    }
+}
+
+/// The step budget of the whole run (default [`defaults::MAX_STEPS`]).
+fn max_steps(sm: &SimulationSpec) -> u64 {
+    sm.max_steps.unwrap_or(defaults::MAX_STEPS)
+}
+
+/// `what` needs `steps` integrator steps: refused at `path` = `value` beyond
+/// the budget, saying what to change.
+fn within_budget(
+    sm: &SimulationSpec,
+    path: &str,
+    value: impl std::fmt::Display,
+    steps: f64,
+    what: &str,
+    change: &str,
+) -> Result<(), FieldError> {
+    let budget = max_steps(sm);
+    if steps > budget as f64 {
+        return Err(FieldError::new(
+            path,
+            value,
+            format!(
+                "{what} = {steps:.3e} integrator steps, more than the run's budget \
+                 simulation.max_steps = {budget}: {change}, or raise simulation.max_steps"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Continuous Dormand–Prince: a disturbance, reference or regressor
+/// frequency that needs more than the step budget at
+/// [`budget::STEPS_PER_PERIOD`] steps per period is refused at its key.
+fn check_frequencies(
+    sm: &SimulationSpec,
+    pl: &PlantPlan,
+    reference: &ReferenceSpec,
+) -> Result<(), FieldError> {
+    let terms = budget::fast_terms(pl, reference, sm.t_end, None);
+    match budget::unresolvable(&terms, max_steps(sm), sm.t_end) {
+        Some((path, value, rule)) => Err(FieldError::new(path, value, rule)),
+        None => Ok(()),
     }
 }
 
@@ -109,12 +161,29 @@ fn check_horizon(sm: &SimulationSpec) -> Result<(), FieldError> {
         positive("simulation.output_interval", v)?;
     }
     let rows = sm.t_end / sm.output_interval.unwrap_or(defaults::OUTPUT_INTERVAL);
-    if rows > 1e8 {
+    if rows > defaults::MAX_ROWS {
         return Err(FieldError::new(
             "simulation.output_interval",
             sm.output_interval.unwrap_or(defaults::OUTPUT_INTERVAL),
-            format!("t_end / output_interval = {rows:.3e} logged rows; at most 1e8"),
+            format!(
+                "t_end / output_interval = {rows:.3e} logged rows; at most {:e}: \
+                 use a longer output_interval or a shorter t_end",
+                defaults::MAX_ROWS
+            ),
         ));
+    }
+    if sm.max_steps == Some(0) {
+        return Err(FieldError::new("simulation.max_steps", 0, "must be >= 1"));
+    }
+    if let Some(h) = sm.h_min {
+        positive("simulation.h_min", h)?;
+        if h >= sm.t_end {
+            return Err(FieldError::new(
+                "simulation.h_min",
+                h,
+                format!("must be < t_end = {}", sm.t_end),
+            ));
+        }
     }
     if sm.t_end > 1e7 {
         return Err(FieldError::new(
@@ -208,10 +277,20 @@ fn check_sampled(sm: &SimulationSpec, c: &ControllerSpec, p: usize) -> Result<f6
             format!("the table would hold {entries:.3e} entries (t_end / sample_period × p); at most 1e8 per run: use phi_d = \"online\" or a shorter run"),
         ));
     }
+    let substeps = sm.substeps.unwrap_or(defaults::SUBSTEPS);
+    within_budget(
+        sm,
+        "simulation.sample_period",
+        ts,
+        (sm.t_end / ts).ceil() * substeps as f64,
+        &format!("⌈t_end / sample_period⌉ × substeps ({substeps}) RK4 steps"),
+        "use a longer sample_period, fewer substeps or a shorter t_end",
+    )?;
     for (name, given) in [
         ("step", sm.step.is_some()),
         ("rtol", sm.rtol.is_some()),
         ("atol", sm.atol.is_some()),
+        ("h_min", sm.h_min.is_some()),
     ] {
         if given {
             return Err(FieldError::new(format!("simulation.{name}"), "(given)", "a continuous-mode integrator setting: not used in sampled mode (the plant uses `substeps` RK4 steps per sample)"));
@@ -246,6 +325,27 @@ fn check_continuous(
                 "simulation.step",
                 step,
                 "t_end / step must be <= 1e10",
+            ));
+        }
+        // Each logging interval is integrated in ⌈interval / step⌉ equal steps.
+        let interval = sm
+            .output_interval
+            .unwrap_or(defaults::OUTPUT_INTERVAL)
+            .min(sm.t_end);
+        let intervals = (sm.t_end / interval).round().max(1.0) + 1.0;
+        within_budget(
+            sm,
+            "simulation.step",
+            step,
+            intervals * (interval / step).ceil(),
+            "the fixed-step RK4 run takes about t_end / step",
+            "use a longer step, a shorter t_end, or integrator = \"dopri5\"",
+        )?;
+        if let Some(h) = sm.h_min {
+            return Err(FieldError::new(
+                "simulation.h_min",
+                h,
+                "a Dormand–Prince setting: not used by integrator = \"rk4\" (fixed step)",
             ));
         }
     }

@@ -1,7 +1,7 @@
 //! The continuous-time loop: the law inside the ODE right-hand side.
 
 use super::{check_divergence, Observer, Run, SimError};
-use crate::integrate::{DormandPrince54, OdeSystem, Rk4};
+use crate::integrate::{DormandPrince54, IntegrationError, OdeSystem, Rk4};
 use crate::plan::Integrator;
 
 /// Integrates `[x | controller states]` from 0 to `t_end`, landing on every
@@ -39,9 +39,11 @@ pub(super) fn run(
         let tj = if j == steps { t_end } else { j as f64 * out_dt };
         if j > 0 {
             match &mut stepper {
-                Stepper::DormandPrince(dp) => dp
-                    .integrate_to(run, &mut t, &mut z, tj)
-                    .map_err(|e| SimError::Integration(e.to_string()))?,
+                Stepper::DormandPrince(dp) => {
+                    if let Err(e) = dp.integrate_to(run, &mut t, &mut z, tj) {
+                        return Err(integration_failed(run, dp, e, t, &z));
+                    }
+                }
                 Stepper::Rk4(rk4, step) => rk4.integrate_to(run, &mut t, &mut z, tj, *step),
             }
             t = tj;
@@ -55,6 +57,42 @@ pub(super) fn run(
         Stepper::Rk4(rk4, _) => rk4.rhs_evals(),
         Stepper::DormandPrince(dp) => dp.rhs_evals(),
     })
+}
+
+/// The run's error for a failed Dormand–Prince call, naming the fastest
+/// term at the state where the integrator stopped (docs/theory.md §6).
+fn integration_failed(
+    run: &mut Run<'_>,
+    dp: &DormandPrince54,
+    e: IntegrationError,
+    t: f64,
+    z: &[f64],
+) -> SimError {
+    let mut fastest = || {
+        let mut dz = vec![0.0; z.len()];
+        run.rhs(t, z, &mut dz);
+        let plan = &run.setup.plan;
+        let (pl, h) = (&plan.plant, &plan.horizon);
+        let terms = crate::budget::fast_terms(pl, &plan.reference, h.t_end, Some(&dz[..pl.order]));
+        crate::budget::suspicious_term(terms, h.log_interval()).map(Box::new)
+    };
+    let rhs_evals = dp.rhs_evals();
+    match e {
+        IntegrationError::StepTooSmall { t, h } => SimError::StepCollapsed {
+            t,
+            h,
+            h_min: dp.options().h_min,
+            rhs_evals,
+            fastest: fastest(),
+        },
+        IntegrationError::TooManySteps { t } => SimError::Budget {
+            t,
+            max_steps: dp.options().max_steps,
+            rhs_evals,
+            fastest: fastest(),
+        },
+        e => SimError::Integration(e.to_string()),
+    }
 }
 
 impl OdeSystem for Run<'_> {

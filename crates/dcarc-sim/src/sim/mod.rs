@@ -128,6 +128,33 @@ pub enum SimError {
     InitialState(String),
     /// The adaptive integrator failed.
     Integration(String),
+    /// The adaptive integrator's step fell to its floor `simulation.h_min`
+    /// and the error test still failed: the right-hand side changes faster
+    /// than the integrator can follow (docs/theory.md §6, "Bounded work").
+    StepCollapsed {
+        /// Time reached, s.
+        t: f64,
+        /// The rejected step, s.
+        h: f64,
+        /// The floor `simulation.h_min`, s.
+        h_min: f64,
+        /// Right-hand-side evaluations of the integrator so far.
+        rhs_evals: u64,
+        /// The fastest term of the scenario, if one is suspicious.
+        fastest: Option<Box<crate::budget::FastTerm>>,
+    },
+    /// The run's step budget `simulation.max_steps` was used up before
+    /// `t_end` (docs/theory.md §6, "Bounded work").
+    Budget {
+        /// Time reached, s.
+        t: f64,
+        /// The budget, attempted steps over the whole run.
+        max_steps: u64,
+        /// Right-hand-side evaluations of the integrator so far.
+        rhs_evals: u64,
+        /// The fastest term of the scenario, if one is suspicious.
+        fastest: Option<Box<crate::budget::FastTerm>>,
+    },
     /// The observer failed (e.g. a write error).
     Output(String),
 }
@@ -140,12 +167,62 @@ impl fmt::Display for SimError {
             }
             SimError::InitialState(e) => write!(f, "initial controller state refused: {e}"),
             SimError::Integration(e) => write!(f, "integration failed: {e}"),
+            SimError::StepCollapsed {
+                t,
+                h,
+                h_min,
+                fastest,
+                ..
+            } => {
+                write!(
+                    f,
+                    "integration stopped at t = {t} s: the step size fell to {h:.1e} s \
+                     (simulation.h_min = {h_min:e}). The right-hand side changes faster \
+                     than the integrator can follow: "
+                )?;
+                fastest_hint(f, fastest.as_deref())
+            }
+            SimError::Budget {
+                t,
+                max_steps,
+                rhs_evals,
+                fastest,
+            } => {
+                write!(
+                    f,
+                    "integration stopped at t = {t} s: the run's step budget \
+                     simulation.max_steps = {max_steps} is used up ({rhs_evals} \
+                     right-hand-side evaluations). The right-hand side needs smaller steps \
+                     than the budget allows: "
+                )?;
+                fastest_hint(f, fastest.as_deref())?;
+                write!(f, " Or raise simulation.max_steps.")
+            }
             SimError::Output(e) => write!(f, "writing output failed: {e}"),
         }
     }
 }
 
 impl std::error::Error for SimError {}
+
+/// The advice of [`SimError::StepCollapsed`] and [`SimError::Budget`].
+fn fastest_hint(
+    f: &mut fmt::Formatter<'_>,
+    fastest: Option<&crate::budget::FastTerm>,
+) -> fmt::Result {
+    match fastest {
+        Some(term) => write!(
+            f,
+            "check the fastest term — {term} — or use mode = \"sampled\"."
+        ),
+        None => write!(
+            f,
+            "no term of the scenario oscillates faster than the logging interval; check \
+             the gains (a large k, k_s1, Γ or h²/(4ε) makes the loop stiff) and Δ, or use \
+             mode = \"sampled\"."
+        ),
+    }
+}
 
 /// Summary of a finished run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
