@@ -12,8 +12,14 @@ use dcarc_sim::Scenario;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// A random design and plant; `disturbance` false ⇒ Δ = 0 (part B).
+/// A random DCARC design and plant; `disturbance` false ⇒ Δ = 0 (part B).
 fn random_scenario(seed: u64, disturbance: bool) -> String {
+    random_scenario_for(seed, disturbance, "dcarc")
+}
+
+/// As [`random_scenario`] for `law` (`"dcarc"`, or `"arc"`, which has no
+/// δ_φ keys: its law uses φ(x) and there is no φ̃ term).
+fn random_scenario_for(seed: u64, disturbance: bool, law: &str) -> String {
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     let n: usize = if r.random_bool(0.5) { 2 } else { 3 };
     let integrator = r.random_bool(0.5);
@@ -142,16 +148,14 @@ disturbance = {dist}
 [reference]
 {reference}
 [controller]
-law = "dcarc"
+law = "{law}"
 k = {k}
 epsilon = {eps}
 l_bar = {l_bar}
 {comp}q_xi = [{q_rows}]
 gamma = {gamma}
 theta_hat0 = {th0}
-delta_phi = "constant"
-delta_phi_value = {dphi}
-robust = "{robust}"
+{dphi}robust = "{robust}"
 [simulation]
 mode = "continuous"
 integrator = "dopri5"
@@ -169,7 +173,11 @@ output_interval = 0.002
         q_rows = q_rows.join(", "),
         gamma = v(&gamma),
         th0 = v(&th0),
-        dphi = v(&dphi),
+        dphi = if law == "arc" {
+            String::new()
+        } else {
+            format!("delta_phi = \"constant\"\ndelta_phi_value = {}\n", v(&dphi))
+        },
         robust = if r.random_bool(0.5) {
             "tanh"
         } else {
@@ -259,4 +267,60 @@ fn theorem3_part_b_error_converges_without_disturbance() {
             "seed {seed}: no convergence ({first:e} → {w2:e})\n{text}"
         );
     }
+}
+
+/// ARC in the normal form has no φ̃ term, so (38) holds with the tighter
+/// `λ_V = min{λ_min(Q_ξ)/λ_max(P_ξ), 2k}` (no `−k_Q`; docs/theory.md §4,
+/// "ARC"): the simulated V_s stays under that envelope, and the envelope is
+/// tight enough that runs come near it.
+#[test]
+fn theorem3_part_a_arc_with_the_tighter_rate() {
+    let (mut nontrivial, mut tighter) = (0, 0);
+    for seed in 200..216 {
+        let text = random_scenario_for(seed, true, "arc");
+        let (setup, s, rec) = run(&text);
+        let xs = &setup.xi;
+        let k = setup.report.k_s1_required; // = k for ARC: (34) without the cross term
+        assert_eq!(setup.report.k_s1_required, setup.report.k_s1, "seed {seed}");
+        let want = (xs.lambda_min_q / xs.lambda_max_p).min(2.0 * k);
+        assert!(
+            (setup.report.lambda_v - want).abs() <= 1e-12 * want,
+            "seed {seed}: λ_V = {} vs {want}",
+            setup.report.lambda_v
+        );
+        let old = ((xs.lambda_min_q - xs.k_q) / xs.lambda_max_p).min(2.0 * k);
+        if want > old * (1.0 + 1e-9) {
+            tighter += 1;
+        }
+        let v0 = rec.v()[0];
+        let tol = 1e-6 * (1.0 + v0);
+        assert!(
+            s.metrics.envelope_max_excess <= tol,
+            "seed {seed}: V_s exceeds its envelope by {}\n{text}",
+            s.metrics.envelope_max_excess
+        );
+        let mut closest = 0.0f64;
+        for (i, &t) in rec.t().iter().enumerate() {
+            let env = setup.report.vs_envelope(v0, t);
+            assert!(
+                rec.v()[i] <= env + tol,
+                "seed {seed}, t = {t}: V_s = {} > {env}\n{text}",
+                rec.v()[i]
+            );
+            if i > 0 {
+                closest = closest.max(rec.v()[i] / env);
+            }
+        }
+        if closest > 0.1 {
+            nontrivial += 1;
+        }
+    }
+    assert!(
+        tighter >= 4,
+        "only {tighter} of 16 designs have a tighter rate than with k_Q"
+    );
+    assert!(
+        nontrivial >= 4,
+        "only {nontrivial} of 16 ARC runs come near their envelope"
+    );
 }

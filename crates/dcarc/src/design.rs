@@ -145,7 +145,9 @@ pub struct DesignReport {
     pub k_s1: f64,
     /// The smallest `k_s1` the condition (12)/(34) allows.
     pub k_s1_required: f64,
-    /// Exponential rate λ_V of the Lyapunov bound (38) (2k for n = 1).
+    /// Exponential rate λ_V of the Lyapunov bound (38) (2k for n = 1):
+    /// `min{(λ_min(Q_ξ) − k_Q)/λ_max(P_ξ), 2k}`, or
+    /// `min{λ_min(Q_ξ)/λ_max(P_ξ), 2k}` for ARC (no φ̃ term).
     pub lambda_v: f64,
     /// ε of the robust term.
     pub epsilon: f64,
@@ -419,6 +421,9 @@ where
     /// `Q_ξ` of (30), symmetric positive definite; `None` ⇒ identity.
     pub q_xi: Option<OMatrix<T, NX, NX>>,
     /// `k_Q` of (34), `0 < k_Q < λ_min(Q_ξ)`; `None` ⇒ `λ_min(Q_ξ)/2`.
+    /// Checked but unused for ARC (`Measured`): without a φ̃ term there is no
+    /// cross term for it to absorb, and (38) reads
+    /// `λ_V = min{λ_min(Q_ξ)/λ_max(P_ξ), 2k}`.
     pub k_q: Option<T>,
     /// `δ_φ` of (23), `|φ̃ᵀθ| ≤ δ_φᵀ|e|`, n entries, a bound valid on the
     /// operating region (DCARC only; ARC has no φ̃ term and ignores it).
@@ -749,21 +754,33 @@ where
             return Err(f);
         }
     }
-    let required = g.k + delta_xi + delta_x_xi * delta_x_xi / (crate::scalar::c::<T>(2.0) * k_q);
-    let k_s1 = resolve_k_s1(
-        &g,
-        required,
-        "(34) k_s1 >= k + delta_xi + delta_xxi^2/(2 k_Q)",
-        &mut conds,
-    )?;
+    // ARC (φ(x) in α_f, h and τ) has no φ̃ term in (39): δ_ξ = δ_xξ = 0, so
+    // (34) reduces to k_s1 ≥ k and k_Q, which only absorbs the cross term
+    // δ_xξ‖x_ξ‖|ξ| of (32), plays no role (docs/theory.md §4, "ARC").
+    let (required, k_s1_rule) = if dphi_needed {
+        (
+            g.k + delta_xi + delta_x_xi * delta_x_xi / (crate::scalar::c::<T>(2.0) * k_q),
+            "(34) k_s1 >= k + delta_xi + delta_xxi^2/(2 k_Q)",
+        )
+    } else {
+        (g.k, "(34) k_s1 >= k (ARC: no phi~ term)")
+    };
+    let k_s1 = resolve_k_s1(&g, required, k_s1_rule, &mut conds)?;
 
-    // (38): λ_V and the predicted bounds.
+    // (38): λ_V and the predicted bounds; the x_ξ rate is
+    // (λ_min(Q_ξ) − k_Q)/λ_max(P_ξ) with a φ̃ term and λ_min(Q_ξ)/λ_max(P_ξ)
+    // for ARC (no cross term to absorb).
     let k = to_f64(g.k);
     let eps = to_f64(g.epsilon);
+    let q_rate = if dphi_needed {
+        to_f64(lambda_min_q) - to_f64(k_q)
+    } else {
+        to_f64(lambda_min_q)
+    };
     let lambda_v = if nx == 0 {
         2.0 * k
     } else {
-        ((to_f64(lambda_min_q) - to_f64(k_q)) / to_f64(lambda_max_p)).min(2.0 * k)
+        (q_rate / to_f64(lambda_max_p)).min(2.0 * k)
     };
     let lmin_p = to_f64(lambda_min_p);
     let e1_per_sqrt_vs = if n >= 2 {

@@ -203,6 +203,40 @@ fn hand_computed_second_order_step() {
 }
 
 #[test]
+fn arc_normal_form_lambda_v_has_no_k_q() {
+    // The example above with ARC (φ(x) in α_f, h, τ): no φ̃ term, so (34) is
+    // k_s1 ≥ k and (38) is λ_V = min{λ_min(Q)/λ_max(P), 2k} = min{1/1.309017, 2}.
+    let lambda_max_p = (1.5 + 1.25f64.sqrt()) / 2.0;
+    for k_q in [None, Some(0.9)] {
+        let mut spec = spec!(None, k_q, &[3.0]);
+        spec.source = RegressorSource::Measured;
+        let NormalFormDesign {
+            report: r, xi: xs, ..
+        } = normal_form(Axis, spec, U2, U2).unwrap();
+        assert!((xs.lambda_max_p - lambda_max_p).abs() < 1e-12);
+        assert_eq!((xs.delta_xi, xs.delta_x_xi), (0.0, 0.0));
+        assert!(
+            (r.lambda_v - 1.0 / lambda_max_p).abs() < 1e-12,
+            "{}",
+            r.lambda_v
+        );
+        assert!((r.lambda_v - 0.763932).abs() < 1e-6);
+        assert_eq!((r.k_s1_required, r.k_s1), (1.0, 1.0));
+        // The DCARC design of the same system pays k_Q in the rate.
+        let dcarc = normal_form(Axis, spec!(None, k_q, &[3.0]), U2, U2).unwrap();
+        let kq = k_q.unwrap_or(0.5);
+        assert!((dcarc.report.lambda_v - (1.0 - kq) / lambda_max_p).abs() < 1e-12);
+        assert!(dcarc.report.lambda_v < r.lambda_v);
+    }
+    // With a small k the 2k entry binds for ARC too.
+    let mut spec = spec!(None, None, &[3.0]);
+    spec.source = RegressorSource::Measured;
+    spec.gains.k = 0.25;
+    let r = normal_form(Axis, spec, U2, U2).unwrap().report;
+    assert!((r.lambda_v - 0.5).abs() < 1e-15);
+}
+
+#[test]
 fn initial_compensator_state_makes_xi_zero() {
     let NormalFormDesign { controller: c, .. } =
         normal_form(Axis, spec!(None, None, &[3.0]), U2, U2).unwrap();
