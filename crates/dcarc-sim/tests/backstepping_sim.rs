@@ -310,3 +310,52 @@ fn autodiff_partials_run_the_same_closed_loop() {
         .fold(0.0, f64::max);
     assert!(d < 1e-9, "closed form vs AD runs differ by {d}");
 }
+
+#[test]
+fn a_norm_h_run_through_phi_d_zero_does_not_fault() {
+    // φ = [x_1, 0, 0, 0] with y_d = 0.5 sin(πt/2): φ_d(0) = 0 exactly. With
+    // h_bound = "norm" the partials of α_s are computed by AD, where the plain
+    // ‖φ_d‖ has the dual part 0/0 at φ_d = 0; the design uses the smooth
+    // √(‖φ_d‖² + η²) instead (docs/theory.md §5, "A smooth h").
+    let term = |kind: &str| {
+        let mut t = toml::Table::new();
+        t.insert("kind".into(), Value::String(kind.into()));
+        t
+    };
+    let mut x1 = term("power");
+    x1.insert("x".into(), Value::Integer(1));
+    x1.insert("k".into(), Value::Integer(1));
+    let regressor = Value::Array(vec![
+        Value::Table(x1),
+        Value::Table(term("zero")),
+        Value::Table(term("zero")),
+        Value::Table(term("zero")),
+    ]);
+    let scn = edited(&[
+        ("plant.regressor", Some(regressor)),
+        ("controller.h_bound", Some(Value::String("norm".into()))),
+        ("controller.h_given", None),
+        ("controller.alpha_s_xi_bound", v(30.0)),
+        (
+            "controller.delta_phi_value",
+            Some(Value::Array(vec![Value::Float(1.0), Value::Float(0.0)])),
+        ),
+        ("simulation.t_end", v(2.5)),
+    ])
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (setup, rec, sum) = run(&scn);
+    let r = &setup.backstepping.as_ref().unwrap().report;
+    assert_eq!(r.partials, dcarc::backstepping::PartialsMethod::AutoDiff);
+    assert_eq!(r.h_form, dcarc::HForm::SmoothNorm);
+    assert_eq!(r.h_smoothing, dcarc::robust::H_SMOOTHING_ETA);
+    assert_eq!(rec.t()[0], 0.0);
+    let m = &sum.metrics;
+    assert_eq!(m.faults, 0, "the law faulted");
+    assert!(*rec.t().last().unwrap() == 2.5);
+    let tol = 1e-6 * (1.0 + r.predicted_final_vst);
+    assert!(
+        m.envelope_max_excess <= tol,
+        "V_st exceeded its envelope by {}",
+        m.envelope_max_excess
+    );
+}

@@ -112,7 +112,8 @@ use crate::law::{
 };
 use crate::model::Model;
 use crate::robust::{
-    h_value, robust_scale, robust_term_scaled, robust_term_slope, HBound, RobustForm, TANH_KAPPA,
+    h_value, robust_scale, robust_term_scaled, robust_term_slope, HBound, HForm, RobustForm,
+    H_SMOOTHING_ETA, TANH_KAPPA,
 };
 use crate::scalar::{c, to_f64, Real};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OVector, U1};
@@ -441,6 +442,13 @@ pub struct BacksteppingReport {
     pub predicted_final_e1: f64,
     /// How the partials of α_s are computed.
     pub partials: PartialsMethod,
+    /// The form of the α layer's `h` the law uses: with AD partials the
+    /// element-wise and norm forms are replaced by their C^∞ counterparts
+    /// `smooth_elementwise`, `smooth_norm` (docs/theory.md §5, "A smooth h").
+    pub h_form: HForm,
+    /// The smoothing η of a smooth `h` (0 otherwise): `h` is at most
+    /// `η Σ_i θ_M,i` above the plain form.
+    pub h_smoothing: f64,
     /// The conditions of the input layer: ε_u, d_1, d_2, d_3 and (55).
     pub conditions: Conditions,
 }
@@ -672,6 +680,13 @@ where
             rhs: 1.0,
         });
     }
+    // With AD partials h must be differentiable: |φ_d,i| and ‖φ_d‖ are not
+    // at φ_d = 0 (‖·‖'s dual part is 0/0 there), so the α layer uses the C^∞
+    // dominating forms √(φ² + η²) (docs/theory.md §5, "A smooth h").
+    let mut spec = spec;
+    if method == PartialsMethod::AutoDiff {
+        spec.alpha.gains.h_bound = spec.alpha.gains.h_bound.smoothed(c::<T>(H_SMOOTHING_ETA));
+    }
     let h_const = matches!(spec.alpha.gains.h_bound, HBound::Given(_));
     if method == PartialsMethod::ClosedForm && !h_const {
         return Err(DesignError::InvalidValue {
@@ -813,6 +828,8 @@ where
         predicted_final_vst: vst_final,
         predicted_final_e1: alpha_report.e1_bound(vst_final),
         partials: method,
+        h_form: g.h_bound.form(),
+        h_smoothing: to_f64(g.h_bound.smoothing()),
         conditions: conds,
     };
     let ctrl = Backstepping {

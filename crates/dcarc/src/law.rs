@@ -330,6 +330,8 @@ where
             HBound::Elementwise => HBound::Elementwise,
             HBound::Norm => HBound::Norm,
             HBound::Given(h) => HBound::Given(lift(h)),
+            HBound::SmoothElementwise(eta) => HBound::SmoothElementwise(lift(eta)),
+            HBound::SmoothNorm(eta) => HBound::SmoothNorm(lift(eta)),
         };
         let h = h_value_with(
             bound,

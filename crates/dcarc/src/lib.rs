@@ -136,6 +136,6 @@ pub use law::{
 };
 pub use model::Model;
 pub use param::{AdaptationRate, ParamBox};
-pub use robust::{HBound, RobustForm};
+pub use robust::{HBound, HForm, RobustForm};
 pub use scalar::Real;
 pub use step::SampledControl;

@@ -40,6 +40,72 @@ pub enum HBound<T> {
     /// A user-given constant `h` (the user vouches that it dominates `|φᵀθ̃| + |Δ|`
     /// over the operating region).
     Given(T),
+    /// `h = Σ_i √(φ_i² + η²) θ_M,i + δ`: the element-wise bound made C^∞ in φ
+    /// (`|a| ≤ √(a² + η²) ≤ |a| + η`), so it still dominates and is at most
+    /// `η Σ_i θ_M,i` larger. The backstepping law uses it in place of
+    /// [`HBound::Elementwise`] when the partials of α_s are computed by AD
+    /// (docs/theory.md §5); the value is η > 0.
+    SmoothElementwise(T),
+    /// `h = √(‖φ‖² + η²) ‖θ_M‖ + δ`: the norm bound (14) made C^∞ in φ
+    /// (its derivative at φ = 0 is 0 instead of 0/0); at most `η ‖θ_M‖`
+    /// larger. Used in place of [`HBound::Norm`] with AD partials.
+    SmoothNorm(T),
+}
+
+/// The smoothing `η` of [`HBound::SmoothElementwise`] / [`HBound::SmoothNorm`]
+/// the backstepping design uses with AD partials, in the units of φ: `h`
+/// grows by at most `η Σ_i θ_M,i`, and `∂h/∂φ_i` turns from `−θ_M,i` to
+/// `+θ_M,i` over `|φ_i| ≲ η` instead of jumping at `φ_i = 0`.
+pub const H_SMOOTHING_ETA: f64 = 1e-4;
+
+/// Which form of `h` a law uses, for reports (serialized in snake_case:
+/// `"elementwise"`, `"norm"`, `"given"`, `"smooth_elementwise"`, `"smooth_norm"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+#[non_exhaustive]
+pub enum HForm {
+    /// [`HBound::Elementwise`].
+    Elementwise,
+    /// [`HBound::Norm`].
+    Norm,
+    /// [`HBound::Given`].
+    Given,
+    /// [`HBound::SmoothElementwise`].
+    SmoothElementwise,
+    /// [`HBound::SmoothNorm`].
+    SmoothNorm,
+}
+
+impl<T: Real> HBound<T> {
+    /// The C^∞ counterpart with smoothing `eta` (element-wise and norm forms;
+    /// a given constant is already smooth and is returned unchanged).
+    pub fn smoothed(self, eta: T) -> Self {
+        match self {
+            HBound::Elementwise => HBound::SmoothElementwise(eta),
+            HBound::Norm => HBound::SmoothNorm(eta),
+            other => other,
+        }
+    }
+
+    /// The form, for reports.
+    pub fn form(&self) -> HForm {
+        match self {
+            HBound::Elementwise => HForm::Elementwise,
+            HBound::Norm => HForm::Norm,
+            HBound::Given(_) => HForm::Given,
+            HBound::SmoothElementwise(_) => HForm::SmoothElementwise,
+            HBound::SmoothNorm(_) => HForm::SmoothNorm,
+        }
+    }
+
+    /// The smoothing η (0 for the non-smoothed forms).
+    pub fn smoothing(&self) -> T {
+        match self {
+            HBound::SmoothElementwise(eta) | HBound::SmoothNorm(eta) => *eta,
+            _ => T::zero(),
+        }
+    }
 }
 
 /// `u_s2` of eq. (15) or (16) for gain `h ≥ 0`, variable `s` and `ε > 0`.
@@ -108,7 +174,7 @@ pub fn robust_term_slope<T: Real>(form: RobustForm, h: T, s: T, epsilon: T) -> T
     }
 }
 
-/// `h` of eq. (14)/(36) from the regressor `phi` the law uses (φ_d for DCARC,
+/// `h` of eq. (14)/(36) (or its smoothed form) from the regressor `phi` the law uses (φ_d for DCARC,
 /// φ(x) for ARC), the box widths via `theta_m(i)`, and the bound `delta ≥ |Δ|`.
 #[inline]
 pub fn h_value<T: Real>(bound: HBound<T>, phi: &[T], theta_m: impl Fn(usize) -> T, delta: T) -> T {
@@ -133,7 +199,7 @@ pub fn h_value_with<T: Real>(
             }
             acc
         }
-        HBound::Norm => {
+        HBound::Norm | HBound::SmoothNorm(_) => {
             let mut phi2 = T::zero();
             let mut tm2 = T::zero();
             for i in 0..p {
@@ -142,7 +208,19 @@ pub fn h_value_with<T: Real>(
                 let w = theta_m(i);
                 tm2 += w * w;
             }
+            if let HBound::SmoothNorm(eta) = bound {
+                phi2 += eta * eta;
+            }
             phi2.sqrt() * tm2.sqrt() + delta
+        }
+        HBound::SmoothElementwise(eta) => {
+            let mut acc = delta;
+            let eta2 = eta * eta;
+            for i in 0..p {
+                let f = phi(i);
+                acc += (f * f + eta2).sqrt() * theta_m(i);
+            }
+            acc
         }
         HBound::Given(h) => h,
     }

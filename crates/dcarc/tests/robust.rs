@@ -57,3 +57,47 @@ fn h_bounds_by_hand() {
     assert!(h_value(HBound::Elementwise, &phi, |i| tm[i], 0.1) <= want);
     assert_eq!(h_value(HBound::Given(7.0), &phi, |i| tm[i], 0.1), 7.0);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(3000))]
+
+    /// The smooth forms used with AD partials (docs/theory.md §5, "A smooth
+    /// h") dominate the plain ones everywhere, so (35)/(52) still hold, and
+    /// cost at most η Σ θ_M,i (element-wise) or η ‖θ_M‖ (norm).
+    #[test]
+    fn smoothed_h_dominates_the_plain_h_by_at_most_eta_sum_theta_m(
+        phi in proptest::collection::vec(prop_oneof![-1e3..1e3f64, -1e-5..1e-5f64, Just(0.0)], 1..6),
+        tm_seed in proptest::collection::vec(1e-3..10.0f64, 6),
+        delta in 0.0..2.0f64,
+        eta in prop_oneof![1e-8..1e-4f64, 1e-4..1.0f64],
+    ) {
+        let tm = &tm_seed[..phi.len()];
+        let sum_tm: f64 = tm.iter().sum();
+        let norm_tm = tm.iter().map(|w| w * w).sum::<f64>().sqrt();
+        for (plain, smooth, price) in [
+            (HBound::Elementwise, HBound::SmoothElementwise(eta), eta * sum_tm),
+            (HBound::Norm, HBound::SmoothNorm(eta), eta * norm_tm),
+        ] {
+            let h0 = h_value(plain, &phi, |i| tm[i], delta);
+            let h1 = h_value(smooth, &phi, |i| tm[i], delta);
+            let tol = 1e-12 * (1.0 + h0);
+            prop_assert!(h1 >= h0 - tol, "{smooth:?}: {h1} < {h0}");
+            prop_assert!(h1 <= h0 + price + tol, "{smooth:?}: {h1} > {h0} + {price}");
+            prop_assert!(price <= eta * sum_tm * (1.0 + 1e-12));
+        }
+        // And `smoothed` maps each plain form to its smooth one.
+        prop_assert_eq!(HBound::Elementwise.smoothed(eta), HBound::SmoothElementwise(eta));
+        prop_assert_eq!(HBound::Norm.smoothed(eta), HBound::SmoothNorm(eta));
+        prop_assert_eq!(HBound::Given(3.0).smoothed(eta), HBound::Given(3.0));
+    }
+}
+
+#[test]
+fn smoothed_h_at_phi_zero_is_eta_times_theta_m() {
+    let tm = [2.0f64, 4.0];
+    let eta = 1e-4f64;
+    let e = h_value(HBound::SmoothElementwise(eta), &[0.0, 0.0], |i| tm[i], 0.1);
+    assert!((e - (0.1 + eta * 6.0)).abs() < 1e-15);
+    let n = h_value(HBound::SmoothNorm(eta), &[0.0, 0.0], |i| tm[i], 0.1);
+    assert!((n - (0.1 + eta * 20f64.sqrt())).abs() < 1e-15);
+}
