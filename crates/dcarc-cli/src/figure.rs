@@ -78,6 +78,20 @@ fn sample_period(plan: &Plan) -> Option<f64> {
     }
 }
 
+/// [`figure`] for a finished run: where the run is not covered by its
+/// theorem's hypotheses, the panels that draw the theorem's bounds say so.
+pub fn figure_for_run(setup: &Setup, r: &Recording, g: &dcarc_sim::sim::Guarantee) -> Figure {
+    let mut fig = figure(setup, r);
+    if g.theorem.is_some() && !g.covered {
+        for p in &mut fig.panels {
+            if p.title.contains("Theorem") {
+                p.title += " (not covered: no verdict)";
+            }
+        }
+    }
+    fig
+}
+
 /// The standard figure of a run.
 pub fn figure(setup: &Setup, r: &Recording) -> Figure {
     let scn = &setup.plan;
@@ -102,13 +116,7 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
     } else {
         LineStyle::Solid
     };
-    let theorem = if bs {
-        "Theorem 4"
-    } else if first {
-        "Theorem 1/2"
-    } else {
-        "Theorem 3"
-    };
+    let theorem = dcarc_sim::sim::Theorem::of(setup).map_or(String::new(), |t| t.to_string());
     let mut panels = vec![
         Panel {
             title: "Output and reference".into(),

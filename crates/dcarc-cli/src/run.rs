@@ -1,7 +1,7 @@
 //! `dcarc run`: simulate one scenario and write the trajectory, the summary
 //! and the plots.
 
-pub use crate::figure::figure;
+pub use crate::figure::{figure, figure_for_run};
 use crate::output::{write_atomic, OutputDir};
 use crate::plot::render;
 use anyhow::{Context, Result};
@@ -390,7 +390,7 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         &dir.file("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
-    let fig = figure(&setup, &dec.rec);
+    let fig = figure_for_run(&setup, &dec.rec, &run.guarantee);
     let height = crate::figure::run_figure_height(fig.panels.len());
     render(&fig, &dir.file("plot.png"), 1200, height)?;
     render(&fig, &dir.file("plot.svg"), 1200, height)?;

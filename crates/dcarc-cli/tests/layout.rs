@@ -6,9 +6,9 @@
 use std::path::{Path, PathBuf};
 
 use dcarc_cli::compare::{bar_charts, overlay_figure, BAR_SIZE, OVERLAY_SIZE};
-use dcarc_cli::figure::{e1_per_sqrt_v, figure, run_figure_height};
+use dcarc_cli::figure::{e1_per_sqrt_v, figure, figure_for_run, run_figure_height};
 use dcarc_cli::plot::{render, Layout};
-use dcarc_sim::sim::{Decimated, Recording};
+use dcarc_sim::sim::{Decimated, Guarantee, Recording};
 use dcarc_sim::study::{run_jobs, summarize, Study};
 use dcarc_sim::{simulate, Plan, Setup};
 
@@ -28,10 +28,16 @@ fn tomls(dir: &Path) -> Vec<PathBuf> {
 
 /// Runs a scenario as `dcarc run` does (the plot's decimated recording).
 fn run(path: &Path) -> (Setup, Recording) {
+    let (setup, rec, _) = run_with_guarantee(path);
+    (setup, rec)
+}
+
+/// [`run`], with the run's guarantee record.
+fn run_with_guarantee(path: &Path) -> (Setup, Recording, Guarantee) {
     let setup = Setup::from_plan(Plan::from_file(path).unwrap()).unwrap();
     let mut dec = Decimated::for_horizon(&setup.plan.horizon, 20_000);
-    simulate(&setup, &mut dec).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    (setup, dec.rec)
+    let s = simulate(&setup, &mut dec).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    (setup, dec.rec, s.guarantee)
 }
 
 fn assert_clean(what: &str, layout: &Layout) {
@@ -45,8 +51,9 @@ fn every_example_figure_fits() {
     assert!(examples.len() >= 7, "{examples:?}");
     let dir = tempfile::tempdir().unwrap();
     for path in examples {
-        let (setup, rec) = run(&path);
-        let fig = figure(&setup, &rec);
+        // The figure `dcarc run` draws, with the titles of a run not covered.
+        let (setup, rec, g) = run_with_guarantee(&path);
+        let fig = figure_for_run(&setup, &rec, &g);
         let h = run_figure_height(fig.panels.len());
         let layout = fig.layout(1200, h).unwrap();
         assert_eq!(layout.panels.len(), fig.panels.len());
