@@ -534,6 +534,20 @@ fn html_table(rows: &[Vec<String>]) -> String {
     s + "</table>\n"
 }
 
+/// The recorded runs of repetition 0 under condition `condition`, by
+/// controller name: what an overlay figure draws.
+pub fn overlay_runs<'a>(
+    rows: &[JobResult],
+    recs: &'a [Option<Recording>],
+    condition: &str,
+) -> Vec<(String, &'a Recording)> {
+    rows.iter()
+        .zip(recs)
+        .filter(|(r, _)| r.condition == condition && r.seed == 0)
+        .filter_map(|(r, rec)| rec.as_ref().map(|rec| (r.controller.clone(), rec)))
+        .collect()
+}
+
 /// What `--strict` refuses in a study's results: the runs whose covered
 /// guarantee broke and those with a vouched constant that did not hold,
 /// as `controller / condition / seed` (empty: nothing to refuse).
@@ -588,12 +602,7 @@ pub fn compare(
     // Overlay plots, one per condition, of repetition 0.
     let mut figures = Vec::new();
     for (ki, k) in study.spec.conditions.iter().enumerate() {
-        let list: Vec<(String, &Recording)> = rows
-            .iter()
-            .zip(&recs)
-            .filter(|(r, _)| r.condition == k.name && r.seed == 0)
-            .filter_map(|(r, rec)| rec.as_ref().map(|rec| (r.controller.clone(), rec)))
-            .collect();
+        let list = overlay_runs(&rows, &recs, &k.name);
         let fig = overlay_figure(&study, ki, &list)?;
         let name = format!("overlay_{ki}");
         let (w, h) = OVERLAY_SIZE;

@@ -42,14 +42,11 @@ impl Exit {
 
     /// The kind of an error returned by a command.
     pub fn of(e: &anyhow::Error) -> Exit {
-        if e.downcast_ref::<Usage>().is_some() {
-            Exit::Usage
-        } else if e.downcast_ref::<ScenarioError>().is_some()
-            || e.downcast_ref::<Invalid>().is_some()
-        {
-            Exit::Input
-        } else {
-            Exit::Failed
+        match e.downcast_ref::<Refused>() {
+            Some(Refused::Usage(_)) => Exit::Usage,
+            Some(Refused::Invalid(_)) => Exit::Input,
+            None if e.downcast_ref::<ScenarioError>().is_some() => Exit::Input,
+            None => Exit::Failed,
         }
     }
 }
@@ -60,45 +57,41 @@ impl From<Exit> for ExitCode {
     }
 }
 
-/// A usage error: the command line asks for something the command will
-/// not do (exit code 2, like clap's own usage errors).
+/// A refusal by the command itself, with what kind of exit it gets.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Usage(pub String);
+pub enum Refused {
+    /// The command line asks for something the command will not do, e.g.
+    /// an output directory overwritten without `--force` (exit code 2, like
+    /// clap's own usage errors).
+    Usage(String),
+    /// An input refused by the command rather than the scenario loader, e.g.
+    /// a study without the table a command needs, or shard directories that
+    /// do not belong together (exit code 3).
+    Invalid(String),
+}
 
-impl fmt::Display for Usage {
+impl fmt::Display for Refused {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
+        match self {
+            Refused::Usage(m) | Refused::Invalid(m) => f.write_str(m),
+        }
     }
 }
 
-impl std::error::Error for Usage {}
+impl std::error::Error for Refused {}
 
-/// Returns early with a [`Usage`] error.
+/// Returns early with a [`Refused::Usage`] error.
 #[macro_export]
 macro_rules! usage {
     ($($arg:tt)*) => {
-        return Err(anyhow::Error::new($crate::exit::Usage(format!($($arg)*))))
+        return Err(anyhow::Error::new($crate::exit::Refused::Usage(format!($($arg)*))))
     };
 }
 
-/// An input refused by the command itself (not by the scenario loader),
-/// e.g. a study without the table a command needs, or shard directories
-/// that do not belong together (exit code 3).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Invalid(pub String);
-
-impl fmt::Display for Invalid {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for Invalid {}
-
-/// Returns early with an [`Invalid`] error.
+/// Returns early with a [`Refused::Invalid`] error.
 #[macro_export]
 macro_rules! invalid {
     ($($arg:tt)*) => {
-        return Err(anyhow::Error::new($crate::exit::Invalid(format!($($arg)*))))
+        return Err(anyhow::Error::new($crate::exit::Refused::Invalid(format!($($arg)*))))
     };
 }

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use dcarc_cli::compare::{bar_charts, overlay_figure, BAR_SIZE, OVERLAY_SIZE};
+use dcarc_cli::compare::{bar_charts, overlay_figure, overlay_runs, BAR_SIZE, OVERLAY_SIZE};
 use dcarc_cli::figure::{e1_per_sqrt_v, figure, figure_for_run, run_figure_height};
 use dcarc_cli::plot::{render, Layout};
 use dcarc_sim::sim::{Decimated, Guarantee, Recording};
@@ -88,12 +88,7 @@ fn every_study_figure_fits() {
         let results = run_jobs(&study, &jobs, false, true, &|| ());
         let (rows, recs): (Vec<_>, Vec<_>) = results.into_iter().unzip();
         for (ki, k) in study.spec.conditions.iter().enumerate() {
-            let list: Vec<(String, &Recording)> = rows
-                .iter()
-                .zip(&recs)
-                .filter(|(r, _)| r.condition == k.name && r.seed == 0)
-                .filter_map(|(r, rec)| rec.as_ref().map(|rec| (r.controller.clone(), rec)))
-                .collect();
+            let list = overlay_runs(&rows, &recs, &k.name);
             let fig = overlay_figure(&study, ki, &list).unwrap();
             let layout = fig.layout(OVERLAY_SIZE.0, OVERLAY_SIZE.1).unwrap();
             assert_clean(&format!("{}: overlay {ki}", path.display()), &layout);

@@ -77,6 +77,15 @@ fn ratio(actual: f64, bound: f64) -> f64 {
     }
 }
 
+/// `(φ − φ_d)ᵀθ`, the regressor mismatch (23)/(44) at the true θ.
+fn mismatch(phi: &[f64], phi_d: &[f64], theta: &[f64]) -> f64 {
+    phi.iter()
+        .zip(phi_d)
+        .zip(theta)
+        .map(|((p, q), th)| (p - q) * th)
+        .sum()
+}
+
 fn held(r: f64) -> bool {
     r <= 1.0 + HELD_SLACK
 }
@@ -277,26 +286,14 @@ impl Checks {
                 Kind::DeltaPhi(d) => {
                     plant.regressor(x, &mut self.phi_x);
                     plant.regressor(&a.y_d[..n], &mut self.phi_xd);
-                    let mismatch: f64 = self
-                        .phi_x
-                        .iter()
-                        .zip(&self.phi_xd)
-                        .zip(theta)
-                        .map(|((p, q), th)| (p - q) * th)
-                        .sum();
+                    let mismatch = mismatch(&self.phi_x, &self.phi_xd, theta);
                     let bound: f64 = d.iter().zip(a.e).map(|(d, e)| d * e.abs()).sum();
                     ratio(mismatch.abs(), bound)
                 }
                 Kind::DeltaPhiU(d3, d4) => {
                     let Some(b) = &tm.backstepping else { continue };
                     plant.input_regressor(x, a.xs[n], &mut self.phi_x);
-                    let mismatch: f64 = self
-                        .phi_x
-                        .iter()
-                        .zip(&tm.phi_ud)
-                        .zip(theta)
-                        .map(|((p, q), th)| (p - q) * th)
-                        .sum();
+                    let mismatch = mismatch(&self.phi_x, &tm.phi_ud, theta);
                     // x_e = [x_c; e_1 … e_{n−1}; ξ].
                     let x_e2 = a.x_c.iter().map(|v| v * v).sum::<f64>()
                         + a.e[..n - 1].iter().map(|v| v * v).sum::<f64>()
