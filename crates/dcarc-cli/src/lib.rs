@@ -7,3 +7,4 @@ pub mod compare;
 pub mod output;
 pub mod plot;
 pub mod run;
+pub mod schema;

@@ -1,7 +1,7 @@
 //! The `dcarc` command-line tool.
 
 use clap::{Parser, Subcommand};
-use dcarc_cli::{compare, run};
+use dcarc_cli::{compare, run, schema};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -85,6 +85,12 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print the JSON Schema of scenario files (or of study files), for editors and validators.
+    Schema {
+        /// Which kind of file.
+        #[arg(value_enum, default_value = "scenario")]
+        kind: schema::SchemaKind,
+    },
 }
 
 fn main() -> ExitCode {
@@ -117,6 +123,7 @@ fn main() -> ExitCode {
             .transpose()
             .and_then(|s| compare::sweep(&study, &out, force, s, threads, quiet)),
         Command::Merge { dirs, out, force } => compare::merge(&dirs, &out, force),
+        Command::Schema { kind } => schema::print_schema(kind),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,6 +12,10 @@ pub struct FieldError {
     pub value: String,
     /// The rule the value breaks, in words.
     pub rule: String,
+    /// The line of the file that holds the field, with a caret under the
+    /// field's value (set when the error is checked against the document's
+    /// text, e.g. by `Scenario::from_toml_str`); shown after the error.
+    pub snippet: Option<String>,
 }
 
 impl FieldError {
@@ -21,6 +25,7 @@ impl FieldError {
             path: path.into(),
             value: value.to_string(),
             rule: rule.into(),
+            snippet: None,
         }
     }
 }

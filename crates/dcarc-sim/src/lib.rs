@@ -33,6 +33,7 @@ pub mod reference;
 pub mod regressor;
 pub mod rules;
 pub mod scenario;
+pub mod schema;
 pub mod sim;
 pub mod study;
 

@@ -15,6 +15,7 @@ use crate::rules::{at, finite, non_negative, positive};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -78,7 +79,7 @@ pub fn quantize(value: f64, quantum: f64) -> f64 {
 }
 
 /// An uncertain nonlinearity `Δ(x, t)` as written in a scenario file (`kind = "…"`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum DisturbanceSpec {

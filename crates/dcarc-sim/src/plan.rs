@@ -21,6 +21,7 @@ use crate::reference::ReferenceSpec;
 use crate::regressor::TermSpec;
 use dcarc::pid::PidGains;
 use dcarc::{DeltaPhi, Gains, HBound, RegressorSource, RobustForm};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// The defaults of the optional `[simulation]` keys, set in one place (the
@@ -377,7 +378,7 @@ impl Horizon {
 // The vocabulary the schema and the plan share.
 
 /// Which law.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum LawKind {
@@ -411,7 +412,7 @@ impl LawKind {
 }
 
 /// How the partials of α_s in (46) are computed (backstepping).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PartialsSpec {
     /// Constant gains (`h_bound = "given"`): constant ∂α_s/∂x_ξ, ∂α_s/∂t = 0.
@@ -421,7 +422,7 @@ pub enum PartialsSpec {
 }
 
 /// Where φ_d comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum PhiDSource {
     /// Evaluate φ(x_d(t)) at every step.
@@ -432,7 +433,7 @@ pub enum PhiDSource {
 }
 
 /// Continuous (theorem) or sampled-data (implementation) simulation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Controller inside the ODE right-hand side (docs/theory.md §6).

@@ -19,6 +19,7 @@
 
 use crate::error::FieldError;
 use crate::rules::{at, finite, non_negative, positive};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -83,7 +84,7 @@ impl Reference for Constant {
 // ---------------------------------------------------------------------------
 
 /// One sinusoidal term `A sin(2π f t + φ)`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SineTerm {
     /// Amplitude `A`.
@@ -389,7 +390,7 @@ impl Reference for FilteredSquare {
 // ---------------------------------------------------------------------------
 
 /// A reference as written in a scenario file (`kind = "…"`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum ReferenceSpec {

@@ -29,6 +29,7 @@
 use crate::error::FieldError;
 use dcarc::scalar::{c, Real};
 use dcarc::Model;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -65,6 +66,23 @@ impl Serialize for Var {
     }
 }
 
+/// The schema of the custom [`Deserialize`] below: a state index `j ≥ 1` or `"u"`.
+impl JsonSchema for Var {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Var".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "description": "The variable a term reads: `x = j` is the state x_j with a 1-based index (1 = x_1, the output; n = x_n), `x = \"u\"` the physical input u (only in `[plant.input] regressor`).",
+            "oneOf": [
+                { "type": "integer", "minimum": 1, "description": "1-based state index j: the term reads x_j." },
+                { "const": "u", "description": "The input u (input-layer terms only)." }
+            ]
+        })
+    }
+}
+
 impl<'de> Deserialize<'de> for Var {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         struct V;
@@ -98,7 +116,7 @@ impl<'de> Deserialize<'de> for Var {
 }
 
 /// One regressor term as written in a scenario file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 #[non_exhaustive]
 pub enum TermSpec {
@@ -108,7 +126,8 @@ pub enum TermSpec {
     Constant {},
     /// φ_i = x_j^k.
     Power {
-        /// Variable: state index j (1-based) or `"u"` (input layer only).
+        /// Variable: the 1-based state index j of x_j (default 1, i.e. x_1) or
+        /// `"u"` (input layer only).
         #[serde(default = "one")]
         x: Var,
         /// Exponent k ≥ 0.
@@ -116,13 +135,15 @@ pub enum TermSpec {
     },
     /// φ_i = x_j |x_j| (e.g. quadratic drag).
     SignedSquare {
-        /// Variable: state index j (1-based) or `"u"` (input layer only).
+        /// Variable: the 1-based state index j of x_j (default 1, i.e. x_1) or
+        /// `"u"` (input layer only).
         #[serde(default = "one")]
         x: Var,
     },
     /// φ_i = sin(ω x_j).
     Sin {
-        /// Variable: state index j (1-based) or `"u"` (input layer only).
+        /// Variable: the 1-based state index j of x_j (default 1, i.e. x_1) or
+        /// `"u"` (input layer only).
         #[serde(default = "one")]
         x: Var,
         /// ω (finite, ≠ 0).
@@ -130,7 +151,8 @@ pub enum TermSpec {
     },
     /// φ_i = cos(ω x_j).
     Cos {
-        /// Variable: state index j (1-based) or `"u"` (input layer only).
+        /// Variable: the 1-based state index j of x_j (default 1, i.e. x_1) or
+        /// `"u"` (input layer only).
         #[serde(default = "one")]
         x: Var,
         /// ω (finite, ≠ 0).
@@ -138,7 +160,8 @@ pub enum TermSpec {
     },
     /// φ_i = tanh(x_j / c) (a smooth Coulomb-friction-like term).
     Tanh {
-        /// Variable: state index j (1-based) or `"u"` (input layer only).
+        /// Variable: the 1-based state index j of x_j (default 1, i.e. x_1) or
+        /// `"u"` (input layer only).
         #[serde(default = "one")]
         x: Var,
         /// c > 0.

@@ -33,11 +33,12 @@
 
 use crate::error::FieldError;
 use crate::plan::{Plan, Timing};
-use crate::scenario::{parse_toml, PhiDSource, ScenarioError};
+use crate::scenario::{parse_toml, FileKind, PhiDSource, ScenarioError};
 use crate::sim::{
     simulate, Decimated, NullObserver, Recording, RunStatus, RunSummary, Setup, SimError,
 };
 use rayon::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -46,18 +47,22 @@ fn one() -> u32 {
 }
 
 /// A named set of overrides.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Variant {
     /// Name in tables and plots.
     pub name: String,
-    /// Overrides.
+    /// Overrides: dotted scenario paths (`"simulation.t_end"`) or study
+    /// parameters (`gamma_scale`, `noise_scale`, `quantum_scale`,
+    /// `disturbance_off`) with their values; in `[[controllers]]`, keys of
+    /// `[controller]` (default: none).
     #[serde(default)]
+    #[schemars(with = "serde_json::Map<String, serde_json::Value>")]
     pub set: toml::Table,
 }
 
 /// A sweep axis.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Axis {
     /// A study parameter or dotted scenario path.
@@ -67,7 +72,7 @@ pub struct Axis {
 }
 
 /// The grid of `dcarc sweep`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
     /// The metric the heat maps show (a column of results.csv; default `rms_e_final`).
@@ -82,7 +87,7 @@ fn default_metric() -> Metric {
 }
 
 /// Which of the paper's claims a study tests (docs/theory.md §7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum ClaimKind {
@@ -97,7 +102,7 @@ pub enum ClaimKind {
 }
 
 /// The claim a study evaluates.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ClaimSpec {
     /// Which claim.
@@ -115,7 +120,7 @@ pub struct ClaimSpec {
 }
 
 /// A study file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StudySpec {
     /// Name.
@@ -129,8 +134,9 @@ pub struct StudySpec {
     #[serde(default = "one")]
     pub seeds: u32,
     /// Overrides applied to every run, before those of the condition
-    /// (same keys as a condition's `set`).
+    /// (same keys as a condition's `set`; default: none).
     #[serde(default)]
+    #[schemars(with = "serde_json::Map<String, serde_json::Value>")]
     pub set: toml::Table,
     /// Controllers.
     pub controllers: Vec<Variant>,
@@ -193,7 +199,7 @@ macro_rules! job_result {
 
         /// A numeric metric column of results.csv (and of summary.csv's
         /// `metric` column, and of a sweep's heat maps).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
         #[serde(rename_all = "snake_case")]
         #[non_exhaustive]
         pub enum Metric {
@@ -323,7 +329,13 @@ impl Study {
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| ScenarioError::Io(format!("{}: {e}", path.display())))?;
-        let spec: StudySpec = parse_toml(&text)?;
+        let spec: StudySpec =
+            parse_toml(&text).map_err(|e| match crate::scenario::file_kind(&text) {
+                Some(FileKind::Scenario) => ScenarioError::WrongKind {
+                    found: FileKind::Scenario,
+                },
+                _ => e,
+            })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
         let base_text = std::fs::read_to_string(&base_path).map_err(|e| {
             ScenarioError::Io(format!(
@@ -476,7 +488,9 @@ impl Study {
         doc.insert("name".into(), toml::Value::String(name));
         let text =
             toml::to_string(&doc).map_err(|e| field("study", "(document)", e.to_string()))?;
-        Plan::from_toml_str(&text)
+        // Not `Plan::from_toml_str`: a snippet of this generated text would
+        // point at no line of the user's files.
+        Ok(parse_toml::<crate::Scenario>(&text)?.resolve()?)
     }
 
     /// The jobs of `dcarc compare`: controllers × conditions × seeds.

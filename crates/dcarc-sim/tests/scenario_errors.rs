@@ -53,12 +53,56 @@ macro_rules! ensure {
     };
 }
 
+/// The text the carets of a source snippet are under (the snippet of a
+/// field error, or the one in a parse error's message).
+fn underlined(snippet: &str) -> Option<String> {
+    let lines: Vec<&str> = snippet.lines().collect();
+    let i = lines.iter().position(|l| l.contains('^'))?;
+    let carets = lines[i];
+    let src: Vec<char> = lines.get(i.checked_sub(1)?)?.chars().collect();
+    let start = carets.find('^')?;
+    let n = carets.matches('^').count();
+    Some(src.get(start..start + n)?.iter().collect())
+}
+
+/// The snippet of a field error is shown after it; when the line is the
+/// field's own (the key is written in the file, not defaulted) and the value
+/// is a number, the carets are under that number as the file writes it.
+fn check_snippet(e: &ScenarioError, fe: &FieldError, snippet: &str) -> Check {
+    ensure!(
+        e.to_string().ends_with(snippet.trim_end()),
+        "`{e}` should show the snippet"
+    );
+    let last_key = fe.path.rsplit('.').next().unwrap_or_default();
+    let last_key = last_key.split('[').next().unwrap_or_default();
+    let source_line = snippet.lines().nth(2).unwrap_or_default();
+    if let (Some(v), true) = (number(&fe.value), source_line.contains(last_key)) {
+        let under = underlined(snippet).unwrap_or_default();
+        ensure!(
+            number(&under).is_some_and(|u| u == v || (u.is_nan() && v.is_nan())),
+            "the carets should be under {v}, are under `{under}`:\n{snippet}"
+        );
+    }
+    Ok(())
+}
+
+/// A number as written in TOML (`nan`, `-inf`, `1e-3`, `7`).
+fn number(s: &str) -> Option<f64> {
+    let s = s.trim().replace('_', "");
+    s.parse().ok()
+}
+
 /// The field error and its display (as `FieldError` and as the CLI's
-/// `ScenarioError`) name `path`, contain `value` and the rule word.
+/// `ScenarioError`) name `path`, contain `value` and the rule word. An
+/// error checked against the text shows the line of the field (see
+/// [`check_snippet`]).
 fn check_field(e: &ScenarioError, path: &str, value: &str, rule_word: &str) -> Check {
     let ScenarioError::Field(fe) = e else {
         return Err(format!("expected a field error at `{path}`, got {e:?}"));
     };
+    if let Some(snippet) = &fe.snippet {
+        check_snippet(e, fe, snippet)?;
+    }
     ensure!(fe.path == path, "path of {fe:?} should be `{path}`");
     ensure!(
         fe.value.contains(value),
@@ -151,6 +195,9 @@ enum Expect {
     /// Refused, and the displayed error contains every fragment (the field
     /// inside a tagged table, where the path stops at the table).
     Shows(&'static [&'static str]),
+    /// Refused, and the carets of the displayed snippet are under exactly
+    /// this text (an array element, a field of an inline table, a key).
+    Caret(&'static str),
     /// Accepted by validation.
     Accepted,
     /// Accepted, and `Setup::new` designs the controller.
@@ -215,6 +262,16 @@ fn shows(name: &str, edits: &[Edit<'static>], fragments: &'static [&'static str]
     }
 }
 
+/// Refused, the carets under `under`.
+fn caret(name: &str, edits: &[Edit<'static>], under: &'static str) -> Case {
+    Case {
+        name: name.into(),
+        base: BASE,
+        edits: edits.to_vec(),
+        expect: Expect::Caret(under),
+    }
+}
+
 /// Accepted by validation.
 fn ok(name: &str, base: &'static str, edits: &[Edit<'static>]) -> Case {
     Case {
@@ -243,7 +300,14 @@ impl Case {
             (Expect::Field { path, value, rule }, Ok(_)) => Err(format!(
                 "accepted, expected `{path}` = {value} to be refused ({rule}):\n{text}"
             )),
-            (Expect::Field { path, value, rule }, Err(e)) => check_field(&e, path, value, rule),
+            (Expect::Field { path, value, rule }, Err(e)) => {
+                // Refused from the text: the error shows its line.
+                ensure!(
+                    matches!(&e, ScenarioError::Field(fe) if fe.snippet.is_some()),
+                    "{e:?} has no snippet"
+                );
+                check_field(&e, path, value, rule)
+            }
             (Expect::Parse { path, .. }, Ok(_)) => Err(format!(
                 "accepted, expected a parse error at `{path}`:\n{text}"
             )),
@@ -257,6 +321,16 @@ impl Case {
                 for w in *fragments {
                     ensure!(shown.contains(w), "`{shown}` should contain `{w}`");
                 }
+                Ok(())
+            }
+            (Expect::Caret(_), Ok(_)) => Err(format!("accepted, expected an error:\n{text}")),
+            (Expect::Caret(under), Err(e)) => {
+                let shown = e.to_string();
+                let found = underlined(&shown);
+                ensure!(
+                    found.as_deref() == Some(*under),
+                    "carets under {found:?}, expected under `{under}`:\n{shown}"
+                );
                 Ok(())
             }
             (Expect::Accepted | Expect::Designs, Err(e)) => Err(format!("refused: {e}\n{text}")),
@@ -360,17 +434,26 @@ fn schema_errors() {
         schema("unknown key in simulation", BASE, &[set("simulation.dt", f(1e-3))], "simulation.dt", &["unknown field `dt`"]),
         schema("unknown key in sensor", BASE, &[set("sensor.bias", f(0.1))], "sensor.bias", &["unknown field `bias`"]),
         // Internally tagged enums: serde_path_to_error stops at the term; the
-        // message names the key.
-        schema("unknown key in a regressor term", BASE, &[set("plant.regressor[1].phase", f(0.1))], "plant.regressor[1]", &["unknown field `phase`"]),
-        schema("unknown key in a regressor term after a valid one", BASE, &[set("plant.regressor[2].x", i(1)), set("plant.regressor[2].w", f(1.0))], "plant.regressor[2]", &["unknown field `w`"]),
+        // path is refined to the one key of that name below it.
+        schema("unknown key in a regressor term", BASE, &[set("plant.regressor[1].phase", f(0.1))], "plant.regressor[1].phase", &["unknown field `phase` in `plant.regressor[1]`"]),
+        schema("unknown key in a regressor term after a valid one", BASE, &[set("plant.regressor[2].x", i(1)), set("plant.regressor[2].w", f(1.0))], "plant.regressor[2].w", &["unknown field `w` in `plant.regressor[2]`"]),
         // A unit variant (`kind = "constant"`) refuses unknown keys too.
-        schema("unknown key in a constant regressor term", BASE, &[set("plant.regressor[0].omega", f(3.0))], "plant.regressor[0]", &["unknown field `omega`"]),
-        schema("unknown key in reference", BASE, &[set("reference.colour", s("red"))], "reference", &["unknown field `colour`"]),
-        schema("unknown key in a reference term", BASE, &[set("reference.terms[1].omega", f(3.0))], "reference", &["unknown field `omega`"]),
-        schema("unknown key in disturbance", BASE, &[set("plant.disturbance.seed", i(3))], "plant.disturbance", &["unknown field `seed`"]),
+        schema("unknown key in a constant regressor term", BASE, &[set("plant.regressor[0].omega", f(3.0))], "plant.regressor[0].omega", &["unknown field `omega` in `plant.regressor[0]`; it has no fields but `kind`"]),
+        schema("unknown key in reference", BASE, &[set("reference.colour", s("red"))], "reference.colour", &["unknown field `colour` in [reference]"]),
+        schema("unknown key in a reference term", BASE, &[set("reference.terms[1].omega", f(3.0))], "reference.terms[1].omega", &["unknown field `omega` in `reference.terms[1]`"]),
+        schema("unknown key in disturbance", BASE, &[set("plant.disturbance.seed", i(3))], "plant.disturbance.seed", &["unknown field `seed` in [plant.disturbance]"]),
         // `kind = "zero"` refuses unknown keys (a typo'd disturbance is not
         // taken for no disturbance at all).
-        schema("unknown key in a zero disturbance", BASE, &[set("plant.disturbance", tbl(&[("kind", s("zero")), ("amplitude", f(0.2))]))], "plant.disturbance", &["unknown field `amplitude`"]),
+        schema("unknown key in a zero disturbance", BASE, &[set("plant.disturbance", tbl(&[("kind", s("zero")), ("amplitude", f(0.2))]))], "plant.disturbance.amplitude", &["unknown field `amplitude` in [plant.disturbance]"]),
+        // A typo of a known key: the known one is suggested.
+        schema("typo in controller", BASE, &[set("controller.epsilonn", f(0.1))], "controller.epsilonn", &["unknown field `epsilonn` in [controller]; did you mean `epsilon`?"]),
+        schema("typo in plant", BASE, &[set("plant.theta_mni", fs(&[0.0]))], "plant.theta_mni", &["unknown field `theta_mni` in [plant]; did you mean `theta_min`?"]),
+        schema("typo in simulation", BASE, &[set("simulation.t_edn", f(1.0))], "simulation.t_edn", &["in [simulation]; did you mean `t_end`?"]),
+        schema("typo in a regressor term", BASE, &[set("plant.regressor[1].omgea", f(2.0))], "plant.regressor[1].omgea", &["unknown field `omgea` in `plant.regressor[1]`; did you mean `omega`?"]),
+        schema("typo in the pid table", BASE, &[set("controller.pid.omgea", f(2.0))], "controller.pid.omgea", &["in [controller.pid]; did you mean `omega`?"]),
+        schema("typo at the top level", BASE, &[set("descripton", s("x"))], "descripton", &["unknown field `descripton` at the top level; did you mean `description`?"]),
+        // Far from every known key: the known keys are listed instead.
+        schema("unknown key far from any", BASE, &[set("controller.zzzzzz", f(0.1))], "controller.zzzzzz", &["in [controller]; expected one of `law`"]),
         // Unknown kinds and variants.
         schema("unknown regressor kind", BASE, &[set("plant.regressor[1].kind", s("sine"))], "plant.regressor[1].kind", &["unknown variant `sine`", "constant", "product"]),
         schema("missing regressor kind", BASE, &[del("plant.regressor[1].kind")], "plant.regressor[1]", &["kind"]),
@@ -404,6 +487,13 @@ fn schema_errors() {
         shows("wrong type inside a regressor term", &[set("plant.regressor[1].omega", s("x"))], &["plant.regressor[1]", "omega"]),
         shows("wrong type inside a reference term", &[set("reference.terms[1].amplitude", s("big"))], &["reference", "amplitude", "terms[1]"]),
         shows("wrong type inside the disturbance", &[set("plant.disturbance.amplitude", s("small"))], &["plant.disturbance", "amplitude"]),
+        // A study file is not a scenario: say which command reads it.
+        shows("a study file", &[del("plant"), del("reference"), del("controller"), del("simulation"), del("sensor"), set("base", s("first_order.toml"))], &["this is a study file", "use `dcarc compare` (or `dcarc sweep`)"]),
+        // The caret is under the offending element, not the array or table.
+        caret("caret under a wrong type in a term", &[set("plant.regressor[1].omega", s("x"))], "\"x\""),
+        caret("caret under a wrong array element", &[set("plant.theta[2]", s("a"))], "\"a\""),
+        caret("caret under an unknown key", &[set("controller.epsilonn", f(0.1))], "epsilonn"),
+        caret("caret under an unknown key in a term", &[set("plant.regressor[2].w", f(1.0))], "w"),
     ];
     // Missing required keys: (removed path, the parent named, the key).
     for (p, parent, key) in [
@@ -488,18 +578,34 @@ fn parse_error_display_has_path_and_message() {
 
 #[test]
 fn field_error_display_has_path_value_and_rule() {
-    let e =
-        Scenario::from_toml_str(&edited(BASE, &[set("controller.epsilon", f(-0.25))])).unwrap_err();
+    let text = edited(BASE, &[set("controller.epsilon", f(-0.25))]);
+    let e = Scenario::from_toml_str(&text).unwrap_err();
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("epsilon = "))
+        .unwrap()
+        + 1;
+    let pad = " ".repeat(line.to_string().len());
     assert_eq!(
         e.to_string(),
-        "invalid scenario: controller.epsilon = -0.25: must be finite and > 0"
+        format!(
+            "invalid scenario: controller.epsilon = -0.25: must be finite and > 0\n\
+             at line {line}, column 11\n{pad} |\n{line} | epsilon = -0.25\n{pad} |           ^^^^^"
+        )
     );
     let ScenarioError::Field(fe) = &e else {
         panic!("{e:?}")
     };
+    // Without the text (validation of a parsed scenario) there is no snippet.
+    let parsed: Scenario = toml::from_str(&text).unwrap();
+    let plain = parsed.validate().unwrap_err();
     assert_eq!(
-        fe,
-        &FieldError::new("controller.epsilon", -0.25, "must be finite and > 0")
+        plain,
+        FieldError::new("controller.epsilon", -0.25, "must be finite and > 0")
+    );
+    assert_eq!(
+        (&fe.path, &fe.value, &fe.rule),
+        (&plain.path, &plain.value, &plain.rule)
     );
     assert_eq!(
         fe.to_string(),

@@ -42,11 +42,12 @@ pub use crate::plan::{LawKind, Mode, PartialsSpec, PhiDSource};
 use crate::reference::ReferenceSpec;
 use crate::regressor::TermSpec;
 pub use crate::rules;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// A complete scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Name used in reports.
@@ -68,7 +69,7 @@ pub struct Scenario {
 }
 
 /// The plant of eqs. (1)/(22).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSpec {
     /// Order n ≥ 1 (n = 1: eq. (1)).
@@ -106,7 +107,7 @@ pub struct PlantSpec {
 /// delta_u = 0.05     # optional; default: the disturbance's own bound
 /// u0 = 0.0           # optional; default: α(0), i.e. z_u(0) = 0
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
     /// φ_u(x, u) terms, one per parameter (p entries, the same order as
@@ -128,7 +129,7 @@ fn zero_disturbance() -> DisturbanceSpec {
 }
 
 /// PID gains: either `omega` (the pole-placement rule of `dcarc::pid`) or explicit gains.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(deny_unknown_fields)]
 pub struct PidSpec {
     /// Closed-loop pole location −ω of the tuning rule, rad/s.
@@ -152,7 +153,7 @@ pub struct PidSpec {
 }
 
 /// `u_s2` form.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum RobustFormSpec {
     /// Eq. (15).
@@ -163,7 +164,7 @@ pub enum RobustFormSpec {
 }
 
 /// How `h` is obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum HBoundSpec {
     /// `h = Σ |φ_i| θ_M,i + δ`.
@@ -176,7 +177,7 @@ pub enum HBoundSpec {
 }
 
 /// How δ_φ of (10) is obtained (first-order DCARC).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum DeltaPhiSpec {
     /// Option 2: computed on-line from φ(x), φ_d and the box (evaluates φ(x)).
@@ -189,7 +190,7 @@ pub enum DeltaPhiSpec {
 }
 
 /// The compensator `ẋ_c = A_c x_c + B_c e_1`, `y_c = C_c x_c` of (24).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum CompensatorSpec {
     /// No compensator (n_c = 0).
@@ -242,7 +243,7 @@ impl CompensatorSpec {
 }
 
 /// The controller of a scenario.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     /// Which law.
@@ -357,7 +358,7 @@ impl ControllerSpec {
 }
 
 /// Continuous-mode integrator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorKind {
     /// Fixed-step RK4 with step `step`.
@@ -368,7 +369,7 @@ pub enum IntegratorKind {
 }
 
 /// How to simulate.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
     /// Mode.
@@ -410,7 +411,7 @@ pub struct SimulationSpec {
 }
 
 /// Sensor models applied to the measured state in sampled mode.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SensorSpec {
     /// Standard deviation of additive Gaussian noise per state entry (default 0).
@@ -444,6 +445,49 @@ pub enum ScenarioError {
     Field(FieldError),
     /// The file could not be read.
     Io(String),
+    /// The file is of the other kind: a study file where a scenario is
+    /// expected, or a scenario file where a study is expected.
+    WrongKind {
+        /// What the file is.
+        found: FileKind,
+    },
+}
+
+/// The two kinds of TOML file the tools read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum FileKind {
+    /// A scenario ([`Scenario`]): `[plant]`, `[reference]`, `[controller]`, `[simulation]`.
+    Scenario,
+    /// A study ([`StudySpec`](crate::study::StudySpec)): `base`, `[[controllers]]`, ….
+    Study,
+}
+
+/// The top-level keys only a scenario has, and those only a study has.
+const SCENARIO_KEYS: &[&str] = &["plant", "reference", "controller", "simulation", "sensor"];
+const STUDY_KEYS: &[&str] = &[
+    "base",
+    "controllers",
+    "conditions",
+    "seeds",
+    "sweep",
+    "claim",
+    "set",
+];
+
+/// What kind of file a TOML document is, by its top-level keys: a study has
+/// `base`, `[[controllers]]`, `[[conditions]]`, `seeds`, `set`, `[sweep]` or
+/// `[claim]` and none of a scenario's tables (`[plant]`, `[reference]`,
+/// `[controller]`, `[simulation]`, `[sensor]`), a scenario the reverse;
+/// `None` for a document that is not TOML, has both or has neither.
+pub fn file_kind(text: &str) -> Option<FileKind> {
+    let doc = text.parse::<toml::Table>().ok()?;
+    let has = |keys: &[&str]| keys.iter().any(|k| doc.contains_key(*k));
+    match (has(SCENARIO_KEYS), has(STUDY_KEYS)) {
+        (true, false) => Some(FileKind::Scenario),
+        (false, true) => Some(FileKind::Study),
+        _ => None,
+    }
 }
 
 impl fmt::Display for ScenarioError {
@@ -455,8 +499,26 @@ impl fmt::Display for ScenarioError {
             ScenarioError::Parse { path, message } => {
                 write!(f, "invalid scenario at `{path}`: {message}")
             }
-            ScenarioError::Field(e) => write!(f, "invalid scenario: {e}"),
+            ScenarioError::Field(e) => {
+                write!(f, "invalid scenario: {e}")?;
+                match &e.snippet {
+                    Some(s) => write!(f, "\nat {}", s.trim_end()),
+                    None => Ok(()),
+                }
+            }
             ScenarioError::Io(e) => write!(f, "cannot read scenario: {e}"),
+            ScenarioError::WrongKind {
+                found: FileKind::Study,
+            } => f.write_str(
+                "this is a study file (it has `base` and `[[controllers]]`), not a scenario: \
+                 use `dcarc compare` (or `dcarc sweep`)",
+            ),
+            ScenarioError::WrongKind {
+                found: FileKind::Scenario,
+            } => f.write_str(
+                "this is a scenario file (it has `[plant]`, `[controller]` and `[simulation]`), \
+                 not a study: use `dcarc run` (or `dcarc design`)",
+            ),
         }
     }
 }
@@ -469,22 +531,61 @@ impl From<FieldError> for ScenarioError {
     }
 }
 
-/// Strict TOML parsing that reports the key path of a schema error.
+impl ScenarioError {
+    /// The error checked against the document's `text`: a field error gets
+    /// the snippet of its field ([`FieldError::snippet`]).
+    pub fn located(self, text: &str) -> Self {
+        match self {
+            ScenarioError::Field(mut e) if e.snippet.is_none() => {
+                e.snippet = source::snippet_at(text, &e.path, false);
+                ScenarioError::Field(e)
+            }
+            other => other,
+        }
+    }
+}
+
+/// Strict TOML parsing that reports the key path of a schema error, with
+/// the source line of the offending key or value (a caret under it) and,
+/// for an unknown key close to a known one, the known one.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ScenarioError> {
     let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse {
         path: String::new(),
         message: e.to_string().trim().to_string(),
     })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let message = e.inner().to_string().trim().to_string();
-        let path = refine_path(text, &e.path().to_string(), &message);
+        let raw = e.inner().message().trim().to_string();
+        let path = refine_path(text, &e.path().to_string(), &raw);
+        let unknown = raw.starts_with("unknown field `");
+        let message = source::explain_unknown_field(&raw, &path);
+        let exact =
+            source::find(text, &path).is_some_and(|f| f.depth == source::steps(&path).len());
+        let span = match (exact, e.inner().span()) {
+            (true, _) | (false, None) => source::span_of(text, &path, unknown),
+            (false, Some(s)) => Some(s),
+        };
+        let message = match span {
+            Some(s) => format!("TOML parse error at {}{message}", source::snippet(text, s)),
+            None => message,
+        };
         ScenarioError::Parse { path, message }
+    })
+}
+
+/// [`parse_toml`] of a scenario, which says so when the document is a study file.
+fn parse_scenario(text: &str) -> Result<Scenario, ScenarioError> {
+    parse_toml(text).map_err(|e| match file_kind(text) {
+        Some(FileKind::Study) => ScenarioError::WrongKind {
+            found: FileKind::Study,
+        },
+        _ => e,
     })
 }
 
 /// Inside an internally tagged item (a regressor term, a reference, a
 /// disturbance) serde reports the path of the item, not of the field: find
-/// the one key of that item whose value is the one the message quotes.
+/// the one key of that item whose value is the one the message quotes, or,
+/// for an unknown key, the one key below the item with that name.
 fn refine_path(text: &str, path: &str, message: &str) -> String {
     let Ok(doc) = text.parse::<toml::Table>() else {
         return path.to_string();
@@ -531,6 +632,41 @@ fn refine_path(text: &str, path: &str, message: &str) -> String {
             other => out.push((at, other.clone())),
         }
     }
+    // An unknown key: the one key below the item with that name.
+    if let Some(name) = message
+        .strip_prefix("unknown field `")
+        .and_then(|r| r.split_once('`'))
+        .map(|(n, _)| n)
+    {
+        fn keys(v: &toml::Value, at: String, name: &str, out: &mut Vec<String>) {
+            match v {
+                toml::Value::Table(t) => {
+                    for (k, x) in t {
+                        if k == name {
+                            out.push(format!("{at}.{k}"));
+                        }
+                        keys(x, format!("{at}.{k}"), name, out);
+                    }
+                }
+                toml::Value::Array(a) => {
+                    for (i, x) in a.iter().enumerate() {
+                        keys(x, format!("{at}[{i}]"), name, out);
+                    }
+                }
+                _ => {}
+            }
+        }
+        if path.rsplit('.').next() == Some(name) {
+            return path.to_string();
+        }
+        let mut found = Vec::new();
+        keys(&v, String::new(), name, &mut found);
+        return match found.as_slice() {
+            [k] if path == "." || path.is_empty() => k.trim_start_matches('.').to_string(),
+            [k] => format!("{path}{k}"),
+            _ => path.to_string(),
+        };
+    }
     let mut all = Vec::new();
     leaves(&v, String::new(), &mut all);
     let hits: Vec<&String> = all
@@ -547,15 +683,19 @@ fn refine_path(text: &str, path: &str, message: &str) -> String {
 mod controller;
 mod plant;
 mod simulation;
+mod source;
 
 /// Largest plant order supported by scenario files.
 pub const MAX_ORDER: usize = 6;
 
 impl Scenario {
     /// Parses and validates a scenario document (the schema, then every rule).
+    /// A field error carries the snippet of its line ([`ScenarioError::located`]);
+    /// a study file is refused as such ([`ScenarioError::WrongKind`]).
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
-        let s: Scenario = parse_toml(text)?;
-        s.validate()?;
+        let s = parse_scenario(text)?;
+        s.validate()
+            .map_err(|e| ScenarioError::from(e).located(text))?;
         Ok(s)
     }
 
@@ -674,10 +814,12 @@ pub(crate) fn design_field_error(table: &str, e: dcarc::DesignError) -> FieldErr
 }
 
 impl Plan {
-    /// Parses and resolves a scenario document.
+    /// Parses and resolves a scenario document (errors as
+    /// [`Scenario::from_toml_str`]'s).
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
-        let s: Scenario = parse_toml(text)?;
-        Ok(s.resolve()?)
+        let s = parse_scenario(text)?;
+        s.resolve()
+            .map_err(|e| ScenarioError::from(e).located(text))
     }
 
     /// Reads, parses and resolves a scenario file.
