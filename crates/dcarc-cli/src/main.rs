@@ -5,9 +5,14 @@ use dcarc_cli::{compare, run, schema};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Where a newcomer finds the file formats (the `after_help` of the commands that read files).
+const FILES_HELP: &str = "Scenario files: examples/*.toml; study files: examples/studies/*.toml.\n\
+Every table and key, with units, defaults and rules: docs/scenarios.md.\n\
+JSON Schema for editors and validators: `dcarc schema` (`dcarc schema study`).";
+
 /// Adaptive robust control (ARC) and desired compensation ARC (DCARC): design, simulate, compare.
 #[derive(Debug, Parser)]
-#[command(name = "dcarc", version, about)]
+#[command(name = "dcarc", version, about, after_help = FILES_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -16,6 +21,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Simulate a scenario; write trajectory.csv, summary.json, plot.png and plot.svg.
+    #[command(after_help = FILES_HELP)]
     Run {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -30,6 +36,7 @@ enum Command {
         quiet: bool,
     },
     /// Run a comparative study: controllers × conditions × seeds; tables, plots, report, claim verdict.
+    #[command(after_help = FILES_HELP)]
     Compare {
         /// Study file (TOML).
         study: PathBuf,
@@ -47,6 +54,7 @@ enum Command {
         quiet: bool,
     },
     /// Run the study's [sweep] grid in parallel; heat maps per controller.
+    #[command(after_help = FILES_HELP)]
     Sweep {
         /// Study file (TOML) with a [sweep] table.
         study: PathBuf,
@@ -78,6 +86,7 @@ enum Command {
         force: bool,
     },
     /// Check a scenario's design conditions and print the guaranteed bounds.
+    #[command(after_help = FILES_HELP)]
     Design {
         /// Scenario file (TOML).
         scenario: PathBuf,

@@ -119,7 +119,8 @@ pub struct ClaimSpec {
     pub tolerance: Option<f64>,
 }
 
-/// A study file.
+/// A dcarc study file: a base scenario, controllers × conditions × seeds,
+/// an optional sweep grid and claim (every key: docs/scenarios.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StudySpec {
@@ -130,7 +131,7 @@ pub struct StudySpec {
     pub description: String,
     /// Base scenario, relative to the study file.
     pub base: String,
-    /// Monte Carlo repetitions (≥ 1).
+    /// Monte Carlo repetitions, 1 ≤ seeds ≤ 10000 (default 1).
     #[serde(default = "one")]
     pub seeds: u32,
     /// Overrides applied to every run, before those of the condition

@@ -187,3 +187,83 @@ fn the_schema_rejects_what_the_parser_rejects() {
         .iter()
         .any(|e| e.contains("speed")));
 }
+
+/// Every property name (`properties` keys) and every `const` string (kinds,
+/// laws, enum values) of a schema, recursively.
+fn names(v: &Value, props: &mut Vec<String>, consts: &mut Vec<String>) {
+    match v {
+        Value::Object(o) => {
+            if let Some(Value::Object(p)) = o.get("properties") {
+                props.extend(p.keys().cloned());
+            }
+            if let Some(Value::String(c)) = o.get("const") {
+                consts.push(c.clone());
+            }
+            o.iter()
+                .filter(|(k, _)| *k != "default")
+                .for_each(|(_, x)| names(x, props, consts));
+        }
+        Value::Array(a) => a.iter().for_each(|x| names(x, props, consts)),
+        _ => {}
+    }
+}
+
+/// The backticked names in the first cell of every row of the tables of
+/// `doc` whose header's first cell is `key`.
+fn documented_keys(doc: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut in_key_table = false;
+    for line in doc.lines() {
+        let Some(row) = line.strip_prefix('|') else {
+            in_key_table = false;
+            continue;
+        };
+        let first = row.split('|').next().unwrap_or_default().trim();
+        if first == "key" {
+            in_key_table = true;
+        } else if in_key_table && !first.starts_with("---") {
+            out.extend(first.split('`').skip(1).step_by(2).map(str::to_string));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_reference_documents_every_key_and_only_keys_that_exist() {
+    let doc = read(&repo("docs/scenarios.md"));
+    let (mut props, mut consts) = (Vec::new(), Vec::new());
+    for schema in [scenario_schema(), study_schema()] {
+        names(&schema, &mut props, &mut consts);
+    }
+    assert!(
+        props.len() > 80 && consts.len() > 40,
+        "{props:?} {consts:?}"
+    );
+    let missing: Vec<&String> = props
+        .iter()
+        .chain(&consts)
+        // A name in backticks, or a value as TOML quotes it (`x = "u"`).
+        .filter(|n| !doc.contains(&format!("`{n}`")) && !doc.contains(&format!("\"{n}\"")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "docs/scenarios.md does not name {missing:?}"
+    );
+    let keys = documented_keys(&doc);
+    assert!(keys.len() > 80, "{keys:?}");
+    let unknown: Vec<&String> = keys.iter().filter(|k| !props.contains(k)).collect();
+    assert!(
+        unknown.is_empty(),
+        "docs/scenarios.md documents keys the schema does not have: {unknown:?}"
+    );
+    // The minimal example of the page is a valid scenario.
+    let example = doc
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|s| s.split("```").next())
+        .unwrap();
+    assert!(example.contains("name = \"minimal\""), "{example}");
+    let s = dcarc_sim::Scenario::from_toml_str(example).unwrap_or_else(|e| panic!("{e}"));
+    dcarc_sim::Setup::new(&s).unwrap_or_else(|e| panic!("{e}"));
+    assert!(errors(&scenario_schema(), &toml_to_json(example)).is_empty());
+}

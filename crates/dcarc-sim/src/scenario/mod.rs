@@ -46,7 +46,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// A complete scenario.
+/// A dcarc scenario file: a plant, a reference, a controller and how to
+/// simulate them (every key: docs/scenarios.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
@@ -72,9 +73,10 @@ pub struct Scenario {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSpec {
-    /// Order n ≥ 1 (n = 1: eq. (1)).
+    /// Order n, 1 ≤ n ≤ 6 (n = 1: eq. (1); the state is x_1 … x_n, y = x_1).
     pub order: usize,
-    /// Regressor terms φ_i(x) from the catalogue.
+    /// Regressor terms φ_i(x) from the catalogue, one per parameter (p ≥ 1);
+    /// a term's `x = j` is a 1-based state index.
     pub regressor: Vec<TermSpec>,
     /// True parameters θ (unknown to the controller).
     pub theta: Vec<f64>,
@@ -82,7 +84,7 @@ pub struct PlantSpec {
     pub theta_min: Vec<f64>,
     /// Upper bounds θ_max of A1.
     pub theta_max: Vec<f64>,
-    /// Initial state x(0).
+    /// Initial state x(0) = [x_1, …, x_n]: n entries, in state units.
     pub x0: Vec<f64>,
     /// Uncertain nonlinearity Δ(x,t) (default zero).
     #[serde(default = "zero_disturbance")]
@@ -248,10 +250,10 @@ impl CompensatorSpec {
 pub struct ControllerSpec {
     /// Which law.
     pub law: LawKind,
-    /// Convergence rate k > 0 (all laws but `pid`).
+    /// Convergence rate k > 0, 1/s (all laws but `pid`; required).
     #[serde(default)]
     pub k: Option<f64>,
-    /// ε > 0 (all laws but `pid`).
+    /// ε > 0: the final accuracy is √(ε/k) (all laws but `pid`; required).
     #[serde(default)]
     pub epsilon: Option<f64>,
     /// PID gains (`law = "pid"` only).
@@ -260,10 +262,10 @@ pub struct ControllerSpec {
     /// Linear gain k_s1 (default: the smallest the conditions allow).
     #[serde(default)]
     pub k_s1: Option<f64>,
-    /// Form of u_s2.
+    /// Form of u_s2 (default `"tanh"`).
     #[serde(default)]
     pub robust: RobustFormSpec,
-    /// How h is computed.
+    /// How h is computed (default `"elementwise"`).
     #[serde(default)]
     pub h_bound: HBoundSpec,
     /// h when `h_bound = "given"`.
@@ -275,7 +277,7 @@ pub struct ControllerSpec {
     /// θ̂(0); default: the midpoint of the box.
     #[serde(default)]
     pub theta_hat0: Option<Vec<f64>>,
-    /// δ_φ option (first-order DCARC).
+    /// How δ_φ of (10)/(23) is obtained (default `"computed"`).
     #[serde(default)]
     pub delta_phi: DeltaPhiSpec,
     /// δ_φ when `delta_phi = "constant"`: n entries, `|φ̃ᵀθ| ≤ δ_φᵀ|e|` (eq. (10)/(23)).
@@ -298,10 +300,10 @@ pub struct ControllerSpec {
     /// Normal form: `k_Q` of (34) (default λ_min(Q_ξ)/2).
     #[serde(default)]
     pub k_q: Option<f64>,
-    /// φ_d on-line or from an off-line table.
+    /// φ_d on-line or from an off-line table (default `"online"`; `"table"`: sampled mode only).
     #[serde(default)]
     pub phi_d: PhiDSource,
-    /// Actuator limits `[u_min, u_max]`.
+    /// Actuator limits `[u_min, u_max]`, input units (default: none).
     #[serde(default)]
     pub u_limits: Option<Vec<f64>>,
     /// Backstepping: ε_u > 0 of (51) (required).
@@ -372,11 +374,11 @@ pub enum IntegratorKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
-    /// Mode.
+    /// `"continuous"` (the theorems' setting) or `"sampled"` (required).
     pub mode: Mode,
     /// Final time > 0, s.
     pub t_end: f64,
-    /// Continuous mode: integrator.
+    /// Continuous mode: integrator (default `"dopri5"`).
     #[serde(default)]
     pub integrator: IntegratorKind,
     /// Continuous RK4: step, s (default 1e-4).
@@ -388,7 +390,7 @@ pub struct SimulationSpec {
     /// Continuous Dormand–Prince: absolute tolerance (default 1e-10).
     #[serde(default)]
     pub atol: Option<f64>,
-    /// Sampled mode: sample period T_s, s.
+    /// Sampled mode: sample period T_s, s (required in sampled mode).
     #[serde(default)]
     pub sample_period: Option<f64>,
     /// Sampled mode: RK4 sub-steps of the plant per sample (default 10).
@@ -420,7 +422,7 @@ pub struct SensorSpec {
     /// Quantisation step per state entry (0 = none).
     #[serde(default)]
     pub quantum: Option<Vec<f64>>,
-    /// Seed of the noise generator.
+    /// Seed of the noise generator (default 0).
     #[serde(default)]
     pub seed: u64,
     /// The controller measures only x_1; x_2 … x_n are backward differences
