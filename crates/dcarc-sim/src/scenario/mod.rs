@@ -512,14 +512,14 @@ impl fmt::Display for ScenarioError {
             ScenarioError::WrongKind {
                 found: FileKind::Study,
             } => f.write_str(
-                "this is a study file (it has `base` and `[[controllers]]`), not a scenario: \
-                 use `dcarc compare` (or `dcarc sweep`)",
+                "this is a study file, not a scenario (its top level has study keys such as \
+                 `base` or `[[controllers]]` and no `[plant]`): use `dcarc compare` (or `dcarc sweep`)",
             ),
             ScenarioError::WrongKind {
                 found: FileKind::Scenario,
             } => f.write_str(
-                "this is a scenario file (it has `[plant]`, `[controller]` and `[simulation]`), \
-                 not a study: use `dcarc run` (or `dcarc design`)",
+                "this is a scenario file, not a study (its top level has scenario tables such as \
+                 `[plant]` and no `base`): use `dcarc run` (or `dcarc design`)",
             ),
         }
     }
