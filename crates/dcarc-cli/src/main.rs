@@ -2,9 +2,14 @@
 
 use clap::{Parser, Subcommand};
 use dcarc_cli::exit::Exit;
-use dcarc_cli::{compare, run};
+use dcarc_cli::{compare, run, schema};
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Where a newcomer finds the file formats (the `after_help` of the commands that read files).
+const FILES_HELP: &str = "Scenario files: examples/*.toml; study files: examples/studies/*.toml.\n\
+Every table and key, with units, defaults and rules: docs/scenarios.md.\n\
+JSON Schema for editors and validators: `dcarc schema` (`dcarc schema study`).";
 
 /// Adaptive robust control (ARC) and desired compensation ARC (DCARC): design, simulate, compare.
 ///
@@ -13,7 +18,7 @@ use std::process::ExitCode;
 /// input (a scenario or study refused); 4 failed run (stopped early, or output
 /// not written).
 #[derive(Debug, Parser)]
-#[command(name = "dcarc", version, about)]
+#[command(name = "dcarc", version, about, after_help = FILES_HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -22,6 +27,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Simulate a scenario; write trajectory.csv, summary.json, plot.png and plot.svg.
+    #[command(after_help = FILES_HELP)]
     Run {
         /// Scenario file (TOML).
         scenario: PathBuf,
@@ -40,6 +46,7 @@ enum Command {
         strict: bool,
     },
     /// Run a comparative study: controllers × conditions × seeds; tables, plots, report, claim verdict.
+    #[command(after_help = FILES_HELP)]
     Compare {
         /// Study file (TOML).
         study: PathBuf,
@@ -61,6 +68,7 @@ enum Command {
         strict: bool,
     },
     /// Run the study's [sweep] grid in parallel; heat maps per controller.
+    #[command(after_help = FILES_HELP)]
     Sweep {
         /// Study file (TOML) with a [sweep] table.
         study: PathBuf,
@@ -92,12 +100,19 @@ enum Command {
         force: bool,
     },
     /// Check a scenario's design conditions and print the guaranteed bounds.
+    #[command(after_help = FILES_HELP)]
     Design {
         /// Scenario file (TOML).
         scenario: PathBuf,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+    },
+    /// Print the JSON Schema of scenario files (or of study files), for editors and validators.
+    Schema {
+        /// Which kind of file.
+        #[arg(value_enum, default_value = "scenario")]
+        kind: schema::SchemaKind,
     },
 }
 
@@ -149,6 +164,7 @@ fn main() -> ExitCode {
         Command::Merge { dirs, out, force } => {
             compare::merge(&dirs, &out, force).map(|()| Exit::Success)
         }
+        Command::Schema { kind } => schema::print_schema(kind).map(|()| Exit::Success),
     };
     match result {
         Ok(exit) => exit.into(),

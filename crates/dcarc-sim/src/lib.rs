@@ -34,6 +34,7 @@ pub mod reference;
 pub mod regressor;
 pub mod rules;
 pub mod scenario;
+pub mod schema;
 pub mod sim;
 pub mod study;
 
