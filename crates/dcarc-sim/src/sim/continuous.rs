@@ -111,6 +111,9 @@ impl OdeSystem for Run<'_> {
         let w = self.drive();
         self.plant.state_derivative(t, &z[..n], w, &mut dz[..n]);
         self.ctrl.cstate_dot(&mut dz[n..]);
+        self.last_rhs.0 = t;
+        self.last_rhs.1.clear();
+        self.last_rhs.1.extend_from_slice(z);
     }
 
     /// Clamps θ̂ into its box after an accepted step (an RK stage can
@@ -131,7 +134,13 @@ impl OdeSystem for Run<'_> {
         let mut xs = std::mem::take(&mut self.xs_buf);
         xs.clear();
         xs.extend_from_slice(&z[..n]);
-        let v = self.evaluate_at(t, &xs);
+        // Dormand–Prince's last stage is the law at the accepted point
+        // (unless the projection moved it): reuse its terms.
+        let v = if self.last_rhs.0 == t && self.last_rhs.1 == z {
+            self.observe_state(t, &xs)
+        } else {
+            self.evaluate_at(t, &xs)
+        };
         let e1_dot = self.e1_dot(t, &xs);
         self.measure(t, &xs, v, Some(e1_dot));
         self.xs_buf = xs;

@@ -335,6 +335,10 @@ pub(crate) struct Run<'a> {
     continuous: bool,
     /// Scratch for the plant state at an accepted step (continuous mode).
     xs_buf: Vec<f64>,
+    /// The point of the last right-hand-side evaluation `(t, z)` (continuous
+    /// mode): when an accepted step ends there (Dormand–Prince's FSAL stage,
+    /// no projection), the terms already are the law at that point.
+    last_rhs: (f64, Vec<f64>),
     rows: u64,
 }
 
@@ -395,6 +399,7 @@ impl<'a> Run<'a> {
             progress,
             continuous: matches!(setup.plan.timing, Timing::Continuous(_)),
             xs_buf: Vec::new(),
+            last_rhs: (f64::NAN, Vec::new()),
             rows: 0,
         };
         if run.guarantee {
