@@ -89,7 +89,8 @@ pub struct Metrics {
     /// `Σ_k |u_k − u_{k−1}| / (t_K − t_0)`, in units of u per second (in
     /// sampled mode: the mean `|u_k − u_{k−1}|` divided by T_s).
     pub chattering: f64,
-    /// Largest `V(t) − envelope(t)` along the run (≤ 0: the Theorem 1–4 part A bound held).
+    /// Largest `V(t) − envelope(t)` along the run (≤ 0: the Theorem 1–4 part A bound held);
+    /// NaN if V could not be evaluated at some point (or the law has no theorem).
     /// For n = 1 without compensator it is expressed in `z²` units, i.e.
     /// `max z(t)² − [e^{−2kt} z(0)² + (ε/k)(1 − e^{−2kt})]`.
     pub envelope_max_excess: f64,
@@ -200,7 +201,12 @@ impl MetricsAccumulator {
             self.total_variation_u += (u - prev).abs();
         }
         self.last_u = Some(u);
-        if p.excess > self.max_excess || self.n == 1 {
+        // A NaN excess (V not evaluable) dominates and stays: it must not
+        // read as "held".
+        if p.excess > self.max_excess
+            || self.n == 1
+            || (p.excess.is_nan() && !self.max_excess.is_nan())
+        {
             self.max_excess = p.excess;
             self.t_max_excess = t;
         }
@@ -323,6 +329,17 @@ mod tests {
             });
         }
         assert!((m.finish().rms_e - (1.0f64 / 3.0).sqrt()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn a_nan_excess_dominates_wherever_it_comes() {
+        let mut m = MetricsAccumulator::new(0.0, 10.0);
+        m.push(point(0.0, 0.0, 0.0, -1.0));
+        m.push(point(1.0, 0.0, 0.0, f64::NAN));
+        m.push(point(2.0, 0.0, 0.0, 0.5));
+        let r = m.finish();
+        assert!(r.envelope_max_excess.is_nan());
+        assert_eq!(r.envelope_max_excess_t, 1.0);
     }
 
     #[test]

@@ -177,7 +177,7 @@ impl Guarantee {
         for c in setup.conditions() {
             if !c.holds {
                 why.push(format!(
-                    "design condition {} fails: {} < {}",
+                    "design condition {} does not hold (lhs = {}, rhs = {})",
                     c.name, c.lhs, c.rhs
                 ));
             }
@@ -220,6 +220,14 @@ impl Guarantee {
                 c.rule,
                 c.worst_ratio,
                 time(c.at_t)
+            ));
+        }
+        if metrics.points == 0 {
+            why.push("the run has no evaluation point".into());
+        } else if metrics.envelope_max_excess.is_nan() {
+            why.push(format!(
+                "the Lyapunov function could not be evaluated (NaN) at t = {} s",
+                time(metrics.envelope_max_excess_t)
             ));
         }
         if let Ending::Stopped(t) = ending {

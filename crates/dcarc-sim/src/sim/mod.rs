@@ -328,6 +328,8 @@ pub(crate) struct Run<'a> {
     e_buf: Vec<f64>,
     /// θ̂ as the law used it at the point being logged.
     theta_log: Vec<f64>,
+    /// x_c as the law used it there (sampled: before the step's update).
+    x_c_log: Vec<f64>,
     region_left_at: Option<f64>,
     checks: vouch::Checks,
     progress: Option<&'a Progress>,
@@ -394,6 +396,7 @@ impl<'a> Run<'a> {
             excess_scale: if setup.is_first_order() { 2.0 } else { 1.0 },
             e_buf: vec![0.0; n],
             theta_log: vec![0.0; p],
+            x_c_log: Vec::new(),
             region_left_at: None,
             checks: vouch::Checks::new(setup),
             progress,
@@ -433,6 +436,8 @@ impl<'a> Run<'a> {
             }
         }
         self.theta_log.copy_from_slice(self.ctrl.theta_hat());
+        self.x_c_log.clear();
+        self.x_c_log.extend_from_slice(self.ctrl.x_c());
         if self.guarantee {
             self.ctrl
                 .lyapunov(self.setup, t, &self.e_buf, xs, &self.y_d)
@@ -472,7 +477,7 @@ impl<'a> Run<'a> {
                 e: &self.e_buf,
                 y_d: &self.y_d,
                 theta_hat: th,
-                x_c: self.ctrl.x_c(),
+                x_c: &self.x_c_log,
                 terms: tm,
             },
         );

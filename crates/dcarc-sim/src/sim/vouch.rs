@@ -162,15 +162,13 @@ impl Checks {
         let p = plan.num_params();
         if setup.has_guarantee() {
             let pl = &plan.plant;
-            let own = pl.disturbance.bound();
-            let name = if pl.delta == own {
-                "plant.delta (default: the disturbance's own bound)"
-            } else {
-                "plant.delta"
-            };
             items.push(Item {
                 kind: Kind::Delta(pl.delta),
-                check: check(name, vec![pl.delta], "|Delta(x,t)| <= delta (A1)"),
+                check: check(
+                    "plant.delta",
+                    vec![pl.delta],
+                    "|Delta(x,t)| <= delta (A1; default delta: the disturbance's own bound)",
+                ),
             });
             if let Some(inp) = &pl.input {
                 items.push(Item {
@@ -205,7 +203,9 @@ impl Checks {
                     },
                     _ => None,
                 };
-                if let Some(d) = constant {
+                // Only the DCARC family has the mismatch term (10)/(23); ARC's
+                // φ(x) has none, so a δ_φ given to it bounds nothing.
+                if let Some(d) = constant.filter(|_| law.source == RegressorSource::Desired) {
                     items.push(Item {
                         kind: Kind::DeltaPhi(d.clone()),
                         check: check(
