@@ -74,13 +74,18 @@ pub fn warnings(setup: &Setup) -> Vec<Warning> {
         if let Some(law) = plan.controller.law() {
             let k_s1 = setup.report.k_s1;
             let k = if k_s1.is_finite() { k_s1 } else { law.gains.k };
+            // With input dynamics the input layer's k_su acts on z_u at the same rate.
+            let (k, name) = match &setup.backstepping {
+                Some(b) if b.report.k_su > k => (b.report.k_su, "k_su"),
+                _ => (k, "k_s1"),
+            };
             let kt = k * s.ts;
             if kt > MAX_GAIN_PERIOD {
                 w.push(warn(
                     "simulation.sample_period",
                     format!(
-                        "k_s1 * T_s = {k:.4} * {} = {kt:.3} is not small: the sampled loop \
-                         e_(k+1) ~ (1 - k_s1 T_s) e_k is far from the continuous-time design \
+                        "{name} * T_s = {k:.4} * {} = {kt:.3} is not small: the sampled loop \
+                         e_(k+1) ~ (1 - {name} T_s) e_k is far from the continuous-time design \
                          (unstable beyond 2); lower sample_period below {:.3e} or the gains",
                         s.ts,
                         MAX_GAIN_PERIOD / k
