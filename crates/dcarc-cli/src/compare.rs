@@ -266,7 +266,10 @@ pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChar
                     Metric::RmsEFinal => with_unit("RMS |e₁|, final window", uy),
                     Metric::MaxEFinal => with_unit("max |e₁|, final window", uy),
                     Metric::MaxU => with_unit("max |u|", uu),
-                    Metric::Chattering => with_unit("mean |Δu| per sample", uu),
+                    Metric::Chattering => with_unit(
+                        "chattering: variation of u per second",
+                        uu.map(|u| format!("{u}/s")).as_deref(),
+                    ),
                     m => m.name().into(),
                 },
                 groups: groups.clone(),
@@ -800,7 +803,7 @@ fn heatmaps(dir: &OutputDir, meta: &SweepMeta, rows: &[JobResult]) -> Result<Vec
         let map = HeatMap {
             title: format!(
                 "{c}: {} (mean over repetitions; grey = no completed run)",
-                meta.metric
+                meta.metric.description().trim_end_matches('.')
             ),
             x_label: ax.name.clone(),
             y_label: ay.name.clone(),
