@@ -8,8 +8,9 @@ use plotters::style::text_anchor::HPos;
 
 use super::axes::{axis_ticks, min_max, padded_range, to_axis, usable};
 use super::figure::{
-    draw_layout, grid, legend_at, legend_size, line_width, place_legend, thin_labels, title_lines,
-    y_label_boxes, y_label_col, y_label_lines, y_range, y_tick_boxes, Map, PanelPlot, Stroke,
+    draw_planned, grid, legend_at, legend_size, line_width, place_legend, thin_labels, title_lines,
+    y_label_boxes, y_label_col, y_label_lines, y_range, y_tick_boxes, Map, PanelPlot, Planned,
+    Stroke,
 };
 use super::layout::{
     ellipsize, hbox, hbox_centred, text_height, text_width, Layout, PanelLayout, Rect, TextBox,
@@ -89,11 +90,11 @@ impl BarChart {
 impl BarChart {
     /// The layout of this chart on a `width` × `height` image.
     pub fn layout(&self, width: u32, height: u32) -> Result<Layout> {
-        super::style::ensure_fonts()?;
-        super::check_dims(width, height)?;
-        Ok(self.plan(&Sizes::new(width, height), width, height)?.0)
+        self.planned_layout(width, height)
     }
+}
 
+impl Planned for BarChart {
     fn plan(&self, sz: &Sizes, width: u32, height: u32) -> Result<(Layout, Vec<PanelPlot>)> {
         self.validate()?;
         let log = self.log_y;
@@ -341,8 +342,6 @@ impl Draw for BarChart {
     where
         DB::ErrorType: 'static,
     {
-        let (w, h) = root.dim_in_pixel();
-        let (layout, plots) = self.plan(sz, w, h)?;
-        draw_layout(root, &layout, &plots, sz)
+        draw_planned(self, root, sz)
     }
 }

@@ -393,15 +393,42 @@ pub(super) fn line_width(sz: &Sizes) -> u32 {
     (1.2 * sz.s).round().max(1.0) as u32
 }
 
-impl Figure {
-    /// The layout of this figure on a `width` × `height` image.
-    pub fn layout(&self, width: u32, height: u32) -> Result<Layout> {
+/// A plot whose every box is planned before it is drawn (the run figure,
+/// the bar charts): its layout, and its drawing, come from one plan.
+pub(super) trait Planned {
+    /// The layout and what drawing it needs.
+    fn plan(&self, sz: &Sizes, width: u32, height: u32) -> Result<(Layout, Vec<PanelPlot>)>;
+
+    /// The layout on a `width` × `height` image.
+    fn planned_layout(&self, width: u32, height: u32) -> Result<Layout> {
         super::style::ensure_fonts()?;
         super::check_dims(width, height)?;
         Ok(self.plan(&Sizes::new(width, height), width, height)?.0)
     }
+}
 
-    /// The layout and what drawing it needs.
+/// Draws a [`Planned`] plot on `root`, exactly as planned.
+pub(super) fn draw_planned<DB: DrawingBackend>(
+    p: &impl Planned,
+    root: &DrawingArea<DB, Shift>,
+    sz: &Sizes,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (w, h) = root.dim_in_pixel();
+    let (layout, plots) = p.plan(sz, w, h)?;
+    draw_layout(root, &layout, &plots, sz)
+}
+
+impl Figure {
+    /// The layout of this figure on a `width` × `height` image.
+    pub fn layout(&self, width: u32, height: u32) -> Result<Layout> {
+        self.planned_layout(width, height)
+    }
+}
+
+impl Planned for Figure {
     fn plan(&self, sz: &Sizes, width: u32, height: u32) -> Result<(Layout, Vec<PanelPlot>)> {
         if self.panels.is_empty() {
             bail!("figure '{}' has no panels", self.title);
@@ -508,15 +535,19 @@ impl Figure {
         let mut tick_col = 0.0f64;
         let mut outside_w = 0.0f64;
         let mut legends: Vec<Option<LegendLayout>> = vec![None; n];
-        for _ in 0..5 {
+        // The plot areas' left and right edges, from the tick column and the
+        // strip of outside legends found so far.
+        let edges = |tick_col: f64, outside_w: f64| {
             let x0 = left + label_col + 6.0 * sz.s + tick_col + 6.0 * sz.s;
-            let x1 = w
-                - 18.0 * sz.s
-                - if outside_w > 0.0 {
-                    outside_w + 8.0 * sz.s
-                } else {
-                    0.0
-                };
+            let strip = if outside_w > 0.0 {
+                outside_w + 8.0 * sz.s
+            } else {
+                0.0
+            };
+            (x0, w - 18.0 * sz.s - strip)
+        };
+        for _ in 0..5 {
+            let (x0, x1) = edges(tick_col, outside_w);
             if x1 - x0 < 100.0 * sz.s {
                 bail!("image width too small for the figure's labels");
             }
@@ -562,14 +593,7 @@ impl Figure {
             outside_w = outside_w.max(need_outside);
         }
 
-        let x0 = left + label_col + 6.0 * sz.s + tick_col + 6.0 * sz.s;
-        let x1 = w
-            - 18.0 * sz.s
-            - if outside_w > 0.0 {
-                outside_w + 8.0 * sz.s
-            } else {
-                0.0
-            };
+        let (x0, x1) = edges(tick_col, outside_w);
         let plot_w = x1 - x0;
         let mut x_target = ((plot_w / (110.0 * sz.s)) as usize).clamp(2, 12);
         let mut x_ticks = linear_ticks(x_range.0, x_range.1, x_target);
@@ -700,9 +724,7 @@ impl Draw for Figure {
     where
         DB::ErrorType: 'static,
     {
-        let (w, h) = root.dim_in_pixel();
-        let (layout, plots) = self.plan(sz, w, h)?;
-        draw_layout(root, &layout, &plots, sz)
+        draw_planned(self, root, sz)
     }
 }
 

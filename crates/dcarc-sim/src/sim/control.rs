@@ -347,21 +347,15 @@ impl BacksteppingRun {
     /// `u` is the plant's input state; `alpha…` are the α layer's (the desired u).
     fn terms(&self, u: f64, tm: &mut Terms) {
         let out = &self.out;
-        let a = &out.alpha_layer;
+        // The α layer's terms as the ARC family reports them, then what the
+        // input layer owns: u, α, ξ, the status and τ of (53).
+        <DynController as Kind>::terms(&out.alpha_layer, tm);
         tm.u = u;
         tm.alpha = out.alpha;
-        tm.alpha_f = a.alpha_f;
-        tm.alpha_s1 = a.alpha_s1;
-        tm.alpha_s2 = a.alpha_s2;
         tm.xi = out.xi;
-        tm.h = a.h;
-        tm.k_s1 = a.k_s1;
-        tm.delta_phi = a.delta_phi;
         tm.status = out.status;
         tm.tau.clear();
         tm.tau.extend_from_slice(out.tau.as_slice());
-        tm.phi.clear();
-        tm.phi.extend_from_slice(a.phi.as_slice());
         tm.phi_ud.clear();
         tm.phi_ud.extend_from_slice(out.phi_ud.as_slice());
         tm.varphi_u.clear();

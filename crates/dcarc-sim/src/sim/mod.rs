@@ -446,15 +446,20 @@ impl<'a> Run<'a> {
         }
     }
 
+    /// The part A envelope at `t` from V(0) (NaN without a guarantee).
+    fn envelope_at(&self, t: f64) -> f64 {
+        if self.guarantee {
+            self.setup.envelope(self.v0, t)
+        } else {
+            f64::NAN
+        }
+    }
+
     /// Feeds the metrics and the vouched checks with the point observed
     /// last (V = `v`) and the terms of the step taken there; `e1_dot` is
     /// the error's rate where the loop knows it (continuous mode).
     fn measure(&mut self, t: f64, xs: &[f64], v: f64, e1_dot: Option<f64>) {
-        let env = if self.guarantee {
-            self.setup.envelope(self.v0, t)
-        } else {
-            f64::NAN
-        };
+        let env = self.envelope_at(t);
         let th = &self.theta_log;
         // P1, checked by the core's box wherever θ̂ is projected.
         let in_box = self.ctrl.projection_box().is_none_or(|b| b.contains(th));
@@ -505,11 +510,7 @@ impl<'a> Run<'a> {
         }
         if log {
             let n = self.n;
-            let env = if self.guarantee {
-                self.setup.envelope(self.v0, t)
-            } else {
-                f64::NAN
-            };
+            let env = self.envelope_at(t);
             let row = Row {
                 t,
                 y_d: &self.y_d,
