@@ -1,0 +1,153 @@
+//! On-line time per controller call, measured in-process beside a study's runs (the
+//! rigorous figures come from `cargo bench`).
+
+use crate::plan::Timing;
+use crate::scenario::PhiDSource;
+use crate::sim::{Setup, SimError};
+use serde::Serialize;
+
+/// On-line time of one controller call over the batches of
+/// [`time_controller_step`], ns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepTime {
+    /// Median.
+    pub median_ns: f64,
+    /// First quartile.
+    pub q1_ns: f64,
+    /// Third quartile.
+    pub q3_ns: f64,
+}
+
+/// Median on-line time of one controller call (ns), from `batches` batches
+/// of `steps` calls at inputs along the reference, in the scenario's timing:
+/// sampled scenarios time the core's `step` (law and discrete update, with a
+/// table of φ_d when the scenario asks for one) at their `T_s`; continuous
+/// scenarios time one evaluation of the continuous-time law (`evaluate`), the
+/// work of one right-hand-side call. A quick in-process figure; the rigorous
+/// ones come from `cargo bench`. Quartiles, not extremes, because a shared
+/// machine preempts the odd batch. Fails if the controller's initial state
+/// cannot be built.
+pub fn time_controller_step(
+    setup: &Setup,
+    steps: usize,
+    batches: usize,
+) -> Result<StepTime, SimError> {
+    use dcarc::StepInput;
+    let n = setup.plan.order();
+    let sampled = match &setup.plan.timing {
+        Timing::Sampled(s) => Some(s.ts),
+        Timing::Continuous(_) => None,
+    };
+    // Inputs are spaced by T_s (sampled) or by the logging interval
+    // (continuous: only the points along the reference matter, no update is applied).
+    let dt = sampled.unwrap_or(setup.plan.horizon.output_interval);
+    let m = 512;
+    let mut yd = vec![0.0; m * (n + 1)];
+    let mut xs = vec![0.0; m * n];
+    for k in 0..m {
+        let t = k as f64 * dt;
+        setup
+            .reference
+            .eval(t, &mut yd[k * (n + 1)..(k + 1) * (n + 1)]);
+        for j in 0..n {
+            // a small, varying tracking error
+            xs[k * n + j] = yd[k * (n + 1) + j] + 1e-3 * ((k + j) as f64).sin();
+        }
+    }
+    fn input_at<'a>(
+        xs: &'a [f64],
+        yd: &'a [f64],
+        n: usize,
+        t: f64,
+        k: usize,
+        phi_d: Option<&'a [f64]>,
+    ) -> StepInput<'a, f64> {
+        StepInput {
+            t,
+            x: &xs[k * n..(k + 1) * n],
+            y_d: &yd[k * (n + 1)..(k + 1) * (n + 1)],
+            phi_d,
+        }
+    }
+    let input = |k: usize, phi_d| input_at(&xs, &yd, n, k as f64 * dt, k, phi_d);
+    /// Times `batches` batches of `steps` calls of one controller (monomorphised:
+    /// no indirect call per step); `row(k)` is the φ_d table row of input `k`.
+    #[allow(clippy::too_many_arguments)]
+    fn time<'a, C: dcarc::SampledControl<f64>>(
+        ctrl: &C,
+        mut state: C::State,
+        sampled: Option<f64>,
+        batches: usize,
+        steps: usize,
+        m: usize,
+        input: impl Fn(usize, Option<&'a [f64]>) -> StepInput<'a, f64>,
+        row: impl Fn(usize) -> Option<&'a [f64]>,
+    ) -> Vec<f64> {
+        let mut out = ctrl.new_output();
+        let mut samples = Vec::with_capacity(batches);
+        for _ in 0..batches {
+            let start = std::time::Instant::now();
+            for i in 0..steps {
+                let k = i % m;
+                let inp = input(k, row(k));
+                match sampled {
+                    Some(ts) => {
+                        ctrl.step(&mut state, std::hint::black_box(&inp), ts, &mut out);
+                    }
+                    None => ctrl.evaluate(&state, std::hint::black_box(&inp), &mut out),
+                }
+            }
+            samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
+        }
+        samples
+    }
+    let mut samples = match &setup.controller {
+        crate::sim::LoopController::Law(ctrl) => {
+            let p = ctrl.num_params();
+            let use_table = matches!(
+                &setup.plan.timing,
+                Timing::Sampled(s) if s.phi_d == PhiDSource::Table
+            );
+            let mut table = vec![0.0; m * p];
+            for k in 0..m {
+                ctrl.desired_regressor(
+                    &yd[k * (n + 1)..(k + 1) * (n + 1)],
+                    &mut table[k * p..(k + 1) * p],
+                );
+            }
+            let state = ctrl
+                .initial_state(&setup.theta_hat0, &xs[..n], &yd[..n])
+                .map_err(|e| SimError::InitialState(e.to_string()))?;
+            let table = &table;
+            let row = |k: usize| use_table.then(|| &table[k * p..(k + 1) * p]);
+            time(ctrl, state, sampled, batches, steps, m, input, row)
+        }
+        crate::sim::LoopController::Pid(pid) => {
+            let state = pid.initial_state(xs[0]);
+            time(pid, state, sampled, batches, steps, m, input, |_| None)
+        }
+    };
+    samples.sort_by(f64::total_cmp);
+    let q = |f: f64| samples[((samples.len() - 1) as f64 * f).round() as usize];
+    Ok(StepTime {
+        median_ns: q(0.5),
+        q1_ns: q(0.25),
+        q3_ns: q(0.75),
+    })
+}
+
+/// One controller's on-line time per call, ns (a row of `timing.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepTiming {
+    /// The controller's name in the study.
+    pub controller: String,
+    /// Median over the batches.
+    pub ns_per_step_median: f64,
+    /// First quartile.
+    pub ns_per_step_q1: f64,
+    /// Third quartile.
+    pub ns_per_step_q3: f64,
+}
+
+/// Per-controller step timing.
+pub type Timings = Vec<StepTiming>;
