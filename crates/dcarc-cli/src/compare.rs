@@ -7,10 +7,12 @@ use crate::output::{write_atomic, OutputDir};
 use crate::plot::{render, BarChart, Figure, HeatMap, LineStyle, Panel, Series};
 use anyhow::{Context, Result};
 use base64::Engine;
-use dcarc_sim::sim::{Recording, Setup};
+use dcarc_sim::arm::{ArmQuantity, ArmRecording};
+use dcarc_sim::sim::Recording;
 use dcarc_sim::study::{
-    evaluate_claim, mean_std, run_jobs, summarize, time_controller_step, Axis, JobResult, Metric,
-    StepTiming, Study, SummaryRow, Timings, Verdict,
+    evaluate_claim, mean_std, run_jobs, summarize, time_study_controller, tolerated, zoom_window,
+    Axis, JobResult, Metric, StepTiming, Study, StudyPlan, StudyRecording, SummaryRow, Timings,
+    Verdict,
 };
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -99,8 +101,7 @@ fn read_results(path: &Path) -> Result<Vec<JobResult>> {
 fn measure_timing(study: &Study) -> Result<Timings> {
     let mut t = Vec::new();
     for (ci, c) in study.spec.controllers.iter().enumerate() {
-        let setup = Setup::from_plan(study.plan(ci, &study.spec.conditions[0].set, 0)?)?;
-        let time = time_controller_step(&setup, 20_000, 9)?;
+        let time = time_study_controller(study, ci, 20_000, 9).map_err(anyhow::Error::msg)?;
         t.push(StepTiming {
             controller: c.name.clone(),
             ns_per_step_median: time.median_ns,
@@ -126,13 +127,49 @@ pub const BAR_SIZE: (u32, u32) = (1000, 600);
 /// Image size of a sweep heat map.
 pub const HEATMAP_SIZE: (u32, u32) = (900, 700);
 
-/// The overlay figure of condition `cond`: every controller's `|e_1|`, input and estimation
-/// error (repetition 0), from the recordings `recs` (controller name, recording).
-pub fn overlay_figure(study: &Study, cond: usize, recs: &[(String, &Recording)]) -> Result<Figure> {
+/// The overlay figures of condition `cond` from the recordings `recs` (controller name,
+/// recording) of repetition 0: for a single-input study one, every controller's `|e_1|`, input
+/// and estimation error; for a manipulator study two, see [`arm_overlay_figures`].
+pub fn overlay_figure(
+    study: &Study,
+    cond: usize,
+    recs: &[(String, &StudyRecording)],
+) -> Result<Vec<Figure>> {
+    let plan = study.plan(0, &study.spec.conditions[cond].set, 0)?;
+    match plan {
+        StudyPlan::Siso(scn) => {
+            let list: Vec<(String, &Recording)> = recs
+                .iter()
+                .filter_map(|(n, r)| match r {
+                    StudyRecording::Siso(r) => Some((n.clone(), r)),
+                    StudyRecording::Arm(_) => None,
+                })
+                .collect();
+            Ok(vec![siso_overlay_figure(study, cond, &scn, &list)?])
+        }
+        StudyPlan::Arm(plan) => {
+            let list: Vec<(String, &ArmRecording)> = recs
+                .iter()
+                .filter_map(|(n, r)| match r {
+                    StudyRecording::Arm(r) => Some((n.clone(), r)),
+                    StudyRecording::Siso(_) => None,
+                })
+                .collect();
+            let (full, zoom) = arm_overlay_figures(study, cond, &plan, &list);
+            Ok(vec![full, zoom])
+        }
+    }
+}
+
+fn siso_overlay_figure(
+    study: &Study,
+    cond: usize,
+    scn: &dcarc_sim::plan::Plan,
+    recs: &[(String, &Recording)],
+) -> Result<Figure> {
     let mut err = Vec::new();
     let mut inp = Vec::new();
     let mut est = Vec::new();
-    let scn = study.plan(0, &study.spec.conditions[cond].set, 0)?;
     let pl = &scn.plant;
     let sampled = matches!(scn.timing, dcarc_sim::plan::Timing::Sampled(_));
     for (i, (name, r)) in recs.iter().enumerate() {
@@ -209,11 +246,206 @@ pub fn overlay_figure(study: &Study, cond: usize, recs: &[(String, &Recording)])
     })
 }
 
+/// The rows of `r` with `t` in `[a, b]`: `(t, column)`.
+fn window_of(r: &ArmRecording, q: ArmQuantity, (a, b): (f64, f64)) -> (Vec<f64>, Vec<f64>) {
+    let t = r.t();
+    let y = r.column(q);
+    t.iter()
+        .zip(y)
+        .filter(|(t, _)| **t >= a && **t <= b)
+        .map(|(t, y)| (*t, *y))
+        .unzip()
+}
+
+/// The joints a manipulator overlay zooms on: the (at most) two with the largest torque
+/// noise over the zoom window, summed over the controllers (the second differences of τ_i).
+fn noisiest_joints(recs: &[(String, &ArmRecording)], n: usize, w: (f64, f64)) -> Vec<usize> {
+    let mut score: Vec<(f64, usize)> = (0..n)
+        .map(|i| {
+            let s: f64 = recs
+                .iter()
+                .map(|(_, r)| {
+                    let (_, y) = window_of(r, ArmQuantity::Tau(i), w);
+                    y.windows(3)
+                        .map(|v| (v[2] - 2.0 * v[1] + v[0]).powi(2))
+                        .sum::<f64>()
+                })
+                .sum();
+            (s, i)
+        })
+        .collect();
+    score.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut j: Vec<usize> = score.iter().take(2).map(|x| x.1).collect();
+    j.sort_unstable();
+    j
+}
+
+/// The overlay figures of a manipulator study's condition: (1) over the run, `‖e‖` (log) and
+/// the largest relative estimation error of the adaptive laws; (2) the steady-state zoom
+/// ([`zoom_window`], every logged sample, its own time axis) of `‖e‖` and of the torque of the
+/// two joints with the most torque noise.
+pub fn arm_overlay_figures(
+    study: &Study,
+    cond: usize,
+    plan: &dcarc_sim::arm::plan::ArmPlan,
+    recs: &[(String, &ArmRecording)],
+) -> (Figure, Figure) {
+    let n = plan.joints();
+    let w = zoom_window(&plan.horizon);
+    let sampled = matches!(plan.timing, dcarc_sim::arm::plan::ArmTiming::Sampled(_));
+    let e_norm = |r: &ArmRecording, k: usize| -> f64 {
+        (0..n)
+            .map(|i| r.column(ArmQuantity::E(i))[k].powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let series = |i: usize, name: &str, t: Vec<f64>, y: Vec<f64>, steps: bool| Series {
+        label: name.to_string(),
+        t,
+        y,
+        style: if steps {
+            LineStyle::Steps
+        } else {
+            LineStyle::Solid
+        },
+        color: i,
+    };
+    let mut full = Vec::new();
+    let mut zoom = Vec::new();
+    for (i, (name, r)) in recs.iter().enumerate() {
+        let t = r.t().to_vec();
+        let y: Vec<f64> = (0..t.len()).map(|k| e_norm(r, k)).collect();
+        full.push(series(i, name, t.clone(), y.clone(), false));
+        let (tz, yz): (Vec<f64>, Vec<f64>) = t
+            .iter()
+            .zip(&y)
+            .filter(|(t, _)| **t >= w.0 && **t <= w.1)
+            .map(|(t, y)| (*t, *y))
+            .unzip();
+        zoom.push(series(i, name, tz, yz, sampled));
+    }
+    let prismatic =
+        |i: usize| plan.plant.joint_types[i] == dcarc_sim::arm::model::JointType::Prismatic;
+    let mut panels = vec![Panel {
+        title: "Tracking error ‖e‖ over the run".into(),
+        y_label: "‖e‖ (log)".into(),
+        series: full,
+        log_y: true,
+    }];
+    let mut zoom_panels = vec![Panel {
+        title: format!(
+            "Tracking error ‖e‖, steady state {:.3}–{:.3} s (every sample)",
+            w.0, w.1
+        ),
+        y_label: "‖e‖".into(),
+        series: zoom,
+        log_y: false,
+    }];
+    for j in noisiest_joints(recs, n, w) {
+        let s = recs
+            .iter()
+            .enumerate()
+            .map(|(i, (name, r))| {
+                let (t, y) = window_of(r, ArmQuantity::Tau(j), w);
+                series(i, name, t, y, sampled)
+            })
+            .collect();
+        zoom_panels.push(Panel {
+            title: format!(
+                "Torque τ{} ({}), steady state {:.3}–{:.3} s: the torque noise",
+                j + 1,
+                plan.plant.joint_names[j],
+                w.0,
+                w.1
+            ),
+            // N·m for a revolute joint of an SI URDF; a prismatic joint's input is a force.
+            y_label: if prismatic(j) {
+                format!("τ{} [force]", j + 1)
+            } else {
+                format!("τ{} [N·m]", j + 1)
+            },
+            series: s,
+            log_y: false,
+        });
+    }
+    let pl = &plan.plant;
+    let free: Vec<usize> = (0..plan.num_params())
+        .filter(|&j| !pl.is_known(j))
+        .collect();
+    // Only the adaptive laws: a fixed θ̂ = θ_0 says nothing about estimation.
+    let adaptive = |name: &str| {
+        study
+            .spec
+            .controllers
+            .iter()
+            .position(|c| c.name == name)
+            .and_then(|ci| study.plan(ci, &study.spec.conditions[cond].set, 0).ok())
+            .and_then(|p| p.arm().map(|a| a.controller.law.adapts()))
+            .unwrap_or(false)
+    };
+    let est: Vec<Series> = recs
+        .iter()
+        .enumerate()
+        .filter(|(_, (name, _))| !free.is_empty() && adaptive(name))
+        .map(|(i, (name, r))| {
+            let t = r.t().to_vec();
+            let y = t
+                .iter()
+                .enumerate()
+                .map(|(k, &tk)| {
+                    let th = pl.theta_at(tk);
+                    free.iter()
+                        .map(|&j| {
+                            ((r.column(ArmQuantity::ThetaHat(j))[k] - th[j])
+                                / (pl.theta_max[j] - pl.theta_min[j]))
+                                .abs()
+                        })
+                        .fold(0.0, f64::max)
+                })
+                .collect();
+            series(i, name, t, y, false)
+        })
+        .collect();
+    if !est.is_empty() {
+        panels.push(Panel {
+            title: "Estimation error: largest |θ estimate − θ| as a fraction of the box width (θ changes at the payload pick-up)".into(),
+            y_label: "relative error".into(),
+            series: est,
+            log_y: false,
+        });
+    }
+    let title = format!(
+        "{} — {} (repetition 0)",
+        study.spec.name, study.spec.conditions[cond].name
+    );
+    (
+        Figure {
+            title: title.clone(),
+            x_label: "time t (s)".into(),
+            panels,
+        },
+        Figure {
+            title: format!("{title}: steady-state zoom"),
+            x_label: "time t (s)".into(),
+            panels: zoom_panels,
+        },
+    )
+}
+
 /// The metrics of the bar charts, and whether each is drawn on a log axis (as dots with error
 /// bars: the controllers differ by orders of magnitude).
 const BAR_METRICS: [(Metric, bool); 4] = [
     (Metric::RmsEFinal, true),
     (Metric::MaxEFinal, true),
+    (Metric::MaxU, false),
+    (Metric::Chattering, true),
+];
+
+/// The bar-chart metrics of a manipulator study: the same, and the steady-state torque noise.
+const ARM_BAR_METRICS: [(Metric, bool); 5] = [
+    (Metric::RmsEFinal, true),
+    (Metric::MaxEFinal, true),
+    (Metric::TorqueNoiseFinal, true),
     (Metric::MaxU, false),
     (Metric::Chattering, true),
 ];
@@ -239,10 +471,15 @@ pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChar
         .conditions
         .first()
         .and_then(|c| study.plan(0, &c.set, 0).ok())
-        .map(|p| p.plant.units)
+        .and_then(|p| p.siso().map(|p| p.plant.units.clone()))
         .unwrap_or_default();
     let (uy, uu) = (units.y.as_deref(), units.u.as_deref());
-    BAR_METRICS
+    let metrics: &[(Metric, bool)] = if study.manipulator {
+        &ARM_BAR_METRICS
+    } else {
+        &BAR_METRICS
+    };
+    metrics
         .iter()
         .map(|&(metric, log)| {
             let get = |c: &str, k: &str, f: fn(&SummaryRow) -> f64| {
@@ -263,6 +500,14 @@ pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChar
                     if log { " (log axis)" } else { "" }
                 ),
                 y_label: match metric {
+                    _ if study.manipulator => match metric {
+                        Metric::RmsEFinal => "RMS ‖e‖, final window".into(),
+                        Metric::MaxEFinal => "max ‖e‖, final window".into(),
+                        Metric::TorqueNoiseFinal => "torque noise, final window".into(),
+                        Metric::MaxU => "max ‖τ‖".into(),
+                        Metric::Chattering => "variation of ‖τ‖ per second".into(),
+                        m => m.name().into(),
+                    },
                     Metric::RmsEFinal => with_unit("RMS |e₁|, final window", uy),
                     Metric::MaxEFinal => with_unit("max |e₁|, final window", uy),
                     Metric::MaxU => with_unit("max |u|", uu),
@@ -318,9 +563,31 @@ const TABLE_METRICS: [Metric; 7] = [
     Metric::ThetaErrorFinal,
 ];
 
+/// The metric columns of a manipulator study's results table.
+const ARM_TABLE_METRICS: [Metric; 10] = [
+    Metric::RmsEFinal,
+    Metric::MaxEFinal,
+    Metric::PredictedFinalE1,
+    Metric::TorqueNoiseFinal,
+    Metric::MaxU,
+    Metric::SaturatedFraction,
+    Metric::SettlingAfterChange,
+    Metric::EdgeRateFinal,
+    Metric::ThetaErrorFinal,
+    Metric::Covered,
+];
+
+fn table_metrics(manipulator: bool) -> &'static [Metric] {
+    if manipulator {
+        &ARM_TABLE_METRICS
+    } else {
+        &TABLE_METRICS
+    }
+}
+
 /// The columns of the results table, `(header, what it means)`: the one list both the table
-/// and its glossary are built from.
-pub fn table_columns() -> Vec<(String, String)> {
+/// and its glossary are built from (a manipulator study has its own metric columns).
+pub fn table_columns(manipulator: bool) -> Vec<(String, String)> {
     let mut c: Vec<(String, String)> = vec![
         (
             "controller".into(),
@@ -336,7 +603,7 @@ pub fn table_columns() -> Vec<(String, String)> {
                 .into(),
         ),
     ];
-    for m in TABLE_METRICS {
+    for &m in table_metrics(manipulator) {
         c.push((
             m.name().into(),
             format!(
@@ -357,8 +624,11 @@ pub fn table_columns() -> Vec<(String, String)> {
 
 /// Markdown table of the main metrics (means ± std over repetitions).
 fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timings) -> Vec<Vec<String>> {
-    let metrics = TABLE_METRICS;
-    let mut rows = vec![table_columns().into_iter().map(|(h, _)| h).collect()];
+    let metrics = table_metrics(study.manipulator);
+    let mut rows = vec![table_columns(study.manipulator)
+        .into_iter()
+        .map(|(h, _)| h)
+        .collect()];
     for c in &study.spec.controllers {
         for k in &study.spec.conditions {
             let mut row = vec![c.name.clone(), k.name.clone()];
@@ -367,7 +637,7 @@ fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timings) -> Vec<
                 .find(|r| r.controller == c.name && r.condition == k.name)
                 .map_or("0/0".into(), |r| r.completed.clone());
             row.push(done);
-            for m in metrics {
+            for &m in metrics {
                 let r = summary
                     .iter()
                     .find(|r| r.controller == c.name && r.condition == k.name && r.metric == m);
@@ -395,6 +665,7 @@ fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timings) -> Vec<
 /// margin the claim compares, its range over the conditions, the criterion, and where it held.
 pub fn verdict_reason(
     study: &Study,
+    results: &[JobResult],
     summary: &[SummaryRow],
     timing: &Timings,
     v: &Verdict,
@@ -436,17 +707,40 @@ pub fn verdict_reason(
     use dcarc_sim::study::ClaimKind;
     let text = match claim.kind {
         ClaimKind::Noise => {
-            let ratios: Vec<f64> = conds
-                .iter()
-                .map(|k| mean(&dc, k, Metric::RmsEFinal) / mean(&arc, k, Metric::RmsEFinal))
-                .collect();
-            let held = ratios.iter().filter(|r| **r < 1.0).count();
+            let metrics = claim
+                .metrics
+                .clone()
+                .unwrap_or_else(|| vec![Metric::RmsEFinal]);
+            let mut parts = Vec::new();
+            let mut held = 0;
+            let mut each = vec![0usize; metrics.len()];
+            for k in &conds {
+                let mut all = true;
+                for (mi, &m) in metrics.iter().enumerate() {
+                    let r = mean(&dc, k, m) / mean(&arc, k, m);
+                    all &= r < 1.0;
+                    each[mi] += (r < 1.0) as usize;
+                }
+                held += all as usize;
+            }
+            for (mi, &m) in metrics.iter().enumerate() {
+                let ratios: Vec<f64> = conds
+                    .iter()
+                    .map(|k| mean(&dc, k, m) / mean(&arc, k, m))
+                    .collect();
+                parts.push(format!(
+                    "{dc}'s {} ({}) was {} {arc}'s across the {} conditions, below 1 at {} of them",
+                    m.name(),
+                    m.description().trim_end_matches('.'),
+                    range(&ratios),
+                    conds.len(),
+                    each[mi]
+                ));
+            }
             format!(
-                "{dc}'s steady-state RMS error (rms_e_final, {reps}) was {} {arc}'s across the \
-                 {} conditions; the claim needs a ratio below 1 at every condition; it held at \
+                "{} ({reps}). The claim needs every ratio below 1 at every condition; that held at \
                  {held} of {}.",
-                range(&ratios),
-                conds.len(),
+                parts.join("; "),
                 conds.len()
             )
         }
@@ -484,28 +778,29 @@ pub fn verdict_reason(
         }
         ClaimKind::FastAdaptation => {
             let tol = claim.tolerance.unwrap_or(f64::INFINITY);
-            let count = |c: &str| {
-                conds
-                    .iter()
-                    .filter(|k| {
-                        mean(c, k, Metric::MaxEFinal) <= tol
-                            && summary
-                                .iter()
-                                .find(|r| r.controller == c && r.condition == **k)
-                                .is_some_and(|r| {
-                                    r.completed.split_once('/').is_some_and(|(a, b)| a == b)
-                                })
-                    })
-                    .count()
+            let largest = |c: &str| {
+                tolerated(study, results, c)
+                    .last()
+                    .map_or("none".to_string(), |&i| format!("“{}”", conds[i]))
             };
+            let mut rules = format!("final max |e| at most {tol:e}");
+            if let Some(m) = claim.saturation_max {
+                rules += &format!(", at most {m} of the points saturated");
+            }
+            if let Some(m) = claim.edge_rate_max {
+                rules += &format!(", at most {m} box-edge arrivals per parameter per second");
+            }
             format!(
-                "With a run tolerated when its final max |e₁| is at most {tol:e}, {dc} tolerated \
-                 about {} and {arc} {} of the {} Γ multipliers (by the mean; the verdict asks every \
-                 repetition); the claim needs {dc} to tolerate every multiplier {arc} does and more, \
-                 settling at least as fast.",
-                count(&dc),
-                count(&arc),
-                conds.len()
+                "With a run tolerated when every repetition completes with {rules}, {dc} tolerated \
+                 {} (largest {}) and {arc} {} (largest {}) of the {} Γ multipliers; the claim \
+                 needs {dc} to tolerate every multiplier {arc} does and more, settling at least \
+                 as fast ({}).",
+                tolerated(study, results, &dc).len(),
+                largest(&dc),
+                tolerated(study, results, &arc).len(),
+                largest(&arc),
+                conds.len(),
+                claim.settling.unwrap_or(Metric::SettlingTime).name()
             )
         }
         _ => String::new(),
@@ -541,9 +836,9 @@ fn html_table(rows: &[Vec<String>]) -> String {
 /// controller name: what an overlay figure draws.
 pub fn overlay_runs<'a>(
     rows: &[JobResult],
-    recs: &'a [Option<Recording>],
+    recs: &'a [Option<StudyRecording>],
     condition: &str,
-) -> Vec<(String, &'a Recording)> {
+) -> Vec<(String, &'a StudyRecording)> {
     rows.iter()
         .zip(recs)
         .filter(|(r, _)| r.condition == condition && r.seed == 0)
@@ -595,7 +890,7 @@ pub fn compare(
     let results =
         pool(threads)?.install(|| run_jobs(&study, &jobs, false, true, &|| progress.tick()));
     progress.finish();
-    let (rows, recs): (Vec<JobResult>, Vec<Option<Recording>>) = results.into_iter().unzip();
+    let (rows, recs): (Vec<JobResult>, Vec<Option<StudyRecording>>) = results.into_iter().unzip();
     let timing = measure_timing(&study)?;
     let summary = summarize(&rows);
     write_csv(&dir.file("results.csv"), &rows)?;
@@ -606,12 +901,19 @@ pub fn compare(
     let mut figures = Vec::new();
     for (ki, k) in study.spec.conditions.iter().enumerate() {
         let list = overlay_runs(&rows, &recs, &k.name);
-        let fig = overlay_figure(&study, ki, &list)?;
-        let name = format!("overlay_{ki}");
-        let (w, h) = OVERLAY_SIZE;
-        render(&fig, &dir.file(&format!("{name}.png")), w, h)?;
-        render(&fig, &dir.file(&format!("{name}.svg")), w, h)?;
-        figures.push((format!("Condition “{}”", k.name), format!("{name}.png")));
+        for (fi, fig) in overlay_figure(&study, ki, &list)?.iter().enumerate() {
+            let (name, what) = match fi {
+                0 => (format!("overlay_{ki}"), String::new()),
+                _ => (format!("zoom_{ki}"), ", steady-state zoom".to_string()),
+            };
+            let (w, h) = OVERLAY_SIZE;
+            render(fig, &dir.file(&format!("{name}.png")), w, h)?;
+            render(fig, &dir.file(&format!("{name}.svg")), w, h)?;
+            figures.push((
+                format!("Condition “{}”{what}", k.name),
+                format!("{name}.png"),
+            ));
+        }
     }
     // Bar charts of the main metrics.
     for (metric, chart) in bar_charts(&study, &summary) {
@@ -636,9 +938,9 @@ pub fn compare(
     );
     let reason = verdict
         .as_ref()
-        .map(|v| verdict_reason(&study, &summary, &timing, v))
+        .map(|v| verdict_reason(&study, &rows, &summary, &timing, v))
         .unwrap_or_default();
-    let columns = table_columns();
+    let columns = table_columns(study.manipulator);
     if let Some(v) = &verdict {
         md += &format!(
             "## Claim: {}\n\n**Verdict: {}**\n\nCriterion: {}\n\nWhy: {reason}\n\n",

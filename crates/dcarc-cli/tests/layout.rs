@@ -68,7 +68,13 @@ fn every_example_figure_fits() {
 fn every_study_figure_fits() {
     let dir = root().join("examples/studies");
     let mut studies = 0;
-    for path in tomls(&dir) {
+    // The manipulator studies: the noise studies have the most controllers and panels.
+    let arm = root().join("examples/studies/arm");
+    let arm_studies = [
+        arm.join("planar2_claim3_noise.toml"),
+        arm.join("puma560_claim3_noise.toml"),
+    ];
+    for path in tomls(&dir).into_iter().chain(arm_studies) {
         // Base scenarios live next to the studies; only study files have `base`.
         let Ok(mut study) = Study::from_file(&path) else {
             continue;
@@ -84,14 +90,38 @@ fn every_study_figure_fits() {
             .spec
             .set
             .insert("simulation.final_window".into(), toml::Value::Float(0.1));
+        if study.manipulator {
+            // The payload pick-up inside the short run.
+            study
+                .spec
+                .set
+                .insert("plant.payload.change.t".into(), toml::Value::Float(0.2));
+        }
         let jobs = study.compare_jobs();
         let results = run_jobs(&study, &jobs, false, true, &|| ());
         let (rows, recs): (Vec<_>, Vec<_>) = results.into_iter().unzip();
         for (ki, k) in study.spec.conditions.iter().enumerate() {
             let list = overlay_runs(&rows, &recs, &k.name);
-            let fig = overlay_figure(&study, ki, &list).unwrap();
-            let layout = fig.layout(OVERLAY_SIZE.0, OVERLAY_SIZE.1).unwrap();
-            assert_clean(&format!("{}: overlay {ki}", path.display()), &layout);
+            let figs = overlay_figure(&study, ki, &list).unwrap();
+            assert_eq!(
+                figs.len(),
+                if study.manipulator { 2 } else { 1 },
+                "{}",
+                path.display()
+            );
+            for (fi, fig) in figs.iter().enumerate() {
+                let layout = fig.layout(OVERLAY_SIZE.0, OVERLAY_SIZE.1).unwrap();
+                assert_clean(&format!("{}: overlay {ki}.{fi}", path.display()), &layout);
+                // Every panel has data: a zoom window without samples would be empty.
+                for p in &fig.panels {
+                    assert!(
+                        p.series.iter().any(|s| s.t.len() > 1),
+                        "{}: overlay {ki}.{fi} panel {:?} is empty",
+                        path.display(),
+                        p.title
+                    );
+                }
+            }
         }
         for (metric, chart) in bar_charts(&study, &summarize(&rows)) {
             let layout = chart.layout(BAR_SIZE.0, BAR_SIZE.1).unwrap();

@@ -289,6 +289,8 @@ pub struct ArmDecimated {
     pub rec: ArmRecording,
     stride: u64,
     seen: u64,
+    /// Rows with `t` in this window are all kept.
+    window: Option<(f64, f64)>,
 }
 
 impl ArmDecimated {
@@ -298,13 +300,22 @@ impl ArmDecimated {
             rec: ArmRecording::default(),
             stride: (rows / max_rows.max(1)).max(1),
             seen: 0,
+            window: None,
         }
+    }
+
+    /// Also keeps every row with `window.0 <= t <= window.1` (a zoom on the
+    /// steady state, where thinning would hide the per-sample torque noise).
+    pub fn keep_window(mut self, window: (f64, f64)) -> Self {
+        self.window = Some(window);
+        self
     }
 }
 
 impl ArmObserver for ArmDecimated {
     fn record(&mut self, r: &ArmRow<'_>) -> Result<(), String> {
-        let keep = self.seen.is_multiple_of(self.stride);
+        let keep = self.seen.is_multiple_of(self.stride)
+            || self.window.is_some_and(|(a, b)| r.t >= a && r.t <= b);
         self.seen += 1;
         if keep {
             self.rec.record(r)?;

@@ -732,6 +732,16 @@ const LAW_KEYS: &[(&str, &[ArmLawKind])] = {
     ]
 };
 
+/// `true` if `law` reads the `[controller]` key `key`: the law-specific keys
+/// as the resolver's own table says, every other key for every law. Studies
+/// use it to drop a base scenario's keys that a compared law does not read.
+pub fn law_reads(law: ArmLawKind, key: &str) -> bool {
+    LAW_KEYS
+        .iter()
+        .find(|(k, _)| *k == key)
+        .is_none_or(|(_, laws)| laws.contains(&law))
+}
+
 /// The keys each law requires.
 const REQUIRED: &[(&str, &[ArmLawKind])] = {
     use ArmLawKind::*;

@@ -80,6 +80,9 @@ pub struct JointMetrics {
     /// standard deviation of the white part of τ_i (a smooth τ contributes
     /// only `T_s² τ̈`); meaningful on the uniform grid of sampled mode.
     pub torque_noise: f64,
+    /// The torque noise of τ_i over the final window (the steady state), by the
+    /// same estimator as `torque_noise`.
+    pub torque_noise_final: f64,
     /// Total variation of τ_i per second.
     pub chattering: f64,
     /// Evaluation points with |τ_law,i| beyond its limit.
@@ -103,6 +106,18 @@ pub struct ArmRunSummary {
     pub theta_error_final: f64,
     /// The running maximum `k̄_M` at the end (max over the run of `λ_max(M(q(t)))`).
     pub k_bar_m: f64,
+    /// Steady-state torque noise of the whole arm: `√Σ_i σ_i²` of the joints'
+    /// `torque_noise_final`.
+    pub torque_noise_final: f64,
+    /// Chattering of the estimates at the box edges: over the final window, the
+    /// number of times a free θ̂_j arrives on an edge of its box (from inside), per
+    /// free parameter per second. 0 for an estimate resting on an edge; NaN for a
+    /// law without projection or without adaptation.
+    pub edge_rate_final: f64,
+    /// Settling after the payload change: the last time after the change at which
+    /// some `|e_i|` was outside its settling band, minus the change time (0 if none
+    /// was); NaN without a payload change, or if the run ended before it.
+    pub settling_after_change: f64,
     /// When `‖e‖` first exceeded `e_max` (DCARC, DRC, DCAL with e_max).
     pub region_left_at: Option<f64>,
     /// Controller evaluations (continuous) or steps (sampled).
@@ -159,6 +174,31 @@ struct Noise {
     prev: Vec<[f64; 2]>,
     count: u64,
     sum: Vec<f64>,
+    /// The same over the final window.
+    count_final: u64,
+    sum_final: Vec<f64>,
+}
+
+impl Noise {
+    /// `√(mean (Δ²τ_i)² / 6)` of the sums `sum` over `count` points.
+    fn sigma(sum: f64, count: u64) -> f64 {
+        if count > 0 {
+            (sum / count as f64 / 6.0).sqrt()
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Box-edge arrivals of the free estimates over the final window.
+#[derive(Debug, Clone)]
+struct Edges {
+    /// Whether θ̂_j was on an edge at the previous point (free parameters only).
+    on: Vec<bool>,
+    /// Arrivals counted in the final window.
+    arrivals: u64,
+    /// First and last time seen in the final window.
+    span: (f64, f64),
 }
 
 /// The loop's state and observers.
@@ -185,6 +225,10 @@ struct ArmRun<'a> {
     /// (t, V) the envelope starts from (restarted at a payload change).
     origin: (f64, f64),
     change_seen: bool,
+    /// Last time after the payload change that some |e_i| left its band.
+    unsettled_after_change: Option<f64>,
+    edges: Edges,
+    final_start: f64,
     zeta_worst: Worst,
     delta_worst: Worst,
     region_left_at: Option<f64>,
@@ -250,10 +294,19 @@ impl<'a> ArmRun<'a> {
                 prev: vec![[f64::NAN; 2]; n],
                 count: 0,
                 sum: vec![0.0; n],
+                count_final: 0,
+                sum_final: vec![0.0; n],
             },
             k_bar: 0.0,
             origin: (0.0, setup.v0),
             change_seen: false,
+            unsettled_after_change: None,
+            edges: Edges {
+                on: vec![false; p],
+                arrivals: 0,
+                span: (f64::NAN, f64::NAN),
+            },
+            final_start: h.final_window_start(),
             zeta_worst: Worst::new(),
             delta_worst: Worst::new(),
             region_left_at: None,
@@ -370,6 +423,7 @@ impl<'a> ArmRun<'a> {
         let saturated = matches!(self.out.status, Status::Saturated);
         let limits = plan.controller.tau_max.as_deref();
         let cont = self.continuous;
+        let in_final = t >= self.final_start;
         let e_dot_norm = if e_norm > 0.0 {
             self.e.iter().zip(&self.de).map(|(a, b)| a * b).sum::<f64>() / e_norm
         } else {
@@ -392,11 +446,40 @@ impl<'a> ArmRun<'a> {
             if pr[0].is_finite() && pr[1].is_finite() {
                 let d2 = tau - 2.0 * pr[1] + pr[0];
                 self.noise.sum[i] += d2 * d2;
+                if in_final {
+                    self.noise.sum_final[i] += d2 * d2;
+                }
             }
             *pr = [pr[1], tau];
+            if self.change_seen && self.e[i].abs() > plan.settle_bands[i] {
+                self.unsettled_after_change = Some(t);
+            }
         }
         if self.noise.prev.first().is_some_and(|p| p[0].is_finite()) {
             self.noise.count += 1;
+            if in_final {
+                self.noise.count_final += 1;
+            }
+        }
+        if projects && plan.controller.law.adapts() {
+            let (lo, hi) = (&plan.plant.theta_min, &plan.plant.theta_max);
+            for j in 0..self.p {
+                if plan.plant.is_known(j) {
+                    continue;
+                }
+                let th = self.theta_log[j];
+                let on = th <= lo[j] || th >= hi[j];
+                if in_final {
+                    if on && !self.edges.on[j] {
+                        self.edges.arrivals += 1;
+                    }
+                    if self.edges.span.0.is_nan() {
+                        self.edges.span.0 = t;
+                    }
+                    self.edges.span.1 = t;
+                }
+                self.edges.on[j] = on;
+            }
         }
         self.overall.push(Point {
             t,
@@ -526,17 +609,36 @@ impl<'a> ArmRun<'a> {
                     final_e: self.e[i],
                     rms_tau: m.rms_u,
                     max_tau: m.max_u,
-                    torque_noise: if self.noise.count > 0 {
-                        (self.noise.sum[i] / self.noise.count as f64 / 6.0).sqrt()
-                    } else {
-                        0.0
-                    },
+                    torque_noise: Noise::sigma(self.noise.sum[i], self.noise.count),
+                    torque_noise_final: Noise::sigma(
+                        self.noise.sum_final[i],
+                        self.noise.count_final,
+                    ),
                     chattering: m.chattering,
                     saturated: m.saturated,
                     settling_time: m.settling_time,
                 }
             })
-            .collect();
+            .collect::<Vec<JointMetrics>>();
+        let torque_noise_final = joints
+            .iter()
+            .map(|j| j.torque_noise_final * j.torque_noise_final)
+            .sum::<f64>()
+            .sqrt();
+        let n_free = free.len();
+        let projects = matches!(plan.controller.law, ArmLawKind::Arc | ArmLawKind::Dcarc);
+        let (a, b) = self.edges.span;
+        let edge_rate_final = if !(projects && plan.controller.law.adapts()) || n_free == 0 {
+            f64::NAN
+        } else if b > a {
+            self.edges.arrivals as f64 / (n_free as f64 * (b - a))
+        } else {
+            0.0
+        };
+        let settling_after_change = match &pl.payload_change {
+            Some(ch) if self.change_seen => self.unsettled_after_change.map_or(0.0, |u| u - ch.t),
+            _ => f64::NAN,
+        };
         let mut vouched = Vec::new();
         if setup.theorem().is_some() {
             vouched.push(check(
@@ -574,6 +676,9 @@ impl<'a> ArmRun<'a> {
             theta_true,
             theta_error_final,
             k_bar_m: self.k_bar,
+            torque_noise_final,
+            edge_rate_final,
+            settling_after_change,
             region_left_at: self.region_left_at,
             controller_evaluations: self.evals,
             rhs_evaluations: rhs,

@@ -1,7 +1,7 @@
 //! The paper's four claims: criteria fixed in the study file, verdicts computed from
 //! the numbers (docs/theory.md §7).
 
-use super::{summarize, summary_mean, ClaimKind, JobResult, Metric, Study, Timings};
+use super::{summarize, summary_mean, ClaimKind, JobResult, Metric, SettleAt, Study, Timings};
 use serde::Serialize;
 
 /// PASS, FAIL or MIXED with the evidence.
@@ -137,60 +137,119 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             }
         }
         ClaimKind::Noise => {
+            let metrics = claim
+                .metrics
+                .clone()
+                .unwrap_or_else(|| vec![Metric::RmsEFinal]);
             let mut good = 0;
             let mut evidence = Vec::new();
             for k in &conds {
-                let d = summary_mean(&summary, &dc, k, Metric::RmsEFinal);
-                let a = summary_mean(&summary, &arc, k, Metric::RmsEFinal);
-                let ratio = d / a;
-                good += (ratio < 1.0) as usize;
-                evidence.push(format!(
-                    "{k}: steady-state RMS |e| {dc} = {d:.3e}, {arc} = {a:.3e}, ratio = {ratio:.3}"
-                ));
+                let mut all = true;
+                let mut parts = Vec::new();
+                for &m in &metrics {
+                    let d = summary_mean(&summary, &dc, k, m);
+                    let a = summary_mean(&summary, &arc, k, m);
+                    let ratio = d / a;
+                    all &= ratio < 1.0;
+                    parts.push(format!(
+                        "{} {dc} = {d:.3e}, {arc} = {a:.3e}, ratio = {ratio:.3}",
+                        m.name()
+                    ));
+                }
+                good += all as usize;
+                evidence.push(format!("{k}: {}", parts.join("; ")));
             }
+            let names: Vec<&str> = metrics.iter().map(|m| m.name()).collect();
             Verdict {
                 claim: claim.kind,
-                statement: "(3) measurement noise hurts DCARC less than ARC, because φ_d sees no noise".into(),
-                criterion: format!("PASS if {dc}'s mean steady-state RMS error is below {arc}'s at every noise level, FAIL if at none, MIXED otherwise"),
+                statement: "(3) measurement noise hurts DCARC less than ARC, because φ_d (Y_d) sees no noise".into(),
+                criterion: format!(
+                    "PASS if {dc}'s mean {} {} below {arc}'s at every condition, FAIL if at none, MIXED otherwise",
+                    names.join(" and "),
+                    if names.len() > 1 { "are all" } else { "is" }
+                ),
                 verdict: tri(good, conds.len()),
                 evidence,
             }
         }
         ClaimKind::FastAdaptation => {
             let tol = claim.tolerance.unwrap_or(f64::INFINITY);
-            let tolerated = |c: &str| -> Vec<usize> {
-                (0..conds.len())
-                    .filter(|&i| {
-                        let group: Vec<&JobResult> = results
-                            .iter()
-                            .filter(|r| r.controller == c && r.condition == conds[i])
-                            .collect();
-                        !group.is_empty()
-                            && group.iter().all(|r| r.completed() && r.max_e_final <= tol)
-                    })
-                    .collect()
+            let settling = claim.settling.unwrap_or(Metric::SettlingTime);
+            let ok_run = |r: &JobResult| tolerated_run(claim, r);
+            let tolerated = |c: &str| tolerated(study, results, c);
+            let settle = |c: &str, ok: &[usize]| match claim.settle_at {
+                SettleAt::Fastest => ok
+                    .iter()
+                    .map(|&i| summary_mean(&summary, c, &conds[i], settling))
+                    .fold(f64::INFINITY, f64::min),
+                SettleAt::Largest => ok.last().map_or(f64::INFINITY, |&i| {
+                    summary_mean(&summary, c, &conds[i], settling)
+                }),
             };
-            let best_settle = |c: &str, ok: &[usize]| {
-                ok.iter()
-                    .map(|&i| summary_mean(&summary, c, &conds[i], Metric::SettlingTime))
-                    .fold(f64::INFINITY, f64::min)
+            let where_ = match claim.settle_at {
+                SettleAt::Fastest => "fastest settling there",
+                SettleAt::Largest => "settling at the largest",
             };
             let mut evidence = Vec::new();
             for ctl in &study.spec.controllers {
                 let ok = tolerated(&ctl.name);
                 let names: Vec<&str> = ok.iter().map(|&i| conds[i].as_str()).collect();
                 evidence.push(format!(
-                    "{}: tolerates {}/{} conditions [{}]; fastest settling there {:.3} s",
+                    "{}: tolerates {}/{} conditions [{}]; {where_} ({}) {:.3} s",
                     ctl.name,
                     ok.len(),
                     conds.len(),
                     names.join(", "),
-                    best_settle(&ctl.name, &ok)
+                    settling.name(),
+                    settle(&ctl.name, &ok)
                 ));
+                // For information (not the verdict): what the error and torque rules alone admit.
+                if claim.edge_rate_max.is_some() {
+                    let mut relaxed = claim.clone();
+                    relaxed.edge_rate_max = None;
+                    let ok2: Vec<&str> = conds
+                        .iter()
+                        .filter(|k| {
+                            let g: Vec<&JobResult> = results
+                                .iter()
+                                .filter(|r| r.controller == ctl.name && r.condition == **k)
+                                .collect();
+                            !g.is_empty() && g.iter().all(|r| tolerated_run(&relaxed, r))
+                        })
+                        .map(String::as_str)
+                        .collect();
+                    evidence.push(format!(
+                        "  {} without the box-edge rule (for information, not the verdict): {}/{} [{}]",
+                        ctl.name,
+                        ok2.len(),
+                        conds.len(),
+                        ok2.join(", ")
+                    ));
+                }
+                // Why the others were not tolerated: the first failing rule per condition.
+                for (i, k) in conds.iter().enumerate() {
+                    if ok.contains(&i) {
+                        continue;
+                    }
+                    let why: Vec<String> = results
+                        .iter()
+                        .filter(|r| r.controller == ctl.name && r.condition == *k)
+                        .filter(|r| !ok_run(r))
+                        .map(|r| refusal(r, tol, claim.saturation_max, claim.edge_rate_max))
+                        .collect();
+                    if let Some(first) = why.first() {
+                        evidence.push(format!(
+                            "  {} under {k}: {} of {} repetitions not tolerated (e.g. {first})",
+                            ctl.name,
+                            why.len(),
+                            study.spec.seeds
+                        ));
+                    }
+                }
             }
             let (od, oa) = (tolerated(&dc), tolerated(&arc));
             let superset = oa.iter().all(|i| od.contains(i));
-            let (sd, sa) = (best_settle(&dc, &od), best_settle(&arc, &oa));
+            let (sd, sa) = (settle(&dc, &od), settle(&arc, &oa));
             let verdict = if superset && od.len() > oa.len() && sd <= sa {
                 Outcome::Pass
             } else if od.len() < oa.len() || (superset && od.len() == oa.len() && sd > sa) {
@@ -198,14 +257,92 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             } else {
                 Outcome::Mixed
             };
+            let mut rules = format!("final max |e| <= {tol:e}");
+            if let Some(m) = claim.saturation_max {
+                rules += &format!(", saturated fraction <= {m}");
+            }
+            if let Some(m) = claim.edge_rate_max {
+                rules += &format!(", box-edge arrivals <= {m} per parameter per second");
+            }
+            let at = match claim.settle_at {
+                SettleAt::Fastest => "its fastest tolerated",
+                SettleAt::Largest => "its largest tolerated",
+            };
             Verdict {
                 claim: claim.kind,
                 statement: "(4) hence a faster adaptation rate can be used with DCARC: faster transients and better tracking".into(),
-                criterion: format!("a run is tolerated if every repetition completes with final max |e| <= {tol:e}; PASS if {dc} tolerates every Γ multiplier {arc} does and more, settling at least as fast; FAIL if it tolerates fewer; MIXED otherwise"),
+                criterion: format!("a run is tolerated if every repetition completes with {rules}; PASS if {dc} tolerates every Γ multiplier {arc} does and more, with {} at {at} Γ at most {arc}'s; FAIL if it tolerates fewer (or as many, settling slower); MIXED otherwise", settling.name()),
                 verdict,
                 evidence,
             }
         }
     };
     Some(v)
+}
+
+/// Whether one run passes a fast-adaptation claim's rules: completed, final max |e| within
+/// the tolerance, and (where the claim sets them) the saturated fraction and the box-edge
+/// arrival rate within theirs.
+pub fn tolerated_run(claim: &super::ClaimSpec, r: &JobResult) -> bool {
+    let tol = claim.tolerance.unwrap_or(f64::INFINITY);
+    r.completed()
+        && r.max_e_final <= tol
+        && claim
+            .saturation_max
+            .is_none_or(|m| r.saturated_fraction <= m)
+        && claim
+            .edge_rate_max
+            .is_none_or(|m| r.edge_rate_final.is_nan() || r.edge_rate_final <= m)
+}
+
+/// The conditions (indices, in file order) under which every repetition of `controller`
+/// passes [`tolerated_run`] (empty without a claim).
+pub fn tolerated(study: &Study, results: &[JobResult], controller: &str) -> Vec<usize> {
+    let Some(claim) = &study.spec.claim else {
+        return Vec::new();
+    };
+    study
+        .spec
+        .conditions
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| {
+            let group: Vec<&JobResult> = results
+                .iter()
+                .filter(|r| r.controller == controller && r.condition == k.name)
+                .collect();
+            !group.is_empty() && group.iter().all(|r| tolerated_run(claim, r))
+        })
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// The first rule of a fast-adaptation claim that run `r` broke, in words.
+fn refusal(r: &JobResult, tol: f64, sat: Option<f64>, edge: Option<f64>) -> String {
+    if !r.completed() {
+        return format!("seed {}: {}", r.seed, String::from(r.status.clone()));
+    }
+    if r.max_e_final.is_nan() || r.max_e_final > tol {
+        return format!(
+            "seed {}: final max |e| {:.3e} > {tol:e}",
+            r.seed, r.max_e_final
+        );
+    }
+    if let Some(m) = sat {
+        if r.saturated_fraction > m {
+            return format!(
+                "seed {}: saturated fraction {:.3} > {m}",
+                r.seed, r.saturated_fraction
+            );
+        }
+    }
+    if let Some(m) = edge {
+        if r.edge_rate_final > m {
+            return format!(
+                "seed {}: box-edge arrivals {:.3}/s > {m}",
+                r.seed, r.edge_rate_final
+            );
+        }
+    }
+    format!("seed {}", r.seed)
 }

@@ -31,6 +31,11 @@
 //! worker threads. The only non-deterministic figure, the on-line time per
 //! controller step, is kept out of the results and measured separately.
 
+use crate::arm::observe::{ArmDecimated, NullArmObserver};
+use crate::arm::plan::ArmPlan;
+use crate::arm::resolve::law_reads;
+use crate::arm::scenario::ArmLawKind;
+use crate::arm::{simulate_arm, ArmRecording, ArmRunSummary, ArmScenario, ArmSetup};
 use crate::error::FieldError;
 use crate::plan::Plan;
 use crate::scenario::{parse_toml, FileKind, ScenarioError};
@@ -115,6 +120,41 @@ pub struct ClaimSpec {
     /// is at most this (required for `fast_adaptation`).
     #[serde(default)]
     pub tolerance: Option<f64>,
+    /// Noise: the metrics compared at every condition; the condition counts for
+    /// the claim when DCARC's mean is below ARC's in every one of them (default
+    /// `["rms_e_final"]`; an arm study adds `"torque_noise_final"`).
+    #[serde(default)]
+    pub metrics: Option<Vec<Metric>>,
+    /// Fast adaptation: a run is also tolerated only if at most this fraction of
+    /// its evaluation points saturated the torque (`saturated_fraction`; default:
+    /// not checked).
+    #[serde(default)]
+    pub saturation_max: Option<f64>,
+    /// Fast adaptation: a run is also tolerated only if its estimates do not
+    /// chatter at the box edges: `edge_rate_final` at most this many arrivals per
+    /// parameter per second (a law without projection passes; default: not checked).
+    #[serde(default)]
+    pub edge_rate_max: Option<f64>,
+    /// Fast adaptation: the settling metric compared (default `settling_time`; an
+    /// arm study with a payload pick-up uses `settling_after_change`).
+    #[serde(default)]
+    pub settling: Option<Metric>,
+    /// Fast adaptation: where the settling is compared — `"fastest"` over the
+    /// tolerated conditions (default), or `"largest"`: at each law's largest
+    /// tolerated condition in file order (list the Γ multipliers ascending).
+    #[serde(default)]
+    pub settle_at: SettleAt,
+}
+
+/// Where a fast-adaptation claim compares the settling time.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SettleAt {
+    /// The fastest settling over the tolerated conditions.
+    #[default]
+    Fastest,
+    /// The settling at the largest tolerated condition (the last in file order).
+    Largest,
 }
 
 /// A dcarc study file: a base scenario, controllers × conditions × seeds,
@@ -159,6 +199,72 @@ pub struct Study {
     pub base: toml::Table,
     /// Where the study file lives.
     pub path: PathBuf,
+    /// The base is a manipulator scenario (`[plant] kind = "manipulator"`).
+    pub manipulator: bool,
+}
+
+/// The resolved scenario of one run of a study: single-input or manipulator.
+#[derive(Debug, Clone)]
+pub enum StudyPlan {
+    /// A single-input scenario.
+    Siso(Box<Plan>),
+    /// A manipulator scenario.
+    Arm(Box<ArmPlan>),
+}
+
+impl StudyPlan {
+    /// The single-input plan (`None` for a manipulator).
+    pub fn siso(&self) -> Option<&Plan> {
+        match self {
+            StudyPlan::Siso(p) => Some(p),
+            StudyPlan::Arm(_) => None,
+        }
+    }
+
+    /// The manipulator plan (`None` for a single-input scenario).
+    pub fn arm(&self) -> Option<&ArmPlan> {
+        match self {
+            StudyPlan::Arm(p) => Some(p),
+            StudyPlan::Siso(_) => None,
+        }
+    }
+}
+
+/// A designed run of a study, ready to simulate.
+#[derive(Debug)]
+pub enum StudySetup {
+    /// A single-input scenario.
+    Siso(Box<Setup>),
+    /// A manipulator scenario.
+    Arm(Box<ArmSetup>),
+}
+
+impl StudySetup {
+    /// Designs the controller of a resolved run.
+    pub fn from_plan(plan: StudyPlan) -> Result<Self, ScenarioError> {
+        Ok(match plan {
+            StudyPlan::Siso(p) => StudySetup::Siso(Box::new(Setup::from_plan(*p)?)),
+            StudyPlan::Arm(p) => StudySetup::Arm(Box::new(ArmSetup::from_plan(*p)?)),
+        })
+    }
+}
+
+/// The thinned recording of one run (for the overlay plots).
+#[derive(Debug, Clone)]
+pub enum StudyRecording {
+    /// A single-input run.
+    Siso(Recording),
+    /// A manipulator run: every logged row of the steady-state zoom window
+    /// ([`zoom_window`]), about 4000 rows elsewhere.
+    Arm(ArmRecording),
+}
+
+/// The steady-state window the arm overlay plots zoom into: the last 0.1 s of the
+/// run (at most the final window), where every logged row is kept so that the
+/// torque noise is visible sample by sample.
+pub fn zoom_window(h: &crate::plan::Horizon) -> (f64, f64) {
+    let len = h.final_window.min(0.1);
+    (h.t_end - len, h.t_end)
 }
 
 /// One simulation of a study.
@@ -177,7 +283,7 @@ pub struct Job {
 /// Defines the metric columns of results.csv once: the fields of
 /// [`JobResult`], the [`Metric`] names and the accessor come from one list.
 macro_rules! job_result {
-    (($run:ident, $setup:ident) => $($(#[doc = $doc:literal])* $field:ident: $ty:ty => $variant:ident = $from:expr,)*) => {
+    (($run:ident, $setup:ident | $arun:ident, $asetup:ident) => $($(#[doc = $doc:literal])* $field:ident: $ty:ty => $variant:ident = $from:expr; $afrom:expr,)*) => {
         /// The result of one job, as a row of results.csv.
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         pub struct JobResult {
@@ -232,6 +338,13 @@ macro_rules! job_result {
                 $(self.$field = $from;)*
                 self
             }
+
+            /// The metrics of a completed manipulator run (`e` is `‖e‖`, `u` is `‖τ‖`).
+            fn complete_arm(mut self, $arun: &ArmRunSummary, $asetup: &ArmSetup) -> Self {
+                self.status = RunStatus::Completed;
+                $(self.$field = $afrom;)*
+                self
+            }
         }
 
         impl Metric {
@@ -281,47 +394,75 @@ impl Missing for u64 {
 }
 
 job_result! {
-    (run, setup) =>
-    /// RMS |e_1| over the run.
-    rms_e: f64 => RmsE = run.metrics.rms_e,
-    /// Max |e_1| over the run.
-    max_e: f64 => MaxE = run.metrics.max_e,
-    /// RMS |e_1| over the final window.
-    rms_e_final: f64 => RmsEFinal = run.metrics.rms_e_final,
-    /// Max |e_1| over the final window.
-    max_e_final: f64 => MaxEFinal = run.metrics.max_e_final,
-    /// Max |u|.
-    max_u: f64 => MaxU = run.metrics.max_u,
-    /// RMS u.
-    rms_u: f64 => RmsU = run.metrics.rms_u,
-    /// Chattering: the total variation of u per second.
-    chattering: f64 => Chattering = run.metrics.chattering,
-    /// Settling time, s.
-    settling_time: f64 => SettlingTime = run.metrics.settling_time,
+    (run, setup | arm, arm_setup) =>
+    /// RMS |e_1| over the run (manipulators: RMS ‖e‖).
+    rms_e: f64 => RmsE = run.metrics.rms_e; arm.overall.rms_e,
+    /// Max |e_1| over the run (manipulators: max ‖e‖).
+    max_e: f64 => MaxE = run.metrics.max_e; arm.overall.max_e,
+    /// RMS |e_1| over the final window (manipulators: ‖e‖).
+    rms_e_final: f64 => RmsEFinal = run.metrics.rms_e_final; arm.overall.rms_e_final,
+    /// Max |e_1| over the final window (manipulators: ‖e‖).
+    max_e_final: f64 => MaxEFinal = run.metrics.max_e_final; arm.overall.max_e_final,
+    /// Max |u| (manipulators: max ‖τ‖).
+    max_u: f64 => MaxU = run.metrics.max_u; arm.overall.max_u,
+    /// RMS u (manipulators: RMS ‖τ‖).
+    rms_u: f64 => RmsU = run.metrics.rms_u; arm.overall.rms_u,
+    /// Chattering: the total variation of u (manipulators: of ‖τ‖) per second.
+    chattering: f64 => Chattering = run.metrics.chattering; arm.overall.chattering,
+    /// Steady-state torque noise of a manipulator, `√Σ_i σ_i²` over the final window, with
+    /// σ_i = `√(mean (Δ²τ_i)²/6)` the white part of τ_i (NaN for single-input runs).
+    torque_noise_final: f64 => TorqueNoiseFinal = f64::NAN; arm.torque_noise_final,
+    /// Settling time, s (manipulators: of ‖e‖ against the norm of the joints' bands).
+    settling_time: f64 => SettlingTime = run.metrics.settling_time; arm.overall.settling_time,
+    /// Settling after the payload change, s: the last time after it that some |e_i| was outside
+    /// its band, minus the change time (NaN without a change; manipulators only).
+    settling_after_change: f64 => SettlingAfterChange = f64::NAN; arm.settling_after_change,
+    /// Box-edge chattering of the estimates: arrivals of a free θ̂_j on an edge of its box over
+    /// the final window, per free parameter per second (NaN without projection or for
+    /// single-input runs).
+    edge_rate_final: f64 => EdgeRateFinal = f64::NAN; arm.edge_rate_final,
     /// Largest V − envelope (NaN without a guarantee).
-    envelope_max_excess: f64 => EnvelopeMaxExcess = run.metrics.envelope_max_excess,
-    /// `‖(θ̂_final − θ)/θ_M‖_∞` (NaN for PID).
-    theta_error_final: f64 => ThetaErrorFinal = run.theta_error_final,
-    /// Predicted final |e_1| bound (NaN without a guarantee).
+    envelope_max_excess: f64 => EnvelopeMaxExcess = run.metrics.envelope_max_excess; arm.overall.envelope_max_excess,
+    /// `‖(θ̂_final − θ)/θ_M‖_∞` (NaN for PID and laws without adaptation).
+    theta_error_final: f64 => ThetaErrorFinal = run.theta_error_final; arm.theta_error_final,
+    /// Predicted final |e_1| bound (manipulators: ‖e‖; NaN without a guarantee).
     predicted_final_e1: f64 => PredictedFinalE1 = if setup.has_guarantee() {
         setup.predicted_final_e1()
     } else {
         f64::NAN
+    }; if arm_setup.theorem().is_some() {
+        arm_setup.predicted_final_e()
+    } else {
+        f64::NAN
     },
     /// Faulted steps.
-    faults: u64 => Faults = run.metrics.faults,
+    faults: u64 => Faults = run.metrics.faults; arm.overall.faults,
     /// Saturated steps.
-    saturated: u64 => Saturated = run.metrics.saturated,
+    saturated: u64 => Saturated = run.metrics.saturated; arm.overall.saturated,
+    /// Saturated steps as a fraction of all evaluation points.
+    saturated_fraction: f64 => SaturatedFraction = fraction(run.metrics.saturated, run.metrics.points); fraction(arm.overall.saturated, arm.overall.points),
     /// 1 if the run is covered by its theorem's hypotheses, else 0.
-    covered: u64 => Covered = u64::from(run.guarantee.covered),
+    covered: u64 => Covered = u64::from(run.guarantee.covered); u64::from(arm.guarantee.covered),
     /// 1 if covered and the envelope held, 0 if covered and broken, NaN where not covered.
-    guarantee_held: f64 => GuaranteeHeld = match run.guarantee.held {
+    guarantee_held: f64 => GuaranteeHeld = held(run.guarantee.held); held(arm.guarantee.held),
+    /// Number of vouched constants that did not hold along the run.
+    vouched_failed: u64 => VouchedFailed = run.vouched.iter().filter(|c| !c.held).count() as u64; arm.vouched.iter().filter(|c| !c.held).count() as u64,
+}
+
+fn fraction(k: u64, n: u64) -> f64 {
+    if n == 0 {
+        f64::NAN
+    } else {
+        k as f64 / n as f64
+    }
+}
+
+fn held(h: Option<bool>) -> f64 {
+    match h {
         Some(true) => 1.0,
         Some(false) => 0.0,
         None => f64::NAN,
-    },
-    /// Number of vouched constants that did not hold along the run.
-    vouched_failed: u64 => VouchedFailed = run.vouched.iter().filter(|c| !c.held).count() as u64,
+    }
 }
 
 impl std::fmt::Display for Metric {
@@ -420,6 +561,19 @@ impl Study {
             }
         }
         if let Some(c) = &spec.claim {
+            for (key, v) in [
+                ("claim.saturation_max", c.saturation_max),
+                ("claim.edge_rate_max", c.edge_rate_max),
+            ] {
+                if let Some(x) = v {
+                    if !(x.is_finite() && x >= 0.0) {
+                        return Err(field(key, x, "must be finite and >= 0"));
+                    }
+                }
+            }
+            if c.metrics.as_ref().is_some_and(|m| m.is_empty()) {
+                return Err(field("claim.metrics", "[]", "needs at least one metric"));
+            }
             if c.kind == ClaimKind::FastAdaptation
                 && !c.tolerance.is_some_and(|t| t > 0.0 && t.is_finite())
             {
@@ -430,7 +584,17 @@ impl Study {
                 ));
             }
         }
-        let study = Self { spec, base, path };
+        let manipulator = base
+            .get("plant")
+            .and_then(|p| p.get("kind"))
+            .and_then(|k| k.as_str())
+            == Some("manipulator");
+        let study = Self {
+            spec,
+            base,
+            path,
+            manipulator,
+        };
         // Every controller × condition must give a valid scenario.
         for ci in 0..study.spec.controllers.len() {
             for ki in 0..study.spec.conditions.len() {
@@ -456,9 +620,25 @@ impl Study {
         Ok(study)
     }
 
+    /// The directory the base scenario's relative paths (a URDF) start from.
+    pub fn base_dir(&self) -> PathBuf {
+        let file = self
+            .path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&self.spec.base);
+        file.parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+    }
+
     /// The resolved scenario of controller `ci` under the overrides `cond`
     /// and repetition `seed` (parsed and resolved once, here).
-    pub fn plan(&self, ci: usize, cond: &toml::Table, seed: u32) -> Result<Plan, ScenarioError> {
+    pub fn plan(
+        &self,
+        ci: usize,
+        cond: &toml::Table,
+        seed: u32,
+    ) -> Result<StudyPlan, ScenarioError> {
         let mut doc = self.base.clone();
         let ctrl = &self.spec.controllers[ci];
         {
@@ -471,8 +651,18 @@ impl Study {
             for (k, v) in &ctrl.set {
                 set_path(ct, k, v.clone());
             }
-            // A law without Γ/k/ε (PID) must not inherit them from the base.
-            if ct.get("law").and_then(|v| v.as_str()) == Some("pid") {
+            if self.manipulator {
+                // A compared law does not inherit the base's keys it does not read
+                // (PD has no Γ, ε or ζ); keys the controller sets itself stay, so
+                // that a wrong one is still refused.
+                if let Some(law) = ct
+                    .get("law")
+                    .and_then(|v| v.clone().try_into::<ArmLawKind>().ok())
+                {
+                    ct.retain(|k, _| ctrl.set.contains_key(k) || law_reads(law, k));
+                }
+            } else if ct.get("law").and_then(|v| v.as_str()) == Some("pid") {
+                // A law without Γ/k/ε (PID) must not inherit them from the base.
                 for k in [
                     "k",
                     "epsilon",
@@ -491,12 +681,15 @@ impl Study {
         }
         // δ as the base scenario tells it (parsed only: the document is
         // resolved once, below, after the study's parameters are applied).
-        let original_delta =
+        let original_delta = if self.manipulator {
+            None
+        } else {
             parse_toml::<crate::Scenario>(&toml::to_string(&doc).unwrap_or_default())
                 .ok()
-                .map(|s| s.delta());
+                .map(|s| s.delta())
+        };
         for (k, v) in self.spec.set.iter().chain(cond) {
-            apply_parameter(&mut doc, k, v, original_delta)?;
+            apply_parameter(&mut doc, k, v, original_delta, self.manipulator)?;
         }
         if seed > 0 {
             bump_seeds(&mut doc, seed);
@@ -507,7 +700,14 @@ impl Study {
             toml::to_string(&doc).map_err(|e| field("study", "(document)", e.to_string()))?;
         // Not `Plan::from_toml_str`: a snippet of this generated text would
         // point at no line of the user's files.
-        Ok(parse_toml::<crate::Scenario>(&text)?.resolve()?)
+        if self.manipulator {
+            let s: ArmScenario = parse_toml(&text)?;
+            let plan = s.resolve(&self.base_dir(), crate::arm::urdf::load)?;
+            Ok(StudyPlan::Arm(Box::new(plan)))
+        } else {
+            let plan = parse_toml::<crate::Scenario>(&text)?.resolve()?;
+            Ok(StudyPlan::Siso(Box::new(plan)))
+        }
     }
 
     /// The jobs of `dcarc compare`: controllers × conditions × seeds.
@@ -615,13 +815,22 @@ fn number(v: &toml::Value) -> Option<f64> {
     v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
 }
 
+/// Multiplies the number, or every number of the array, at `path` by `factor`.
 fn scale_array(doc: &mut toml::Table, path: &str, factor: f64) {
-    if let Some(toml::Value::Array(a)) = get_path(doc, path) {
-        for x in a.iter_mut() {
+    match get_path(doc, path) {
+        Some(toml::Value::Array(a)) => {
+            for x in a.iter_mut() {
+                if let Some(f) = number(x) {
+                    *x = toml::Value::Float(f * factor);
+                }
+            }
+        }
+        Some(x) => {
             if let Some(f) = number(x) {
                 *x = toml::Value::Float(f * factor);
             }
         }
+        None => {}
     }
 }
 
@@ -631,8 +840,26 @@ fn apply_parameter(
     key: &str,
     v: &toml::Value,
     original_delta: Option<f64>,
+    manipulator: bool,
 ) -> Result<(), ScenarioError> {
     let num = || number(v).ok_or_else(|| field(key, v, "must be a number"));
+    let only = |arm: bool| -> Result<(), ScenarioError> {
+        if arm == manipulator {
+            Ok(())
+        } else if arm {
+            Err(field(
+                key,
+                v,
+                "applies to manipulator scenarios only (single-input: quantum_scale)",
+            ))
+        } else {
+            Err(field(
+                key,
+                v,
+                "applies to single-input scenarios only (manipulators: encoder_bits, or a dotted path such as \"plant.disturbance\")",
+            ))
+        }
+    };
     match key {
         "gamma_scale" => {
             let f = num()?;
@@ -641,9 +868,40 @@ fn apply_parameter(
             }
             scale_array(doc, "controller.gamma", f)
         }
-        "noise_scale" => scale_array(doc, "sensor.noise_std", num()?),
-        "quantum_scale" => scale_array(doc, "sensor.quantum", num()?),
+        "noise_scale" => {
+            let f = num()?;
+            if !(f.is_finite() && f >= 0.0) {
+                return Err(field(key, f, "must be finite and >= 0"));
+            }
+            for path in ["sensor.noise_std", "sensor.noise_std_q", "sensor.noise_std_dq"] {
+                scale_array(doc, path, f);
+            }
+        }
+        "quantum_scale" => {
+            only(false)?;
+            scale_array(doc, "sensor.quantum", num()?)
+        }
+        "encoder_bits" => {
+            only(true)?;
+            let b = num()?;
+            if !(b.fract() == 0.0 && (1.0..=40.0).contains(&b)) {
+                return Err(field(key, b, "must be a whole number of bits in 1..=40"));
+            }
+            let counts = toml::Value::Float(2f64.powi(b as i32));
+            match get_path(doc, "sensor.encoder_counts") {
+                Some(toml::Value::Array(a)) => a.iter_mut().for_each(|x| *x = counts.clone()),
+                _ => set_path(doc, "sensor.encoder_counts", counts),
+            }
+        }
+        "sample_rate_hz" => {
+            let f = num()?;
+            if !(f.is_finite() && f > 0.0) {
+                return Err(field(key, f, "must be finite and > 0"));
+            }
+            set_path(doc, "simulation.sample_period", toml::Value::Float(1.0 / f));
+        }
         "disturbance_off" => {
+            only(false)?;
             let off = v.as_bool().ok_or_else(|| field(key, v, "must be true or false"))?;
             if off {
                 // The controller keeps the bound it was designed with.
@@ -660,7 +918,7 @@ fn apply_parameter(
             return Err(field(
                 key,
                 v,
-                "unknown study parameter: use gamma_scale, noise_scale, quantum_scale, disturbance_off or a dotted scenario path",
+                "unknown study parameter: use gamma_scale, noise_scale, quantum_scale, encoder_bits, sample_rate_hz, disturbance_off or a dotted scenario path",
             ))
         }
     }
@@ -682,15 +940,21 @@ fn bump_seeds(doc: &mut toml::Table, seed: u32) {
             d.insert("seed".into(), toml::Value::Integer(base.wrapping_add(s)));
         }
     }
+    // A manipulator's true parameters drawn inside their box.
+    if let Some(toml::Value::Table(r)) = get_path(doc, "plant.randomize") {
+        let base = r.get("seed").and_then(|v| v.as_integer()).unwrap_or(0);
+        r.insert("seed".into(), toml::Value::Integer(base.wrapping_add(s)));
+    }
 }
 
-/// Runs one job; with `record`, also returns a thinned recording (≤ ~4000 rows).
+/// Runs one job; with `record`, also returns a thinned recording (≤ ~4000 rows;
+/// manipulators also keep every row of the [`zoom_window`]).
 pub fn run_job(
     study: &Study,
     job: &Job,
     sweep: bool,
     record: bool,
-) -> (JobResult, Option<Recording>) {
+) -> (JobResult, Option<StudyRecording>) {
     let (cond_name, cond_set) = if sweep {
         study.grid().swap_remove(job.condition)
     } else {
@@ -713,24 +977,47 @@ pub fn run_job(
             status,
         )
     };
-    let plan = match study.plan(job.controller, &cond_set, job.seed) {
-        Ok(p) => p,
-        Err(e) => return (fail(RunStatus::Failed(e.to_string())), None),
-    };
-    let setup = match Setup::from_plan(plan) {
+    let setup = match study
+        .plan(job.controller, &cond_set, job.seed)
+        .and_then(StudySetup::from_plan)
+    {
         Ok(s) => s,
         Err(e) => return (fail(RunStatus::Failed(e.to_string())), None),
     };
-    let mut thin = Decimated::for_horizon(&setup.plan.horizon, 4000);
-    let res = if record {
-        simulate(&setup, &mut thin)
-    } else {
-        simulate(&setup, &mut NullObserver)
-    };
-    let rec = record.then_some(thin.rec);
-    match res {
-        Ok(s) => (fail(RunStatus::Completed).complete(&s, &setup), rec),
-        Err(e) => (fail(RunStatus::from(&e)), rec),
+    match setup {
+        StudySetup::Siso(setup) => {
+            let mut thin = Decimated::for_horizon(&setup.plan.horizon, 4000);
+            let res = if record {
+                simulate(&setup, &mut thin)
+            } else {
+                simulate(&setup, &mut NullObserver)
+            };
+            let rec = record.then_some(StudyRecording::Siso(thin.rec));
+            match res {
+                Ok(s) => (fail(RunStatus::Completed).complete(&s, &setup), rec),
+                Err(e) => (fail(RunStatus::from(&e)), rec),
+            }
+        }
+        StudySetup::Arm(setup) => {
+            let h = &setup.plan.horizon;
+            let mut thin = ArmDecimated::new(h.rows(), 4000).keep_window(zoom_window(h));
+            let res = if record {
+                simulate_arm(&setup, &mut thin)
+            } else {
+                simulate_arm(&setup, &mut NullArmObserver)
+            };
+            let rec = record.then_some(StudyRecording::Arm(thin.rec));
+            match res {
+                Ok(f) => match f.stopped {
+                    None => (
+                        fail(RunStatus::Completed).complete_arm(&f.summary, &setup),
+                        rec,
+                    ),
+                    Some(e) => (fail(RunStatus::from(&e)), rec),
+                },
+                Err(e) => (fail(RunStatus::from(&e)), rec),
+            }
+        }
     }
 }
 
@@ -743,7 +1030,7 @@ pub fn run_jobs(
     sweep: bool,
     record_seed0: bool,
     progress: &(dyn Fn() + Sync),
-) -> Vec<(JobResult, Option<Recording>)> {
+) -> Vec<(JobResult, Option<StudyRecording>)> {
     jobs.par_iter()
         .map(|j| {
             let r = run_job(study, j, sweep, record_seed0 && j.seed == 0);
@@ -827,5 +1114,7 @@ pub fn summary_mean(rows: &[SummaryRow], controller: &str, condition: &str, metr
 mod claim;
 mod timing;
 
-pub use claim::{evaluate_claim, Outcome, Verdict};
-pub use timing::{time_controller_step, StepTime, StepTiming, Timings};
+pub use claim::{evaluate_claim, tolerated, tolerated_run, Outcome, Verdict};
+pub use timing::{
+    time_arm_step, time_controller_step, time_study_controller, StepTime, StepTiming, Timings,
+};

@@ -101,7 +101,7 @@ pub fn time_controller_step(
         }
         samples
     }
-    let mut samples = match &setup.controller {
+    let samples = match &setup.controller {
         crate::sim::LoopController::Law(ctrl) => {
             let p = ctrl.num_params();
             let use_table = matches!(
@@ -127,13 +127,7 @@ pub fn time_controller_step(
             time(pid, state, sampled, batches, steps, m, input, |_| None)
         }
     };
-    samples.sort_by(f64::total_cmp);
-    let q = |f: f64| samples[((samples.len() - 1) as f64 * f).round() as usize];
-    Ok(StepTime {
-        median_ns: q(0.5),
-        q1_ns: q(0.25),
-        q3_ns: q(0.75),
-    })
+    Ok(quartiles(samples))
 }
 
 /// One controller's on-line time per call, ns (a row of `timing.csv`).
@@ -151,3 +145,119 @@ pub struct StepTiming {
 
 /// Per-controller step timing.
 pub type Timings = Vec<StepTiming>;
+
+/// Median on-line time of one manipulator controller call (ns), as
+/// [`time_controller_step`] does for a single-input one: sampled scenarios time
+/// the core's `ArmController::step` (the law and the projected update, with the
+/// `Y_d` row from a table filled ahead when the scenario says `y_d = "table"`) at
+/// their `T_s`; continuous ones time one `evaluate`. Inputs are 512 points along
+/// the reference with a small varying tracking error, as firmware sees them.
+pub fn time_arm_step(
+    setup: &crate::arm::ArmSetup,
+    steps: usize,
+    batches: usize,
+) -> Result<StepTime, SimError> {
+    use crate::arm::plan::ArmTiming;
+    use crate::arm::reference::JointTargets;
+    let plan = &setup.plan;
+    let (n, p) = (plan.joints(), plan.num_params());
+    let (sampled, use_table) = match &plan.timing {
+        ArmTiming::Sampled(s) => (Some(s.ts), s.y_d == PhiDSource::Table),
+        _ => (None, false),
+    };
+    let dt = sampled.unwrap_or(plan.horizon.output_interval);
+    let m = 512;
+    let ctrl = &setup.controller;
+    let mut at = JointTargets::new(n);
+    let (mut q, mut dq, mut q_d, mut dq_d, mut ddq_d) = (
+        vec![0.0; m * n],
+        vec![0.0; m * n],
+        vec![0.0; m * n],
+        vec![0.0; m * n],
+        vec![0.0; m * n],
+    );
+    let mut table = vec![0.0; if use_table { m * n * p } else { 0 }];
+    for k in 0..m {
+        setup.reference.eval(k as f64 * dt, &mut at);
+        let r = k * n..(k + 1) * n;
+        q_d[r.clone()].copy_from_slice(&at.q);
+        dq_d[r.clone()].copy_from_slice(&at.dq);
+        ddq_d[r.clone()].copy_from_slice(&at.ddq);
+        for i in 0..n {
+            // a small, varying tracking error
+            q[k * n + i] = at.q[i] + 1e-3 * ((k + i) as f64).sin();
+            dq[k * n + i] = at.dq[i] + 1e-2 * ((k + 2 * i) as f64).cos();
+        }
+        if use_table {
+            ctrl.desired_regressor(
+                &at.q,
+                &at.dq,
+                &at.ddq,
+                &mut table[k * n * p..(k + 1) * n * p],
+            );
+        }
+    }
+    let theta_hat0 = plan
+        .controller
+        .law
+        .adapts()
+        .then_some(plan.controller.theta_hat0.as_slice());
+    let mut state = ctrl
+        .initial_state(theta_hat0)
+        .map_err(|e| SimError::InitialState(e.to_string()))?;
+    let mut out = ctrl.new_output();
+    let mut samples = Vec::with_capacity(batches);
+    for _ in 0..batches {
+        let start = std::time::Instant::now();
+        for i in 0..steps {
+            let k = i % m;
+            let r = k * n..(k + 1) * n;
+            let input = dcarc::arm::ArmInput {
+                t: k as f64 * dt,
+                q: &q[r.clone()],
+                dq: &dq[r.clone()],
+                q_d: &q_d[r.clone()],
+                dq_d: &dq_d[r.clone()],
+                ddq_d: &ddq_d[r],
+                y_d: use_table.then(|| &table[k * n * p..(k + 1) * n * p]),
+            };
+            match sampled {
+                Some(ts) => ctrl.step(&mut state, std::hint::black_box(&input), ts, &mut out),
+                None => ctrl.evaluate(&state, std::hint::black_box(&input), &mut out),
+            }
+        }
+        samples.push(start.elapsed().as_secs_f64() * 1e9 / steps as f64);
+    }
+    Ok(quartiles(samples))
+}
+
+/// The median and quartiles of per-batch times.
+fn quartiles(mut samples: Vec<f64>) -> StepTime {
+    samples.sort_by(f64::total_cmp);
+    let q = |f: f64| samples[((samples.len() - 1) as f64 * f).round() as usize];
+    StepTime {
+        median_ns: q(0.5),
+        q1_ns: q(0.25),
+        q3_ns: q(0.75),
+    }
+}
+
+/// The on-line time per call of controller `ci` of a study (its first condition,
+/// repetition 0), single-input or manipulator; `steps` calls per batch.
+pub fn time_study_controller(
+    study: &super::Study,
+    ci: usize,
+    steps: usize,
+    batches: usize,
+) -> Result<StepTime, String> {
+    let cond = &study.spec.conditions[0].set;
+    let setup = study
+        .plan(ci, cond, 0)
+        .and_then(super::StudySetup::from_plan)
+        .map_err(|e| e.to_string())?;
+    match setup {
+        super::StudySetup::Siso(s) => time_controller_step(&s, steps, batches),
+        super::StudySetup::Arm(s) => time_arm_step(&s, steps, batches),
+    }
+    .map_err(|e| e.to_string())
+}
