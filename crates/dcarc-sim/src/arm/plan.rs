@@ -124,8 +124,12 @@ pub struct ArmPlantPlan {
     pub joint_types: Vec<JointType>,
     /// Parameter names, p.
     pub param_names: Vec<String>,
-    /// The true θ until a payload change (default: the nominal θ_0).
+    /// The true θ until a payload change (default: the nominal θ_0 with the
+    /// `plant.theta` overrides; with `plant.randomize`, that times the drawn
+    /// factors of [`RandomizedTruth`]).
     pub theta: Vec<f64>,
+    /// The draw of `plant.randomize` (`None`: the truth as stated).
+    pub randomized: Option<RandomizedTruth>,
     /// The nominal θ_0 (the URDF's values, with `plant.nominal` overrides).
     pub nominal: Vec<f64>,
     /// θ_min (θ_min,j = θ_max,j: parameter j is known).
@@ -181,6 +185,20 @@ impl ArmPlantPlan {
             _ => &self.theta,
         }
     }
+}
+
+/// The realised draw of `plant.randomize`: `theta_j = factors_j · θ_j` of
+/// the stated truth (nominal with the `plant.theta` overrides), one common
+/// factor for the 10 parameters of a link, one each for the others, 1 for
+/// the payload's (see [`RandomizeSpec`](super::scenario::RandomizeSpec)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RandomizedTruth {
+    /// The seed.
+    pub seed: u64,
+    /// The half-width of every factor's interval `[1 − scale, 1 + scale]`.
+    pub scale: f64,
+    /// The factor of every parameter, p (1 for `payload.*`).
+    pub factors: Vec<f64>,
 }
 
 /// A payload change: from `t` on the true θ is `theta`.

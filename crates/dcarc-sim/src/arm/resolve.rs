@@ -7,7 +7,7 @@
 use super::model::{JointType, LinearAxis};
 use super::plan::{
     defaults, ArmControllerPlan, ArmModelKind, ArmPlan, ArmPlantPlan, ArmSampling, ArmTiming,
-    PayloadChange, ZetaPlan,
+    PayloadChange, RandomizedTruth, ZetaPlan,
 };
 use super::reference::{self, ArmReference, JointTargets};
 use super::scenario::{
@@ -22,6 +22,9 @@ use crate::scenario::simulation as sim_rules;
 use crate::scenario::source::closest;
 use crate::scenario::{RobustFormSpec, ScenarioError};
 use dcarc::RobustForm;
+use dcarc_rbd::ParamName;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 
 /// What a model source gives the resolver besides the model itself.
@@ -484,16 +487,18 @@ fn resolve_plant(
         lo[j] = b[0];
         hi[j] = b[1];
     }
+    // The key that set parameter j's bounds.
+    let box_key = |name: &str, j: usize| -> String {
+        if pl.param_box.contains_key(&names[j]) {
+            named("plant.box", &names[j])
+        } else if pl.theta_min.is_some() {
+            format!("plant.{name}[{j}]")
+        } else {
+            "plant.box_relative".into()
+        }
+    };
     for j in 0..p {
-        let key = |name: &str| -> String {
-            if pl.param_box.contains_key(&names[j]) {
-                named("plant.box", &names[j])
-            } else if pl.theta_min.is_some() {
-                format!("plant.{name}[{j}]")
-            } else {
-                "plant.box_relative".into()
-            }
-        };
+        let key = |name: &str| box_key(name, j);
         if lo[j] > hi[j] {
             return Err(FieldError::new(
                 key("theta_min"),
@@ -525,6 +530,56 @@ fn resolve_plant(
             ));
         }
     }
+    // The Monte-Carlo draw of the truth (after the overrides, so the payload
+    // change below starts from it).
+    let randomized = match &pl.randomize {
+        None => None,
+        Some(r) => {
+            let path = "plant.randomize.scale";
+            if !(r.scale.is_finite() && (0.0..1.0).contains(&r.scale)) {
+                return Err(FieldError::new(
+                    path,
+                    r.scale,
+                    "must be finite and in [0, 1) (every factor is drawn in \
+                     [1 - scale, 1 + scale], which must stay positive)",
+                ));
+            }
+            let factors = truth_factors(&names, r.seed, r.scale);
+            // The extremes: the box is convex, so θ_j s for every s in
+            // [1 − scale, 1 + scale] is in it when both ends are (to rounding).
+            for j in (0..p).filter(|&j| !is_payload(&names[j])) {
+                let (a, b) = (theta[j] * (1.0 - r.scale), theta[j] * (1.0 + r.scale));
+                let (a, b) = (a.min(b), a.max(b));
+                let tol = 1e-12 * theta[j].abs();
+                let (low_ok, high_ok) = (a >= lo[j] - tol, b <= hi[j] + tol);
+                if !(low_ok && high_ok) {
+                    return Err(FieldError::new(
+                        path,
+                        r.scale,
+                        format!(
+                            "{} = {} times 1 ± {} ranges over [{a}, {b}], which leaves its box \
+                             [{}, {}] (set by {}): every seed must give a θ in the box; \
+                             lower the scale or widen the box",
+                            names[j],
+                            theta[j],
+                            r.scale,
+                            lo[j],
+                            hi[j],
+                            box_key(if low_ok { "theta_max" } else { "theta_min" }, j)
+                        ),
+                    ));
+                }
+            }
+            for j in 0..p {
+                theta[j] = (theta[j] * factors[j]).clamp(lo[j], hi[j]);
+            }
+            Some(RandomizedTruth {
+                seed: r.seed,
+                scale: r.scale,
+                factors,
+            })
+        }
+    };
     let payload_change = match payload_change {
         None => None,
         Some((t, params)) => {
@@ -613,6 +668,7 @@ fn resolve_plant(
         joint_types,
         param_names: names,
         theta,
+        randomized,
         nominal,
         theta_min: lo,
         theta_max: hi,
@@ -625,6 +681,36 @@ fn resolve_plant(
         coulomb,
         gravity: pl.gravity.unwrap_or(defaults::GRAVITY),
     })
+}
+
+/// `true` for a `payload.*` parameter (never randomized).
+fn is_payload(name: &str) -> bool {
+    matches!(name.parse::<ParamName>(), Ok(ParamName::Payload(_)))
+}
+
+/// The factors of `plant.randomize` (see [`RandomizeSpec`](super::scenario::RandomizeSpec)):
+/// from a ChaCha8 stream seeded by `seed`, in parameter order, one
+/// `U[1 − scale, 1 + scale]` draw per moving link (at its first parameter,
+/// shared by its 10) and one per other parameter; 1 for the payload's.
+fn truth_factors(names: &[String], seed: u64, scale: f64) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut draw = || 1.0 - scale + 2.0 * scale * rng.random::<f64>();
+    let mut links: Vec<(usize, f64)> = Vec::new();
+    names
+        .iter()
+        .map(|name| match name.parse::<ParamName>() {
+            Ok(ParamName::Payload(_)) => 1.0,
+            Ok(ParamName::Link { link, .. }) => match links.iter().find(|(k, _)| *k == link) {
+                Some(&(_, s)) => s,
+                None => {
+                    let s = draw();
+                    links.push((link, s));
+                    s
+                }
+            },
+            _ => draw(),
+        })
+        .collect()
 }
 
 /// The payload's 10 parameters from `mass`/`com`/`inertia` or `params` at `path`.
@@ -1129,8 +1215,14 @@ fn check_no_sensor_models(s: &ArmSensorSpec) -> Result<(), FieldError> {
             "sensor models act at samples: only allowed in sampled mode",
         ))
     };
+    match &s.encoder_counts {
+        Some(EachSpec::All(c)) if *c != 0.0 => return refuse("encoder_counts", c.to_string()),
+        Some(EachSpec::Each(v)) if v.iter().any(|&x| x != 0.0) => {
+            return refuse("encoder_counts", format!("{v:?}"))
+        }
+        _ => {}
+    }
     for (key, v) in [
-        ("encoder_counts", &s.encoder_counts),
         ("noise_std_q", &s.noise_std_q),
         ("noise_std_dq", &s.noise_std_dq),
     ] {
@@ -1161,7 +1253,10 @@ fn resolve_sensor(s: &ArmSensorSpec, pl: &ArmPlantPlan, ts: f64) -> Result<ArmSe
             None => Ok(vec![0.0; n]),
         }
     };
-    let counts = per_joint("encoder_counts", &s.encoder_counts)?;
+    let counts = match &s.encoder_counts {
+        Some(c) => each_of("sensor.encoder_counts", c, n, "one per joint", non_negative)?,
+        None => vec![0.0; n],
+    };
     let quantum = counts
         .iter()
         .zip(&pl.joint_types)

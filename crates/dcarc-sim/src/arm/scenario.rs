@@ -104,6 +104,10 @@ pub struct ArmPlantSpec {
     /// (`"link2.m" = 1.8`); default: the nominal θ_0 (the URDF's values).
     #[serde(default)]
     pub theta: BTreeMap<String, f64>,
+    /// A Monte-Carlo draw of the true θ inside its box, applied after the
+    /// `theta` overrides (default: none, the truth as stated).
+    #[serde(default)]
+    pub randomize: Option<RandomizeSpec>,
     /// The nominal θ_0 the non-adaptive laws use and θ̂(0) defaults to, where it
     /// differs from the URDF's, by name (default: the URDF's values).
     #[serde(default)]
@@ -143,6 +147,42 @@ pub struct ArmPlantSpec {
     /// (default: the URDF's limits; `[-π, π]` for a continuous joint).
     #[serde(default)]
     pub joint_ranges: Option<Vec<[f64; 2]>>,
+}
+
+/// A seeded random draw of the true parameters (`[plant] randomize = { seed = 0, scale = 0.15 }`),
+/// for Monte-Carlo repetitions over the truth inside its box.
+///
+/// With a ChaCha8 stream seeded by `seed` (as the design's sampling and the
+/// sensors), the true θ (the nominal θ_0 with the `theta` overrides) becomes
+///
+/// ```text
+/// θ_j ← s_K θ_j   for the 10 parameters linkK.* of moving link K, s_K ~ U[1 − scale, 1 + scale]
+/// θ_j ← s_j θ_j   for every other parameter (f_v, f_c, I_a, cogging), s_j ~ U[1 − scale, 1 + scale]
+/// θ_j             for payload.* (never drawn: the payload is the study's controlled unknown)
+/// ```
+///
+/// One factor per link scales that body's density: the mass, first moments
+/// and inertia about the origin scale together, so the centre of mass stays
+/// where it is and the body stays physically consistent exactly when it was
+/// (mass > 0, positive definite inertia about the centre of mass and the
+/// triangle inequality are all invariant under a positive factor); an
+/// independent factor per entry could make an impossible body. The draws
+/// are taken in parameter order (a link's factor at its first parameter),
+/// one per link or parameter whatever its value, so the same seed gives the
+/// same θ. The controller is not told: θ_0, the box, the gains, ζ and
+/// `b_i` are the stated scenario's; only the simulated arm and what is
+/// computed about the true arm (the design's `k_m`, `k_M` sample, which
+/// includes the true θ, `W(0)`, the true-θ diagnostics) see the draw.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RandomizeSpec {
+    /// Seed of the draw (default 0).
+    #[serde(default)]
+    pub seed: u64,
+    /// The relative half-width of every factor, `0 ≤ scale < 1`; every drawn
+    /// parameter must stay in its box at both `1 − scale` and `1 + scale`
+    /// (so that every seed gives a θ in the box).
+    pub scale: f64,
 }
 
 /// One joint stated inline: a single-axis direct drive (`[plant.joint]`).
@@ -599,10 +639,11 @@ pub enum VelocitySpec {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArmSensorSpec {
-    /// Encoder resolution per joint: counts per revolution (revolute) or per
-    /// metre (prismatic); 0 = no quantisation (default none).
+    /// Encoder resolution: counts per revolution (revolute) or per metre
+    /// (prismatic), one number for every joint or one per joint; 0 = no
+    /// quantisation (default none).
     #[serde(default)]
-    pub encoder_counts: Option<Vec<f64>>,
+    pub encoder_counts: Option<EachSpec>,
     /// Velocity measurement (default `"exact"`).
     #[serde(default)]
     pub velocity: VelocitySpec,
