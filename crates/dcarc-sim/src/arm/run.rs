@@ -429,6 +429,12 @@ impl<'a> ArmRun<'a> {
         } else {
             0.0
         };
+        // A second difference exists from the third point on (two earlier τ).
+        let has_d2 = self
+            .noise
+            .prev
+            .first()
+            .is_some_and(|p| p[0].is_finite() && p[1].is_finite());
         for i in 0..n {
             let sat_i = limits.is_some_and(|l| self.out.tau_law[i].abs() > l[i]);
             self.joint_acc[i].push(Point {
@@ -455,7 +461,7 @@ impl<'a> ArmRun<'a> {
                 self.unsettled_after_change = Some(t);
             }
         }
-        if self.noise.prev.first().is_some_and(|p| p[0].is_finite()) {
+        if has_d2 {
             self.noise.count += 1;
             if in_final {
                 self.noise.count_final += 1;
