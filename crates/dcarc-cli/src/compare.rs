@@ -10,9 +10,9 @@ use base64::Engine;
 use dcarc_sim::arm::{ArmQuantity, ArmRecording};
 use dcarc_sim::sim::Recording;
 use dcarc_sim::study::{
-    evaluate_claim, mean_std, run_jobs, summarize, time_study_controller, tolerated, zoom_window,
-    Axis, JobResult, Metric, StepTiming, Study, StudyPlan, StudyRecording, SummaryRow, Timings,
-    Verdict,
+    broken_rule, evaluate_claim, mean_std, run_jobs, summarize, time_study_controller, tolerated,
+    zoom_window, Axis, JobResult, Metric, StepTiming, Study, StudyPlan, StudyRecording, SummaryRow,
+    Timings, Verdict,
 };
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -369,9 +369,7 @@ pub fn arm_overlay_figures(
         });
     }
     let pl = &plan.plant;
-    let free: Vec<usize> = (0..plan.num_params())
-        .filter(|&j| !pl.is_known(j))
-        .collect();
+    let free = pl.measurable();
     // Only the adaptive laws: a fixed θ̂ = θ_0 says nothing about estimation.
     let adaptive = |name: &str| {
         study
@@ -408,10 +406,12 @@ pub fn arm_overlay_figures(
         .collect();
     if !est.is_empty() {
         panels.push(Panel {
-            title: "Estimation error: largest |θ estimate − θ| as a fraction of the box width (θ changes at the payload pick-up)".into(),
-            y_label: "relative error".into(),
+            title: "Estimation error: largest |θ estimate − θ| / box width (θ changes at the payload pick-up; boxes narrower than 1e-9 of the widest skipped)".into(),
+            // Log: laws without projection wander thousands of box widths, the projected
+            // ones stay below 1.
+            y_label: "relative error (log)".into(),
             series: est,
-            log_y: false,
+            log_y: true,
         });
     }
     let title = format!(
@@ -496,7 +496,7 @@ pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChar
             let chart = BarChart {
                 title: format!(
                     "{} — mean{spread}{}",
-                    metric.description().trim_end_matches('.'),
+                    short_description(metric),
                     if log { " (log axis)" } else { "" }
                 ),
                 y_label: match metric {
@@ -728,21 +728,29 @@ pub fn verdict_reason(
                     .iter()
                     .map(|k| mean(&dc, k, m) / mean(&arc, k, m))
                     .collect();
+                let what = match m {
+                    Metric::RmsEFinal if study.manipulator => "steady-state RMS ‖e‖".to_string(),
+                    Metric::TorqueNoiseFinal => "steady-state torque noise".to_string(),
+                    _ => m.description().trim_end_matches('.').to_string(),
+                };
                 parts.push(format!(
-                    "{dc}'s {} ({}) was {} {arc}'s across the {} conditions, below 1 at {} of them",
+                    "{dc}'s {} ({what}) was {} {arc}'s across the {} conditions, below 1 at {} of them",
                     m.name(),
-                    m.description().trim_end_matches('.'),
                     range(&ratios),
                     conds.len(),
                     each[mi]
                 ));
             }
-            format!(
+            let mut text = format!(
                 "{} ({reps}). The claim needs every ratio below 1 at every condition; that held at \
                  {held} of {}.",
                 parts.join("; "),
                 conds.len()
-            )
+            );
+            if study.manipulator {
+                text += &noise_sources(&dc, &arc, &conds, &mean);
+            }
+            text
         }
         ClaimKind::Separation => {
             let ratios: Vec<f64> = conds
@@ -790,7 +798,7 @@ pub fn verdict_reason(
             if let Some(m) = claim.edge_rate_max {
                 rules += &format!(", at most {m} box-edge arrivals per parameter per second");
             }
-            format!(
+            let mut text = format!(
                 "With a run tolerated when every repetition completes with {rules}, {dc} tolerated \
                  {} (largest {}) and {arc} {} (largest {}) of the {} Γ multipliers; the claim \
                  needs {dc} to tolerate every multiplier {arc} does and more, settling at least \
@@ -801,11 +809,97 @@ pub fn verdict_reason(
                 largest(&arc),
                 conds.len(),
                 claim.settling.unwrap_or(Metric::SettlingTime).name()
-            )
+            );
+            for c in [&dc, &arc] {
+                if tolerated(study, results, c).is_empty() {
+                    // What stopped it: the rule most runs broke first.
+                    let mut counts: Vec<(&str, usize)> = Vec::new();
+                    for r in results.iter().filter(|r| &r.controller == c) {
+                        if let Some(rule) = broken_rule(claim, r) {
+                            match counts.iter_mut().find(|(n, _)| *n == rule) {
+                                Some(e) => e.1 += 1,
+                                None => counts.push((rule, 1)),
+                            }
+                        }
+                    }
+                    counts.sort_by(|a, b| b.1.cmp(&a.1));
+                    let total: usize = counts.iter().map(|c| c.1).sum();
+                    let list: Vec<String> =
+                        counts.iter().map(|(n, k)| format!("{n} in {k}")).collect();
+                    text += &format!(
+                        " {c} tolerated no multiplier: of its {total} runs, the first rule broken was {}.",
+                        list.join(", ")
+                    );
+                }
+            }
+            if tolerated(study, results, &dc).is_empty()
+                && tolerated(study, results, &arc).is_empty()
+            {
+                text += " With neither law tolerating any multiplier, the criterion does not separate them: the verdict is MIXED by default, not evidence either way.";
+            }
+            text
         }
         _ => String::new(),
     };
     format!("{text} Verdict: {}.", v.verdict)
+}
+
+/// Where a manipulator's steady-state torque noise came from, for DCARC and ARC at the first
+/// and the last condition: the noise of each term of the law, computed from the means.
+fn noise_sources(
+    dc: &str,
+    arc: &str,
+    conds: &[&str],
+    mean: &dyn Fn(&str, &str, Metric) -> f64,
+) -> String {
+    let mut out = String::new();
+    let ends: Vec<&str> = match conds {
+        [] => Vec::new(),
+        [one] => vec![*one],
+        [first, .., last] => vec![*first, *last],
+    };
+    for k in ends {
+        let f = |c: &str, m: Metric| mean(c, k, m);
+        let (dm, am) = (
+            f(dc, Metric::NoiseModelFinal),
+            f(arc, Metric::NoiseModelFinal),
+        );
+        let (dkn, dks, aks) = (
+            f(dc, Metric::NoiseKnFinal),
+            f(dc, Metric::NoiseKsFinal),
+            f(arc, Metric::NoiseKsFinal),
+        );
+        let (dr, ar) = (
+            f(dc, Metric::NoiseRobustFinal),
+            f(arc, Metric::NoiseRobustFinal),
+        );
+        if ![dm, am, dkn, dks, aks].iter().all(|x| x.is_finite()) {
+            continue;
+        }
+        out += &format!(
+            " Where the torque noise came from at “{k}” (σ of each term): {dc}: model term \
+             Y_dθ̂ {dm:.3}, K_s s {dks:.3}, k_n s {dkn:.3} (mean k_n = {:.1}), robust {dr:.3}; \
+             {arc}: model term Yθ̂ {am:.3}, K_s s {aks:.3}, robust {ar:.3}. {arc}'s regressor \
+             carried {:.3}× the noise of {dc}'s (the paper's mechanism: Y_d sees no measurement), \
+             while {dc}'s nonlinear-gain term alone was {:.3}× {arc}'s whole model-term noise.",
+            f(dc, Metric::KNFinal),
+            if dm > 0.0 { am / dm } else { f64::INFINITY },
+            if am > 0.0 { dkn / am } else { f64::INFINITY },
+        );
+    }
+    out
+}
+
+/// The first clause of a metric's description (up to its first parenthesis, comma or
+/// colon), for titles that must fit on one line.
+pub fn short_description(m: Metric) -> String {
+    let d = m.description().trim_end_matches('.');
+    let cut = [" (", ", ", ": "]
+        .iter()
+        .filter_map(|p| d.find(p))
+        .min()
+        .unwrap_or(d.len());
+    d[..cut].to_string()
 }
 
 fn markdown_table(rows: &[Vec<String>]) -> String {
@@ -1104,8 +1198,9 @@ fn heatmaps(dir: &OutputDir, meta: &SweepMeta, rows: &[JobResult]) -> Result<Vec
             .collect();
         let map = HeatMap {
             title: format!(
-                "{c}: {} (mean over repetitions; grey = no completed run)",
-                meta.metric.description().trim_end_matches('.')
+                "{c}: {} = {} (mean over repetitions; grey = no completed run)",
+                meta.metric.name(),
+                short_description(meta.metric)
             ),
             x_label: ax.name.clone(),
             y_label: ay.name.clone(),

@@ -23,5 +23,5 @@ pub mod setup;
 pub mod urdf;
 
 pub use observe::{ArmObserver, ArmQuantity, ArmRecording, ArmRow};
-pub use run::{simulate_arm, ArmFinished, ArmRunSummary, JointMetrics};
+pub use run::{simulate_arm, ArmFinished, ArmRunSummary, JointMetrics, TermNoise};
 pub use setup::ArmSetup;

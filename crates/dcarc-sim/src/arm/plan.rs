@@ -178,6 +178,17 @@ impl ArmPlantPlan {
         self.theta_min[j] == self.theta_max[j]
     }
 
+    /// The free parameters whose box is not negligibly narrow: width at least 1e-9 of
+    /// the widest. A URDF's rounding residue (a product of inertia of 1e-17 in a box of
+    /// ±20 %) gives a width no estimate can be measured against; normalised errors skip it.
+    pub fn measurable(&self) -> Vec<usize> {
+        let w = self.theta_width();
+        let widest = w.iter().copied().fold(0.0, f64::max);
+        (0..w.len())
+            .filter(|&j| !self.is_known(j) && w[j] >= 1e-9 * widest)
+            .collect()
+    }
+
     /// The true θ at time `t` (after the payload change when there is one).
     pub fn theta_at(&self, t: f64) -> &[f64] {
         match &self.payload_change {

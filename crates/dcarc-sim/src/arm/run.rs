@@ -118,6 +118,12 @@ pub struct ArmRunSummary {
     /// some `|e_i|` was outside its settling band, minus the change time (0 if none
     /// was); NaN without a payload change, or if the run ended before it.
     pub settling_after_change: f64,
+    /// Where the steady-state torque noise comes from: the same estimator on each
+    /// term of the law over the final window, `√Σ_i σ_i²` per term.
+    pub term_noise_final: TermNoise,
+    /// The mean nonlinear gain `k_n(e)` of (R9) over the final window (0 for a law
+    /// without it).
+    pub k_n_final: f64,
     /// When `‖e‖` first exceeded `e_max` (DCARC, DRC, DCAL with e_max).
     pub region_left_at: Option<f64>,
     /// Controller evaluations (continuous) or steps (sampled).
@@ -134,6 +140,100 @@ pub struct ArmRunSummary {
     /// The guarantee record (written at the top level).
     #[serde(skip)]
     pub guarantee: Guarantee,
+}
+
+/// The steady-state torque noise of each term of an arm law (`√Σ_i σ_i²` of the
+/// second-difference estimator over the final window): which feedback carries the
+/// measurement noise into τ.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct TermNoise {
+    /// The model term (`Yθ̂`, `Y_dθ̂`, computed torque's model).
+    pub model: f64,
+    /// `−K_s s`.
+    pub k_s: f64,
+    /// `−k_n(e) s` (R9).
+    pub k_n: f64,
+    /// The robust term `τ_s2` (R6).
+    pub robust: f64,
+    /// PD's `−K_p e − K_d ė`, DCAL's `−K_p e` and `−k_a‖e‖²s`.
+    pub pd: f64,
+}
+
+/// Second differences of the law's terms over the final window.
+#[derive(Debug, Clone)]
+struct TermSums {
+    /// Per term, per joint: the previous two values.
+    prev: Vec<[[f64; 2]; 5]>,
+    /// Per term, per joint: Σ (Δ²)².
+    sum: Vec<[f64; 5]>,
+    count: u64,
+    k_n_sum: f64,
+    k_n_count: u64,
+}
+
+impl TermSums {
+    fn new(n: usize) -> Self {
+        Self {
+            prev: vec![[[f64::NAN; 2]; 5]; n],
+            sum: vec![[0.0; 5]; n],
+            count: 0,
+            k_n_sum: 0.0,
+            k_n_count: 0,
+        }
+    }
+
+    fn push(&mut self, out: &DArmOutput<f64>) {
+        let n = self.prev.len();
+        let mut complete = false;
+        for i in 0..n {
+            let v = [
+                out.tau_model[i],
+                out.tau_ks[i],
+                out.tau_kn[i],
+                out.tau_s2[i],
+                out.tau_pd[i] + out.tau_dcal[i],
+            ];
+            for (k, &x) in v.iter().enumerate() {
+                let pr = &mut self.prev[i][k];
+                if pr[0].is_finite() && pr[1].is_finite() {
+                    let d2 = x - 2.0 * pr[1] + pr[0];
+                    self.sum[i][k] += d2 * d2;
+                    complete = true;
+                }
+                *pr = [pr[1], x];
+            }
+        }
+        if complete {
+            self.count += 1;
+        }
+        self.k_n_sum += out.k_n;
+        self.k_n_count += 1;
+    }
+
+    fn finish(&self) -> (TermNoise, f64) {
+        let term = |k: usize| {
+            self.sum
+                .iter()
+                .map(|s| Noise::sigma(s[k], self.count).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let k_n = if self.k_n_count > 0 {
+            self.k_n_sum / self.k_n_count as f64
+        } else {
+            f64::NAN
+        };
+        (
+            TermNoise {
+                model: term(0),
+                k_s: term(1),
+                k_n: term(2),
+                robust: term(3),
+                pd: term(4),
+            },
+            k_n,
+        )
+    }
 }
 
 /// A run that started: its summary and, if it stopped early, why.
@@ -228,6 +328,7 @@ struct ArmRun<'a> {
     /// Last time after the payload change that some |e_i| left its band.
     unsettled_after_change: Option<f64>,
     edges: Edges,
+    terms: TermSums,
     final_start: f64,
     zeta_worst: Worst,
     delta_worst: Worst,
@@ -306,6 +407,7 @@ impl<'a> ArmRun<'a> {
                 arrivals: 0,
                 span: (f64::NAN, f64::NAN),
             },
+            terms: TermSums::new(n),
             final_start: h.final_window_start(),
             zeta_worst: Worst::new(),
             delta_worst: Worst::new(),
@@ -455,6 +557,9 @@ impl<'a> ArmRun<'a> {
                 self.unsettled_after_change = Some(t);
             }
         }
+        if in_final {
+            self.terms.push(&self.out);
+        }
         if self.noise.prev.first().is_some_and(|p| p[0].is_finite()) {
             self.noise.count += 1;
             if in_final {
@@ -588,7 +693,7 @@ impl<'a> ArmRun<'a> {
         let th = self.state.theta_hat.as_slice().to_vec();
         let t_last = self.overall.last_t().unwrap_or(0.0);
         let theta_true = pl.theta_at(t_last).to_vec();
-        let free: Vec<usize> = (0..self.p).filter(|&j| !pl.is_known(j)).collect();
+        let free = pl.measurable();
         let theta_error_final = if plan.controller.law.adapts() && !free.is_empty() {
             free.iter()
                 .map(|&j| ((th[j] - theta_true[j]) / (pl.theta_max[j] - pl.theta_min[j])).abs())
@@ -639,6 +744,7 @@ impl<'a> ArmRun<'a> {
             Some(ch) if self.change_seen => self.unsettled_after_change.map_or(0.0, |u| u - ch.t),
             _ => f64::NAN,
         };
+        let (term_noise_final, k_n_final) = self.terms.finish();
         let mut vouched = Vec::new();
         if setup.theorem().is_some() {
             vouched.push(check(
@@ -679,6 +785,8 @@ impl<'a> ArmRun<'a> {
             torque_noise_final,
             edge_rate_final,
             settling_after_change,
+            term_noise_final,
+            k_n_final,
             region_left_at: self.region_left_at,
             controller_evaluations: self.evals,
             rhs_evaluations: rhs,

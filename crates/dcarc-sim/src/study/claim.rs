@@ -317,6 +317,27 @@ pub fn tolerated(study: &Study, results: &[JobResult], controller: &str) -> Vec<
         .collect()
 }
 
+/// The first rule of a fast-adaptation claim that run `r` breaks, as a short name
+/// (`"did not complete"`, `"final error"`, `"saturation"`, `"box-edge chattering"`), or
+/// `None` if it is tolerated.
+pub fn broken_rule(claim: &super::ClaimSpec, r: &JobResult) -> Option<&'static str> {
+    let tol = claim.tolerance.unwrap_or(f64::INFINITY);
+    if !r.completed() {
+        Some("did not complete")
+    } else if r.max_e_final.is_nan() || r.max_e_final > tol {
+        Some("final error")
+    } else if claim
+        .saturation_max
+        .is_some_and(|m| r.saturated_fraction > m)
+    {
+        Some("saturation")
+    } else if claim.edge_rate_max.is_some_and(|m| r.edge_rate_final > m) {
+        Some("box-edge chattering")
+    } else {
+        None
+    }
+}
+
 /// The first rule of a fast-adaptation claim that run `r` broke, in words.
 fn refusal(r: &JobResult, tol: f64, sat: Option<f64>, edge: Option<f64>) -> String {
     if !r.completed() {

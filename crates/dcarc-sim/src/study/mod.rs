@@ -412,6 +412,20 @@ job_result! {
     /// Steady-state torque noise of a manipulator, `√Σ_i σ_i²` over the final window, with
     /// σ_i = `√(mean (Δ²τ_i)²/6)` the white part of τ_i (NaN for single-input runs).
     torque_noise_final: f64 => TorqueNoiseFinal = f64::NAN; arm.torque_noise_final,
+    /// Steady-state torque noise of the model term (`Yθ̂`, `Y_dθ̂`) alone (manipulators; NaN
+    /// otherwise): what the regressor carries of the measurement noise.
+    noise_model_final: f64 => NoiseModelFinal = f64::NAN; arm.term_noise_final.model,
+    /// Steady-state torque noise of `−K_s s` alone (manipulators).
+    noise_ks_final: f64 => NoiseKsFinal = f64::NAN; arm.term_noise_final.k_s,
+    /// Steady-state torque noise of the nonlinear-gain term `−k_n(e) s` (R9) alone (manipulators).
+    noise_kn_final: f64 => NoiseKnFinal = f64::NAN; arm.term_noise_final.k_n,
+    /// Steady-state torque noise of the robust term τ_s2 (R6) alone (manipulators).
+    noise_robust_final: f64 => NoiseRobustFinal = f64::NAN; arm.term_noise_final.robust,
+    /// Steady-state torque noise of PD's (and DCAL's) `K_p e`, `K_d ė` terms alone (manipulators).
+    noise_pd_final: f64 => NoisePdFinal = f64::NAN; arm.term_noise_final.pd,
+    /// The mean nonlinear gain k_n(e) of (R9) over the final window (manipulators; 0 for a law
+    /// without it).
+    k_n_final: f64 => KNFinal = f64::NAN; arm.k_n_final,
     /// Settling time, s (manipulators: of ‖e‖ against the norm of the joints' bands).
     settling_time: f64 => SettlingTime = run.metrics.settling_time; arm.overall.settling_time,
     /// Settling after the payload change, s: the last time after it that some |e_i| was outside
@@ -1114,7 +1128,7 @@ pub fn summary_mean(rows: &[SummaryRow], controller: &str, condition: &str, metr
 mod claim;
 mod timing;
 
-pub use claim::{evaluate_claim, tolerated, tolerated_run, Outcome, Verdict};
+pub use claim::{broken_rule, evaluate_claim, tolerated, tolerated_run, Outcome, Verdict};
 pub use timing::{
     time_arm_step, time_controller_step, time_study_controller, StepTime, StepTiming, Timings,
 };
