@@ -822,7 +822,7 @@ pub fn verdict_reason(
                             }
                         }
                     }
-                    counts.sort_by(|a, b| b.1.cmp(&a.1));
+                    counts.sort_by_key(|c| std::cmp::Reverse(c.1));
                     let total: usize = counts.iter().map(|c| c.1).sum();
                     let list: Vec<String> =
                         counts.iter().map(|(n, k)| format!("{n} in {k}")).collect();
