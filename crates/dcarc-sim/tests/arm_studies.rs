@@ -18,7 +18,8 @@ use dcarc_sim::scenario::ScenarioError;
 use dcarc_sim::sim::RunStatus;
 use dcarc_sim::study::{
     evaluate_claim, run_job, run_jobs, time_study_controller, tolerated, tolerated_run,
-    zoom_window, ClaimSpec, JobResult, Outcome, Study, StudyPlan, StudyRecording, StudySpec,
+    zoom_window, ClaimSpec, JobResult, Metric, Outcome, Study, StudyPlan, StudyRecording,
+    StudySpec,
 };
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -380,8 +381,8 @@ struct Logged {
     row: JobResult,
 }
 
-fn logged(set: &str) -> Logged {
-    let s = study(&one_controller(PLANAR, set), base(PLANAR));
+fn logged(file: &str, set: &str) -> Logged {
+    let s = study(&one_controller(file, set), base(file));
     let p = plan(&s, 0, "{}", 0);
     assert_eq!(
         p.horizon.output_interval,
@@ -437,6 +438,7 @@ fn e_norm(rec: &ArmRecording, n: usize) -> Vec<f64> {
 fn torque_noise_settling_and_rms_error_recomputed_from_the_recording() {
     // 1 s at 2 kHz, payload at 0.3 s, a settling band of 3 mrad per joint.
     let l = logged(
+        PLANAR,
         "{ \"simulation.t_end\" = 1.0, \"plant.payload.change.t\" = 0.3, \
          \"simulation.settle_band\" = 3e-3 }",
     );
@@ -528,10 +530,11 @@ fn torque_noise_settling_and_rms_error_recomputed_from_the_recording() {
     assert_rel("max ||e|| final", l.row.max_e_final, max_final, 1e-12);
 }
 
-#[test]
-fn edge_rate_and_saturated_fraction_recomputed_from_the_recording_at_a_large_gamma() {
-    // Γ x 10^4: the estimates hit their box edges over and over.
+/// Box-edge arrivals and saturation of a run at Γ x 10^4 (the estimates hit their
+/// box edges over and over), recomputed from the recording.
+fn edges_and_saturation(file: &str) {
     let l = logged(
+        file,
         "{ \"simulation.t_end\" = 0.6, \"plant.payload.change.t\" = 0.3, gamma_scale = 1e4 }",
     );
     let plan = &l.setup.plan;
@@ -584,39 +587,37 @@ fn edge_rate_and_saturated_fraction_recomputed_from_the_recording_at_a_large_gam
     assert_eq!(l.summary.overall.points, t.len() as u64);
 }
 
+#[test]
+fn edge_rate_and_saturated_fraction_recomputed_from_the_recording_at_a_large_gamma() {
+    edges_and_saturation(PLANAR);
+}
+
 // ------------------------------------------------ 4. claims on hand-made rows
 
-/// A completed row with every metric NaN (counts 0).
+/// The count columns of results.csv (every other metric is a float).
+const COUNTS: [&str; 4] = ["faults", "saturated", "covered", "vouched_failed"];
+
+/// A completed row with every metric NaN (counts 0), read through serde as
+/// results.csv rows are (`JobResult` derives `Deserialize`).
 fn blank(controller: &str, condition: &str, seed: u32) -> JobResult {
-    let nan = f64::NAN;
-    JobResult {
-        index: 0,
-        controller: controller.into(),
-        condition: condition.into(),
-        seed,
-        params: String::new(),
-        status: RunStatus::Completed,
-        rms_e: nan,
-        max_e: nan,
-        rms_e_final: nan,
-        max_e_final: nan,
-        max_u: nan,
-        rms_u: nan,
-        chattering: nan,
-        torque_noise_final: nan,
-        settling_time: nan,
-        settling_after_change: nan,
-        edge_rate_final: nan,
-        envelope_max_excess: nan,
-        theta_error_final: nan,
-        predicted_final_e1: nan,
-        faults: 0,
-        saturated: 0,
-        saturated_fraction: nan,
-        covered: 0,
-        guarantee_held: nan,
-        vouched_failed: 0,
+    let mut t = Table::new();
+    t.insert("index".into(), Value::Integer(0));
+    t.insert("controller".into(), Value::String(controller.into()));
+    t.insert("condition".into(), Value::String(condition.into()));
+    t.insert("seed".into(), Value::Integer(seed.into()));
+    t.insert("params".into(), Value::String(String::new()));
+    t.insert("status".into(), Value::String("completed".into()));
+    for m in Metric::ALL {
+        let v = if COUNTS.contains(&m.name()) {
+            Value::Integer(0)
+        } else {
+            Value::Float(f64::NAN)
+        };
+        t.insert(m.name().into(), v);
     }
+    Value::Table(t)
+        .try_into()
+        .unwrap_or_else(|e| panic!("a new count column? add it to COUNTS: {e}"))
 }
 
 /// A study with these controllers, conditions and claim, built without a base
