@@ -592,6 +592,13 @@ fn edge_rate_and_saturated_fraction_recomputed_from_the_recording_at_a_large_gam
     edges_and_saturation(PLANAR);
 }
 
+/// The PUMA 560's box has free parameters of negligible width (URDF rounding residue,
+/// not "measurable"): they are still free parameters of the edge rate.
+#[test]
+fn edge_rate_counts_every_free_parameter_of_the_puma560() {
+    edges_and_saturation(PUMA);
+}
+
 // ------------------------------------------------ 4. claims on hand-made rows
 
 /// The count columns of results.csv (every other metric is a float).

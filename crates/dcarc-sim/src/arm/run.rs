@@ -736,7 +736,9 @@ impl<'a> ArmRun<'a> {
             .map(|j| j.torque_noise_final * j.torque_noise_final)
             .sum::<f64>()
             .sqrt();
-        let n_free = free.len();
+        // Per free parameter (θ_min,j < θ_max,j), the set the arrivals are counted over
+        // in `measure`: not only the measurable ones of `theta_error_final`.
+        let n_free = (0..self.p).filter(|&j| !pl.is_known(j)).count();
         let projects = matches!(plan.controller.law, ArmLawKind::Arc | ArmLawKind::Dcarc);
         let (a, b) = self.edges.span;
         let edge_rate_final = if !(projects && plan.controller.law.adapts()) || n_free == 0 {
