@@ -753,13 +753,14 @@ pub fn verdict_reason(
             text
         }
         ClaimKind::Separation => {
+            let e = if study.manipulator { "‖e‖" } else { "|e₁|" };
             let ratios: Vec<f64> = conds
                 .iter()
                 .map(|k| mean(&dc, k, Metric::MaxEFinal) / mean(&dc, k, Metric::PredictedFinalE1))
                 .collect();
             let held = ratios.iter().filter(|r| **r <= 1.0).count();
             format!(
-                "{dc}'s final-window max |e₁| ({reps}) was {} its predicted bound across the {} \
+                "{dc}'s final-window max {e} ({reps}) was {} its predicted bound across the {} \
                  conditions; the claim needs at most 1× in every condition; it held in {held} of {}.",
                 range(&ratios),
                 conds.len(),
