@@ -753,7 +753,11 @@ pub fn verdict_reason(
             text
         }
         ClaimKind::Separation => {
-            let e = if study.manipulator { "‖e‖" } else { "|e₁|" };
+            let e = if study.manipulator {
+                "‖e‖"
+            } else {
+                "|e₁|"
+            };
             let ratios: Vec<f64> = conds
                 .iter()
                 .map(|k| mean(&dc, k, Metric::MaxEFinal) / mean(&dc, k, Metric::PredictedFinalE1))
