@@ -952,3 +952,59 @@ fn a_short_arm_study_end_to_end_keeps_every_row_of_the_zoom_window() {
         assert_eq!(thin.column(q), want.as_slice(), "{q:?}");
     }
 }
+
+#[test]
+fn the_noise_of_each_law_term_and_the_mean_k_n_recomputed_from_the_recording() {
+    // DCARC at 2^14 counts: every term of the law carries some noise.
+    let l = logged(
+        PLANAR,
+        "{ \"simulation.t_end\" = 1.0, \"plant.payload.change.t\" = 0.3, encoder_bits = 14 }",
+    );
+    let plan = &l.setup.plan;
+    let n = plan.joints();
+    let t = l.rec.t();
+    let start = plan.horizon.final_window_start();
+    // √Σ_i σ_i² of one term's columns.
+    let rss = |col: &dyn Fn(usize) -> Vec<f64>| -> f64 {
+        (0..n)
+            .map(|i| torque_noise(t, &col(i), start).0.powi(2))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let c = |q: ArmQuantity| l.rec.column(q).to_vec();
+    let tn = &l.summary.term_noise_final;
+    let model = rss(&|i| c(ArmQuantity::TauModel(i)));
+    let ks = rss(&|i| c(ArmQuantity::TauKs(i)));
+    let kn = rss(&|i| c(ArmQuantity::TauKn(i)));
+    let robust = rss(&|i| c(ArmQuantity::TauS2(i)));
+    let pd = rss(&|i| {
+        let a = c(ArmQuantity::TauPd(i));
+        let b = c(ArmQuantity::TauDcal(i));
+        a.iter().zip(&b).map(|(x, y)| x + y).collect()
+    });
+    for (what, got, want) in [
+        ("model", tn.model, model),
+        ("K_s s", tn.k_s, ks),
+        ("k_n s", tn.k_n, kn),
+        ("robust", tn.robust, robust),
+    ] {
+        assert!(want > 0.0, "{what}: no noise at 2^14 counts");
+        assert_rel(&format!("{what} term noise"), got, want, 1e-9);
+    }
+    // DCARC has no PD term.
+    assert_eq!(tn.pd, 0.0);
+    assert_eq!(pd, 0.0);
+    // The row carries the same numbers.
+    assert_rel("row model", l.row.noise_model_final, model, 1e-9);
+    assert_rel("row k_n", l.row.noise_kn_final, kn, 1e-9);
+    // The mean k_n over the final window's points.
+    let k = l.rec.column(ArmQuantity::KN);
+    let (sum, count) = t
+        .iter()
+        .zip(k)
+        .filter(|(t, _)| **t >= start)
+        .fold((0.0, 0), |(s, c), (_, k)| (s + k, c + 1));
+    assert!(count > 0);
+    assert_rel("mean k_n", l.summary.k_n_final, sum / count as f64, 1e-12);
+    assert!(l.summary.k_n_final > 0.0);
+}

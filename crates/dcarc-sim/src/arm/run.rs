@@ -182,7 +182,10 @@ impl TermSums {
         }
     }
 
-    fn push(&mut self, out: &DArmOutput<f64>) {
+    /// Feeds every evaluation point (so that the first second differences of the
+    /// final window reach back before it, as `torque_noise_final`'s do); sums only
+    /// where `in_final`.
+    fn push(&mut self, out: &DArmOutput<f64>, in_final: bool) {
         let n = self.prev.len();
         let mut complete = false;
         for i in 0..n {
@@ -195,7 +198,7 @@ impl TermSums {
             ];
             for (k, &x) in v.iter().enumerate() {
                 let pr = &mut self.prev[i][k];
-                if pr[0].is_finite() && pr[1].is_finite() {
+                if in_final && pr[0].is_finite() && pr[1].is_finite() {
                     let d2 = x - 2.0 * pr[1] + pr[0];
                     self.sum[i][k] += d2 * d2;
                     complete = true;
@@ -206,8 +209,10 @@ impl TermSums {
         if complete {
             self.count += 1;
         }
-        self.k_n_sum += out.k_n;
-        self.k_n_count += 1;
+        if in_final {
+            self.k_n_sum += out.k_n;
+            self.k_n_count += 1;
+        }
     }
 
     fn finish(&self) -> (TermNoise, f64) {
@@ -563,9 +568,7 @@ impl<'a> ArmRun<'a> {
                 self.unsettled_after_change = Some(t);
             }
         }
-        if in_final {
-            self.terms.push(&self.out);
-        }
+        self.terms.push(&self.out, in_final);
         if has_d2 {
             self.noise.count += 1;
             if in_final {
