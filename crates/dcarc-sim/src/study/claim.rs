@@ -195,13 +195,17 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
                 let ok = tolerated(&ctl.name);
                 let names: Vec<&str> = ok.iter().map(|&i| conds[i].as_str()).collect();
                 evidence.push(format!(
-                    "{}: tolerates {}/{} conditions [{}]; {where_} ({}) {:.3} s",
+                    "{}: tolerates {}/{} conditions [{}]; {where_} ({}) {}",
                     ctl.name,
                     ok.len(),
                     conds.len(),
                     names.join(", "),
                     settling.name(),
-                    settle(&ctl.name, &ok)
+                    if ok.is_empty() {
+                        "none".to_string()
+                    } else {
+                        format!("{:.3} s", settle(&ctl.name, &ok))
+                    }
                 ));
                 // For information (not the verdict): what the error and torque rules alone admit.
                 if claim.edge_rate_max.is_some() {
