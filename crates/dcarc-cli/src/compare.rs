@@ -1050,6 +1050,13 @@ pub fn compare(
         }
         md += "\n";
     }
+    if !study.spec.changes.is_empty() {
+        md += "## Changes after the first run\n\n";
+        for c in &study.spec.changes {
+            md += &format!("- {c}\n");
+        }
+        md += "\n";
+    }
     md += "## Results (mean ± std over repetitions)\n\n";
     md += &markdown_table(&table);
     md += "\nColumns:\n\n";
@@ -1081,6 +1088,13 @@ pub fn compare(
         );
         for e in &v.evidence {
             html += &format!("<li>{}</li>", html_escape(e));
+        }
+        html += "</ul>";
+    }
+    if !study.spec.changes.is_empty() {
+        html += "<h2>Changes after the first run</h2><ul>";
+        for c in &study.spec.changes {
+            html += &format!("<li>{}</li>", html_escape(c));
         }
         html += "</ul>";
     }

@@ -1008,3 +1008,49 @@ fn the_noise_of_each_law_term_and_the_mean_k_n_recomputed_from_the_recording() {
     assert_rel("mean k_n", l.summary.k_n_final, sum / count as f64, 1e-12);
     assert!(l.summary.k_n_final > 0.0);
 }
+
+#[test]
+fn an_arm_sweep_sharded_in_three_gives_the_unsharded_rows() {
+    // DCARC and ARC over Γ × encoder bits (2 × 2), 0.4 s each: 8 jobs.
+    let spec = "name = \"sweep\"\nbase = \"planar2_base.toml\"\n\
+        set = { \"simulation.t_end\" = 0.4, \"plant.payload.change.t\" = 0.2 }\n\
+        [[controllers]]\nname = \"DCARC\"\nset = { law = \"dcarc\", y_d = \"table\" }\n\
+        [[controllers]]\nname = \"ARC\"\nset = { law = \"arc\" }\n\
+        [sweep]\nmetric = \"torque_noise_final\"\naxes = [\n\
+          { name = \"gamma_scale\", values = [1.0, 100.0] },\n\
+          { name = \"encoder_bits\", values = [12.0, 16.0] },\n]\n";
+    let s = study(spec, base(PLANAR));
+    let all = s.sweep_jobs(None);
+    assert_eq!(all.len(), 8);
+    let whole = run_jobs(&s, &all, true, false, &|| ());
+    let mut sharded: Vec<JobResult> = (0..3)
+        .flat_map(|i| {
+            let jobs = s.sweep_jobs(Some((i, 3)));
+            run_jobs(&s, &jobs, true, false, &|| ())
+                .into_iter()
+                .map(|(r, _)| r)
+        })
+        .collect();
+    sharded.sort_by_key(|r| r.index);
+    let whole: Vec<String> = whole.iter().map(|(r, _)| row_text(r)).collect();
+    let sharded: Vec<String> = sharded.iter().map(row_text).collect();
+    assert_eq!(whole, sharded);
+    // The grid reached the runs: coarser encoders, more torque noise (each controller, Γ × 1).
+    let rows: Vec<JobResult> = run_jobs(&s, &all, true, false, &|| ())
+        .into_iter()
+        .map(|(r, _)| r)
+        .collect();
+    for c in ["DCARC", "ARC"] {
+        let at = |bits: &str| {
+            rows.iter()
+                .find(|r| {
+                    r.controller == c
+                        && r.params.contains("gamma_scale=1;")
+                        && r.params.ends_with(&format!("encoder_bits={bits}"))
+                })
+                .unwrap_or_else(|| panic!("{c} {bits}"))
+                .torque_noise_final
+        };
+        assert!(at("12") > at("16"), "{c}: {} vs {}", at("12"), at("16"));
+    }
+}

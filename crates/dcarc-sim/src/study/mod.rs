@@ -188,6 +188,11 @@ pub struct StudySpec {
     /// The claim evaluated.
     #[serde(default)]
     pub claim: Option<ClaimSpec>,
+    /// Changes made to the study after its first run, each in words with the date, what
+    /// changed and the verdict before it (criteria are fixed before the numbers are seen;
+    /// a change is recorded here and printed in the report; default: none).
+    #[serde(default)]
+    pub changes: Vec<String>,
 }
 
 /// A loaded study: the spec and its base scenario document.
