@@ -10,9 +10,9 @@ use base64::Engine;
 use dcarc_sim::arm::{ArmQuantity, ArmRecording};
 use dcarc_sim::sim::Recording;
 use dcarc_sim::study::{
-    broken_rule, evaluate_claim, mean_std, run_jobs, summarize, time_study_controller, tolerated,
-    zoom_window, Axis, JobResult, Metric, StepTiming, Study, StudyPlan, StudyRecording, SummaryRow,
-    Timings, Verdict,
+    broken_rule, evaluate_claim, mean_std, run_jobs, summarize, time_interleaved, tolerated,
+    zoom_window, Axis, JobResult, Metric, StepTiming, Study, StudyPlan, StudyRecording, StudySetup,
+    SummaryRow, Timings, Verdict,
 };
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -98,18 +98,29 @@ fn read_results(path: &Path) -> Result<Vec<JobResult>> {
     Ok(out)
 }
 
+/// The on-line time per call of every controller of the study (first condition, repetition 0),
+/// 9 batches of 20 000 calls each, interleaved across the controllers.
 fn measure_timing(study: &Study) -> Result<Timings> {
-    let mut t = Vec::new();
-    for (ci, c) in study.spec.controllers.iter().enumerate() {
-        let time = time_study_controller(study, ci, 20_000, 9).map_err(anyhow::Error::msg)?;
-        t.push(StepTiming {
+    let setups = (0..study.spec.controllers.len())
+        .map(|ci| {
+            study
+                .plan(ci, &study.spec.conditions[0].set, 0)
+                .and_then(StudySetup::from_plan)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let times = time_interleaved(&setups, 20_000, 9).map_err(anyhow::Error::msg)?;
+    Ok(study
+        .spec
+        .controllers
+        .iter()
+        .zip(times)
+        .map(|(c, time)| StepTiming {
             controller: c.name.clone(),
             ns_per_step_median: time.median_ns,
             ns_per_step_q1: time.q1_ns,
             ns_per_step_q3: time.q3_ns,
-        });
-    }
-    Ok(t)
+        })
+        .collect())
 }
 
 fn fmt(v: f64) -> String {
@@ -614,7 +625,7 @@ pub fn table_columns(manipulator: bool) -> Vec<(String, String)> {
     }
     c.push((
         "ns/step".into(),
-        "on-line time of one controller call, median of 9 batches: the sampled step at T_s, \
+        "on-line time of one controller call, median of 9 batches of 20 000 calls, interleaved across the controllers: the sampled step at T_s, \
          or one evaluation of the continuous-time law (a quick in-process timing; the rigorous \
          figures come from `cargo bench`)"
             .into(),

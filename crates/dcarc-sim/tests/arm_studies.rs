@@ -1054,3 +1054,44 @@ fn an_arm_sweep_sharded_in_three_gives_the_unsharded_rows() {
         assert!(at("12") > at("16"), "{c}: {} vs {}", at("12"), at("16"));
     }
 }
+
+#[test]
+fn a_condition_with_a_repetition_that_did_not_complete_does_not_count() {
+    let conds = ["2^16", "2^12"];
+    let s = claim_study(&["DCARC", "ARC"], &conds, 2, NOISE_CLAIM);
+    // PASS on the numbers, but one ARC repetition at 2^12 diverged (its metrics NaN,
+    // skipped by the means): that condition must not count.
+    let mut rows = [noise_pair(conds[0], 1.0), noise_pair(conds[1], 1.0)].concat();
+    let v = evaluate_claim(&s, &rows, &Vec::new()).unwrap();
+    assert_eq!(v.verdict, Outcome::Pass);
+    let r = rows
+        .iter_mut()
+        .find(|r| r.controller == "ARC" && r.condition == conds[1] && r.seed == 1)
+        .unwrap();
+    r.status = RunStatus::Diverged;
+    (r.rms_e_final, r.torque_noise_final) = (f64::NAN, f64::NAN);
+    let v = evaluate_claim(&s, &rows, &Vec::new()).unwrap();
+    assert_eq!(v.verdict, Outcome::Mixed, "{:#?}", v.evidence);
+    assert!(v.evidence[1].contains("NOT COUNTED"), "{:?}", v.evidence);
+}
+
+#[test]
+fn settle_at_largest_needs_ascending_gamma_multipliers() {
+    let spec = |g: [f64; 3]| {
+        let mut t = "name = \"t\"\nbase = \"planar2_base.toml\"\n\
+            [[controllers]]\nname = \"DCARC\"\nset = { law = \"dcarc\" }\n"
+            .to_string();
+        for x in g {
+            t += &format!("[[conditions]]\nname = \"G{x}\"\nset = {{ gamma_scale = {x:?} }}\n");
+        }
+        t + "[claim]\nkind = \"fast_adaptation\"\ntolerance = 1e-3\nsettle_at = \"largest\"\n"
+    };
+    assert!(try_study(&spec([0.1, 1.0, 10.0]), base(PLANAR)).is_ok());
+    let e = try_study(&spec([1.0, 10.0, 0.1]), base(PLANAR))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("claim.settle_at") && e.contains("ascending"),
+        "{e}"
+    );
+}

@@ -116,7 +116,8 @@ pub struct ArmRunSummary {
     pub edge_rate_final: f64,
     /// Settling after the payload change: the last time after the change at which
     /// some `|e_i|` was outside its settling band, minus the change time (0 if none
-    /// was); NaN without a payload change, or if the run ended before it.
+    /// was, +∞ if one still was at the last point); NaN without a payload change, or
+    /// if the run ended before it.
     pub settling_after_change: f64,
     /// Where the steady-state torque noise comes from: the same estimator on each
     /// term of the law over the final window, `√Σ_i σ_i²` per term.
@@ -751,7 +752,12 @@ impl<'a> ArmRun<'a> {
         } else {
             0.0
         };
+        // Still outside the band at the last point: it never settled (+∞), which must
+        // not read as "settled at the end".
         let settling_after_change = match &pl.payload_change {
+            Some(_) if self.change_seen && self.unsettled_after_change == Some(t_last) => {
+                f64::INFINITY
+            }
             Some(ch) if self.change_seen => self.unsettled_after_change.map_or(0.0, |u| u - ch.t),
             _ => f64::NAN,
         };

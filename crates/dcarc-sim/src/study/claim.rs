@@ -70,6 +70,15 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             Outcome::Mixed
         }
     };
+    // A condition counts for a claim only if every repetition of the compared laws ran to
+    // the end: the means skip a diverged run, which must not pass unseen.
+    let all_done = |c: &str, k: &str| {
+        let g: Vec<&JobResult> = results
+            .iter()
+            .filter(|r| r.controller == c && r.condition == k)
+            .collect();
+        !g.is_empty() && g.iter().all(|r| r.completed())
+    };
     let v = match claim.kind {
         ClaimKind::Computation => {
             let get = |name: &str| {
@@ -114,12 +123,31 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             for k in &conds {
                 let e = summary_mean(&summary, &dc, k, Metric::MaxEFinal);
                 let b = summary_mean(&summary, &dc, k, Metric::PredictedFinalE1);
-                let held = e <= b;
+                let done = all_done(&dc, k);
+                let held = done && e <= b;
                 good += held as usize;
                 evidence.push(format!(
                     "{dc} under {k}: final max |e| = {e:.3e} vs predicted {b:.3e} ({})",
-                    if held { "within" } else { "EXCEEDED" }
+                    if !done {
+                        "NOT COUNTED: a repetition did not complete"
+                    } else if held {
+                        "within"
+                    } else {
+                        "EXCEEDED"
+                    }
                 ));
+                // For information: the worst repetition against its own bound.
+                let worst = results
+                    .iter()
+                    .filter(|r| r.controller == dc && r.condition == *k && r.completed())
+                    .map(|r| (r.max_e_final / r.predicted_final_e1, r.seed))
+                    .fold((f64::NEG_INFINITY, 0), |a, b| if b.0 > a.0 { b } else { a });
+                if worst.0.is_finite() && study.spec.seeds > 1 {
+                    evidence.push(format!(
+                        "  worst repetition (seed {}): {:.3}× its bound",
+                        worst.1, worst.0
+                    ));
+                }
                 let ea = summary_mean(&summary, &arc, k, Metric::MaxEFinal);
                 if ea.is_finite() {
                     let ba = summary_mean(&summary, &arc, k, Metric::PredictedFinalE1);
@@ -131,7 +159,7 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             Verdict {
                 claim: claim.kind,
                 statement: "(2) the robust law and the adaptation barely interact: the final accuracy follows the predicted bound whatever Γ, including Γ = 0".into(),
-                criterion: format!("PASS if {dc}'s mean final-window max |e| is within its predicted bound in every condition (every Γ), FAIL if in none, MIXED otherwise"),
+                criterion: format!("PASS if {dc}'s mean final-window max |e| is within its predicted bound in every condition (every Γ, every repetition completed), FAIL if in none, MIXED otherwise"),
                 verdict: tri(good, conds.len()),
                 evidence,
             }
@@ -144,8 +172,11 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             let mut good = 0;
             let mut evidence = Vec::new();
             for k in &conds {
-                let mut all = true;
+                let mut all = all_done(&dc, k) && all_done(&arc, k);
                 let mut parts = Vec::new();
+                if !all {
+                    parts.push("NOT COUNTED: a repetition did not complete".to_string());
+                }
                 for &m in &metrics {
                     let d = summary_mean(&summary, &dc, k, m);
                     let a = summary_mean(&summary, &arc, k, m);
@@ -164,7 +195,7 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
                 claim: claim.kind,
                 statement: "(3) measurement noise hurts DCARC less than ARC, because φ_d (Y_d) sees no noise".into(),
                 criterion: format!(
-                    "PASS if {dc}'s mean {} {} below {arc}'s at every condition, FAIL if at none, MIXED otherwise",
+                    "PASS if {dc}'s mean {} {} below {arc}'s at every condition (every repetition of both completed), FAIL if at none, MIXED otherwise",
                     names.join(" and "),
                     if names.len() > 1 { "are all" } else { "is" }
                 ),
@@ -332,7 +363,7 @@ pub fn broken_rule(claim: &super::ClaimSpec, r: &JobResult) -> Option<&'static s
         Some("final error")
     } else if claim
         .saturation_max
-        .is_some_and(|m| r.saturated_fraction > m)
+        .is_some_and(|m| r.saturated_fraction.is_nan() || r.saturated_fraction > m)
     {
         Some("saturation")
     } else if claim.edge_rate_max.is_some_and(|m| r.edge_rate_final > m) {
@@ -354,7 +385,7 @@ fn refusal(r: &JobResult, tol: f64, sat: Option<f64>, edge: Option<f64>) -> Stri
         );
     }
     if let Some(m) = sat {
-        if r.saturated_fraction > m {
+        if r.saturated_fraction.is_nan() || r.saturated_fraction > m {
             return format!(
                 "seed {}: saturated fraction {:.3} > {m}",
                 r.seed, r.saturated_fraction

@@ -590,6 +590,22 @@ impl Study {
                     }
                 }
             }
+            if c.settle_at == SettleAt::Largest {
+                // "Largest" is the last in file order: the Γ multipliers must ascend.
+                let g: Vec<Option<f64>> = spec
+                    .conditions
+                    .iter()
+                    .map(|k| k.set.get("gamma_scale").and_then(number))
+                    .collect();
+                let ascending = g.iter().all(Option::is_some) && g.windows(2).all(|w| w[0] < w[1]);
+                if !ascending {
+                    return Err(field(
+                        "claim.settle_at",
+                        "\"largest\"",
+                        "needs every condition to set gamma_scale, in ascending order",
+                    ));
+                }
+            }
             if c.metrics.as_ref().is_some_and(|m| m.is_empty()) {
                 return Err(field("claim.metrics", "[]", "needs at least one metric"));
             }
@@ -1135,5 +1151,6 @@ mod timing;
 
 pub use claim::{broken_rule, evaluate_claim, tolerated, tolerated_run, Outcome, Verdict};
 pub use timing::{
-    time_arm_step, time_controller_step, time_study_controller, StepTime, StepTiming, Timings,
+    time_arm_step, time_controller_step, time_interleaved, time_study_controller, StepTime,
+    StepTiming, Timings,
 };

@@ -242,6 +242,29 @@ fn quartiles(mut samples: Vec<f64>) -> StepTime {
     }
 }
 
+/// The on-line times per call (ns) of several designed controllers, their batches
+/// interleaved: batch b of every controller runs before batch b + 1 of any, so that a
+/// slow spell of a shared machine falls on all of them alike. Each batch is one call of
+/// [`time_controller_step`] or [`time_arm_step`] with `steps` calls.
+pub fn time_interleaved(
+    setups: &[super::StudySetup],
+    steps: usize,
+    batches: usize,
+) -> Result<Vec<StepTime>, String> {
+    let mut samples = vec![Vec::with_capacity(batches); setups.len()];
+    for _ in 0..batches {
+        for (s, out) in setups.iter().zip(samples.iter_mut()) {
+            let t = match s {
+                super::StudySetup::Siso(s) => time_controller_step(s, steps, 1),
+                super::StudySetup::Arm(s) => time_arm_step(s, steps, 1),
+            }
+            .map_err(|e| e.to_string())?;
+            out.push(t.median_ns);
+        }
+    }
+    Ok(samples.into_iter().map(quartiles).collect())
+}
+
 /// The on-line time per call of controller `ci` of a study (its first condition,
 /// repetition 0), single-input or manipulator; `steps` calls per batch.
 pub fn time_study_controller(
