@@ -1228,9 +1228,9 @@ fn heatmaps(dir: &OutputDir, meta: &SweepMeta, rows: &[JobResult]) -> Result<Vec
             .collect();
         let map = HeatMap {
             title: format!(
-                "{c}: {} = {} (mean over repetitions; grey = no completed run)",
-                meta.metric.name(),
-                short_description(meta.metric)
+                "{c}: {} — {}, mean (grey: no run)",
+                short_description(meta.metric),
+                meta.metric.name()
             ),
             x_label: ax.name.clone(),
             y_label: ay.name.clone(),

@@ -414,8 +414,8 @@ job_result! {
     rms_u: f64 => RmsU = run.metrics.rms_u; arm.overall.rms_u,
     /// Chattering: the total variation of u (manipulators: of ‖τ‖) per second.
     chattering: f64 => Chattering = run.metrics.chattering; arm.overall.chattering,
-    /// Steady-state torque noise of a manipulator, `√Σ_i σ_i²` over the final window, with
-    /// σ_i = `√(mean (Δ²τ_i)²/6)` the white part of τ_i (NaN for single-input runs).
+    /// Steady-state torque noise: of a manipulator's applied τ, `√Σ_i σ_i²` over the final
+    /// window, with σ_i = `√(mean (Δ²τ_i)²/6)` the white part of τ_i (NaN for single-input runs).
     torque_noise_final: f64 => TorqueNoiseFinal = f64::NAN; arm.torque_noise_final,
     /// Steady-state torque noise of the model term (`Yθ̂`, `Y_dθ̂`) alone (manipulators; NaN
     /// otherwise): what the regressor carries of the measurement noise.
