@@ -807,7 +807,8 @@ pub fn verdict_reason(
                     .last()
                     .map_or("none".to_string(), |&i| format!("“{}”", conds[i]))
             };
-            let mut rules = format!("final max |e| at most {tol:e}");
+            let en = if study.manipulator { "‖e‖" } else { "|e|" };
+            let mut rules = format!("final max {en} at most {tol:e}");
             if let Some(m) = claim.saturation_max {
                 rules += &format!(", at most {m} of the points saturated");
             }

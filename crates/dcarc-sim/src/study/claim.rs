@@ -79,6 +79,8 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             .collect();
         !g.is_empty() && g.iter().all(|r| r.completed())
     };
+    // The error the criteria name: |e| for one axis, ‖e‖ over the joints of an arm.
+    let en = if study.manipulator { "‖e‖" } else { "|e|" };
     let v = match claim.kind {
         ClaimKind::Computation => {
             let get = |name: &str| {
@@ -127,7 +129,7 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
                 let held = done && e <= b;
                 good += held as usize;
                 evidence.push(format!(
-                    "{dc} under {k}: final max |e| = {e:.3e} vs predicted {b:.3e} ({})",
+                    "{dc} under {k}: final max {en} = {e:.3e} vs predicted {b:.3e} ({})",
                     if !done {
                         "NOT COUNTED: a repetition did not complete"
                     } else if held {
@@ -152,14 +154,14 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
                 if ea.is_finite() {
                     let ba = summary_mean(&summary, &arc, k, Metric::PredictedFinalE1);
                     evidence.push(format!(
-                        "{arc} under {k}: final max |e| = {ea:.3e} vs predicted {ba:.3e}"
+                        "{arc} under {k}: final max {en} = {ea:.3e} vs predicted {ba:.3e}"
                     ));
                 }
             }
             Verdict {
                 claim: claim.kind,
                 statement: "(2) the robust law and the adaptation barely interact: the final accuracy follows the predicted bound whatever Γ, including Γ = 0".into(),
-                criterion: format!("PASS if {dc}'s mean final-window max |e| is within its predicted bound in every condition (every Γ, every repetition completed), FAIL if in none, MIXED otherwise"),
+                criterion: format!("PASS if {dc}'s mean final-window max {en} is within its predicted bound in every condition (every Γ, every repetition completed), FAIL if in none, MIXED otherwise"),
                 verdict: tri(good, conds.len()),
                 evidence,
             }
@@ -292,7 +294,7 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
             } else {
                 Outcome::Mixed
             };
-            let mut rules = format!("final max |e| <= {tol:e}");
+            let mut rules = format!("final max {en} <= {tol:e}");
             if let Some(m) = claim.saturation_max {
                 rules += &format!(", saturated fraction <= {m}");
             }

@@ -1075,12 +1075,17 @@ pub fn run_jobs(
         .collect()
 }
 
-/// Mean and sample standard deviation of the finite values (NaN if none).
+/// Mean and sample standard deviation of the measured values (NaN, "not measured", is
+/// skipped; NaN if none). An infinite value is a measurement ("never settled"): the mean
+/// is then that infinity (NaN for both signs) and the spread NaN.
 pub fn mean_std(v: impl Iterator<Item = f64>) -> (f64, f64, usize) {
-    let xs: Vec<f64> = v.filter(|x| x.is_finite()).collect();
+    let xs: Vec<f64> = v.filter(|x| !x.is_nan()).collect();
     let n = xs.len();
     if n == 0 {
         return (f64::NAN, f64::NAN, 0);
+    }
+    if xs.iter().any(|x| x.is_infinite()) {
+        return (xs.iter().sum::<f64>(), f64::NAN, n);
     }
     let m = xs.iter().sum::<f64>() / n as f64;
     let s = if n > 1 {
