@@ -348,9 +348,11 @@ pub fn arm_overlay_figures(
             "Tracking error ‖e‖, steady state {:.3}–{:.3} s (every sample)",
             w.0, w.1
         ),
-        y_label: "‖e‖".into(),
+        // Log: the laws' errors differ by orders of magnitude (PD, CT against the
+        // adaptive ones), and a linear axis would flatten all but the largest.
+        y_label: "‖e‖ (log)".into(),
         series: zoom,
-        log_y: false,
+        log_y: true,
     }];
     for j in noisiest_joints(recs, n, w) {
         let s = recs
