@@ -13,7 +13,7 @@ use dcarc_sim::arm::plan::ArmTiming;
 use dcarc_sim::arm::scenario::ArmLawKind;
 use dcarc_sim::arm::{simulate_arm, ArmFinished, ArmRunSummary, ArmSetup};
 use dcarc_sim::scenario::Mode;
-use dcarc_sim::sim::{Guarantee, RunStatus, VouchedCheck};
+use dcarc_sim::sim::{Guarantee, RunStatus, SimError, VouchedCheck};
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
@@ -101,6 +101,39 @@ pub struct ArmSummaryJson<'a> {
     pub run: &'a ArmRunSummary,
     /// θ̂ at the end by parameter name (free parameters only).
     pub estimates: Vec<Estimate>,
+}
+
+impl<'a> ArmSummaryJson<'a> {
+    /// The `summary.json` of a manipulator run of `setup` that ended with
+    /// `run` (and `stopped`, the reason it stopped early, if it did). The
+    /// Python package builds its `RunResult.summary` with this same function.
+    pub fn new(setup: &'a ArmSetup, run: &'a ArmRunSummary, stopped: Option<&SimError>) -> Self {
+        let plan = &setup.plan;
+        let pl = &plan.plant;
+        let estimates = (0..plan.num_params())
+            .filter(|&j| !pl.is_known(j))
+            .map(|j| Estimate {
+                param: pl.param_names[j].clone(),
+                theta_hat: run.theta_hat_final[j],
+                theta: run.theta_true[j],
+                theta_min: pl.theta_min[j],
+                theta_max: pl.theta_max[j],
+            })
+            .collect();
+        ArmSummaryJson {
+            scenario: &plan.name,
+            plant: "manipulator",
+            controller: plan.controller.law,
+            mode: plan.mode(),
+            status: stopped.map_or(RunStatus::Completed, RunStatus::from),
+            error: stopped.map(|e| e.to_string()),
+            guarantee: &run.guarantee,
+            vouched: &run.vouched,
+            design: design_json(setup),
+            run,
+            estimates,
+        }
+    }
 }
 
 /// One estimate at the end of a run.
@@ -256,32 +289,7 @@ pub fn run(path: &Path, out: &Path, force: bool, quiet: bool) -> Result<RunOutco
         summary: run,
         stopped,
     } = finished;
-    let pl = &plan.plant;
-    let estimates = (0..plan.num_params())
-        .filter(|&j| !pl.is_known(j))
-        .map(|j| Estimate {
-            param: pl.param_names[j].clone(),
-            theta_hat: run.theta_hat_final[j],
-            theta: run.theta_true[j],
-            theta_min: pl.theta_min[j],
-            theta_max: pl.theta_max[j],
-        })
-        .collect();
-    let summary = ArmSummaryJson {
-        scenario: &plan.name,
-        plant: "manipulator",
-        controller: plan.controller.law,
-        mode: plan.mode(),
-        status: stopped
-            .as_ref()
-            .map_or(RunStatus::Completed, RunStatus::from),
-        error: stopped.as_ref().map(|e| e.to_string()),
-        guarantee: &run.guarantee,
-        vouched: &run.vouched,
-        design: design_json(&setup),
-        run: &run,
-        estimates,
-    };
+    let summary = ArmSummaryJson::new(&setup, &run, stopped.as_ref());
     write_atomic(
         &dir.file("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),

@@ -190,9 +190,7 @@ fn design(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
     }
     let setup = dcarc_sim::Setup::from_plan(dcarc_sim::Plan::from_file(path)?)?;
     if json {
-        let mut d = run::design_json(&setup);
-        d["vouched_before_run"] = serde_json::to_value(dcarc_sim::sim::vouched_before_run(&setup))?;
-        d["warnings"] = serde_json::to_value(dcarc_sim::sim::warnings(&setup))?;
+        let d = run::design_report(&setup)?;
         println!("{}", serde_json::to_string_pretty(&d)?);
     } else {
         run::print_design(&setup.plan.name, &setup);

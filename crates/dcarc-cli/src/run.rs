@@ -9,7 +9,7 @@ use dcarc_sim::plan::{ControllerPlan, Plan};
 use dcarc_sim::scenario::Mode;
 use dcarc_sim::sim::{
     simulate_report, status_name, Decimated, Finished, Guarantee, Observer, Progress, Quantity,
-    Row, RunStatus, RunSummary, Setup, VouchedCheck, Warning,
+    Row, RunStatus, RunSummary, Setup, SimError, VouchedCheck, Warning,
 };
 use serde::Serialize;
 use std::io::Write;
@@ -92,6 +92,44 @@ pub struct Summary<'a> {
     pub design: serde_json::Value,
     /// Metrics and run statistics.
     pub run: &'a RunSummary,
+}
+
+impl<'a> Summary<'a> {
+    /// The `summary.json` of a run of `setup` that ended with `run` (and
+    /// `stopped`, the reason it stopped early, if it did); `warnings` are
+    /// [`dcarc_sim::sim::warnings`] of `setup`. The Python package builds its
+    /// `RunResult.summary` with this same function.
+    pub fn new(
+        setup: &'a Setup,
+        run: &'a RunSummary,
+        stopped: Option<&SimError>,
+        warnings: &'a [Warning],
+    ) -> Self {
+        let plan = &setup.plan;
+        Summary {
+            scenario: &plan.name,
+            controller: plan.controller.kind(),
+            mode: plan.mode(),
+            status: stopped.map_or(RunStatus::Completed, RunStatus::from),
+            error: stopped.map(|e| e.to_string()),
+            guarantee: &run.guarantee,
+            vouched: &run.vouched,
+            warnings,
+            design: design_json(setup),
+            run,
+        }
+    }
+}
+
+/// What `dcarc design --json` prints for a single-input scenario: [`design_json`]
+/// with the vouched constants checked before the run
+/// ([`dcarc_sim::sim::vouched_before_run`]) and the warnings
+/// ([`dcarc_sim::sim::warnings`]).
+pub fn design_report(setup: &Setup) -> Result<serde_json::Value> {
+    let mut d = design_json(setup);
+    d["vouched_before_run"] = serde_json::to_value(dcarc_sim::sim::vouched_before_run(setup))?;
+    d["warnings"] = serde_json::to_value(dcarc_sim::sim::warnings(setup))?;
+    Ok(d)
 }
 
 /// The error system of (28)–(30) as plain rows (`XiSystem` holds nalgebra
@@ -375,21 +413,7 @@ pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result
         summary: run,
         stopped,
     } = finished;
-    let status = stopped
-        .as_ref()
-        .map_or(RunStatus::Completed, RunStatus::from);
-    let summary = Summary {
-        scenario: &plan.name,
-        controller: plan.controller.kind(),
-        mode: plan.mode(),
-        status,
-        error: stopped.as_ref().map(|e| e.to_string()),
-        guarantee: &run.guarantee,
-        vouched: &run.vouched,
-        warnings: &warnings,
-        design: design_json(&setup),
-        run: &run,
-    };
+    let summary = Summary::new(&setup, &run, stopped.as_ref(), &warnings);
     write_atomic(
         &dir.file("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
