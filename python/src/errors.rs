@@ -1,0 +1,122 @@
+//! The Python exceptions of the package and the mapping of the Rust errors
+//! onto them.
+//!
+//! | Python exception          | base            | raised for                                         |
+//! |---------------------------|-----------------|----------------------------------------------------|
+//! | `dcarc.ScenarioError`     | `ValueError`    | `dcarc_sim::scenario::ScenarioError` (parse, field rule, wrong kind of file) |
+//! | `dcarc.SimulationError`   | `RuntimeError`  | a run that stopped early (`summary.json` `status` ≠ `"completed"`) or could not start |
+//! | `dcarc.InternalError`     | `RuntimeError`  | a Rust panic caught at the boundary (a bug in dcarc) |
+//! | `OSError` (`FileNotFoundError`, …) | —      | a scenario file that cannot be read                 |
+
+use dcarc_sim::scenario::ScenarioError as SimScenarioError;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyType;
+
+pyo3::create_exception!(
+    dcarc,
+    ScenarioError,
+    PyValueError,
+    "A scenario was refused: the same strict validation and message as the CLI.\n\n\
+Attributes:\n\
+    key_path: the dotted key path of the offending field (``controller.k``,\n\
+        ``plant.box.\"link2.m\"``), or None when the error is about the whole document.\n\
+    value: the offending value as written, or None when not known.\n\
+    rule: the rule the value breaks, in words, or None when not known.\n\
+    snippet: the line of the file holding the field, with a caret, or None.\n\
+    kind: 'parse' (not TOML, or not the schema: wrong type, unknown or missing key),\n\
+        'field' (a value breaks a rule) or 'wrong_kind' (a study file, say)."
+);
+
+pyo3::create_exception!(
+    dcarc,
+    SimulationError,
+    PyRuntimeError,
+    "A run stopped early (diverged, integrator failure, step budget) or could not start.\n\n\
+Attributes:\n\
+    result: the RunResult up to where the run got (its summary says why), or None\n\
+        when the run could not start."
+);
+
+pyo3::create_exception!(
+    dcarc,
+    InternalError,
+    PyRuntimeError,
+    "A bug in dcarc: Rust code panicked. The panic was stopped at the boundary, so the\n\
+interpreter keeps running; the message quotes the panic. Please report it."
+);
+
+/// Adds the exception types to the module, with the attributes of
+/// `ScenarioError` and `SimulationError` defaulting to `None` on the class
+/// (so an instance raised from Python code has them too).
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    let se: Bound<'_, PyType> = py.get_type::<ScenarioError>();
+    for attr in ["key_path", "value", "rule", "snippet", "kind"] {
+        se.setattr(attr, py.None())?;
+    }
+    m.add("ScenarioError", se)?;
+    let sim = py.get_type::<SimulationError>();
+    sim.setattr("result", py.None())?;
+    m.add("SimulationError", sim)?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
+    Ok(())
+}
+
+/// The Python exception for a refused scenario: `dcarc.ScenarioError` with
+/// the key path, value, rule and snippet of a [`dcarc_sim::FieldError`], the
+/// key path of a parse error; `OSError` for an unreadable file.
+pub fn scenario_error(py: Python<'_>, e: SimScenarioError) -> PyErr {
+    let message = e.to_string();
+    let none = || None::<String>;
+    let (kind, key_path, value, rule, snippet) = match e {
+        SimScenarioError::Parse { path, .. } => {
+            let path = (!path.is_empty() && path != ".").then_some(path);
+            ("parse", path, none(), none(), none())
+        }
+        SimScenarioError::Field(f) => (
+            "field",
+            Some(f.path),
+            Some(f.value),
+            Some(f.rule),
+            f.snippet,
+        ),
+        SimScenarioError::Io(_) => return PyOSError::new_err(message),
+        SimScenarioError::WrongKind { .. } => ("wrong_kind", none(), none(), none(), none()),
+        _ => ("other", none(), none(), none(), none()),
+    };
+    let err = ScenarioError::new_err(message);
+    let v = err.value(py);
+    let set = |name: &str, x: Option<String>| v.setattr(name, x);
+    let attrs = set("kind", Some(kind.to_string()))
+        .and_then(|()| set("key_path", key_path))
+        .and_then(|()| set("value", value))
+        .and_then(|()| set("rule", rule))
+        .and_then(|()| set("snippet", snippet));
+    match attrs {
+        Ok(()) => err,
+        Err(e) => e,
+    }
+}
+
+/// Runs `f` with the GIL released (a long run does not block other Python
+/// threads) inside `catch_unwind`: a panic becomes `dcarc.InternalError`
+/// quoting the panic's message, never an abort or a `PanicException`.
+pub fn guarded<T, F>(py: Python<'_>, what: &str, f: F) -> PyResult<T>
+where
+    F: FnOnce() -> T + Send,
+    T: Send,
+{
+    let caught = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
+    caught.map_err(|payload| {
+        let msg = payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "(no message)".to_string());
+        InternalError::new_err(format!(
+            "internal error in dcarc during {what} (a Rust panic, stopped at the boundary; \
+             please report it): {msg}"
+        ))
+    })
+}

@@ -1,0 +1,40 @@
+//! `dcarc._dcarc`: the Rust extension behind the Python package `dcarc`
+//! (python/dcarc/__init__.py re-exports it).
+//!
+//! Every function here is a thin layer over the code the `dcarc` command-line
+//! tool runs — nothing is re-implemented:
+//!
+//! | Python                           | Rust (what the CLI calls)                                   |
+//! |----------------------------------|-------------------------------------------------------------|
+//! | `Scenario.from_toml`, `load_scenario` | `dcarc_sim::Plan::from_toml_str` + `Setup::from_plan`; manipulator files (`[plant] kind = "manipulator"`): `arm::resolve::plan_from_str` + `ArmSetup::from_plan` |
+//! | `Scenario.design()`              | `dcarc_cli::run::design_report` / `dcarc_cli::arm::design_json` (`dcarc design --json`) |
+//! | `Scenario.run()`                 | `dcarc_sim::sim::simulate_report` / `dcarc_sim::arm::simulate_arm`, recorded by `Recording` / `ArmRecording`; summary by `dcarc_cli::run::Summary::new` / `dcarc_cli::arm::ArmSummaryJson::new` (`summary.json`) |
+//! | `ScenarioError`                  | `dcarc_sim::scenario::ScenarioError` (a `FieldError`'s path, value, rule) |
+//!
+//! Panics: every call into the simulation crates goes through
+//! [`errors::guarded`], which runs it with the GIL released inside
+//! `std::panic::catch_unwind` and turns a panic into `dcarc.InternalError`
+//! (a `RuntimeError`), so `except Exception` catches it and the interpreter
+//! keeps running. pyo3 itself would turn a panic escaping a method into
+//! `pyo3_runtime.PanicException`, a `BaseException` that `except Exception`
+//! does not catch; [`errors::guarded`] keeps that for code outside the
+//! guarded calls (argument conversion, building numpy arrays), which does not
+//! panic on user input.
+#![deny(missing_docs)]
+
+pub mod errors;
+pub mod result;
+pub mod scenario;
+
+use pyo3::prelude::*;
+
+/// The extension module `dcarc._dcarc`.
+#[pymodule]
+fn _dcarc(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<scenario::Scenario>()?;
+    m.add_class::<result::RunResult>()?;
+    m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

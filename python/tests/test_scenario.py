@@ -1,0 +1,308 @@
+"""The Python package against the CLI: the same scenarios, the same numbers,
+the same refusals (python/run_tests.sh runs this from the repository root)."""
+
+import csv
+import json
+import math
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import dcarc
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FIRST = ROOT / "examples" / "first_order_dcarc.toml"
+SAMPLED = ROOT / "examples" / "first_order_dcarc_sampled.toml"
+ARM = ROOT / "examples" / "arm" / "planar2_dcarc.toml"
+
+
+def cli_binary():
+    """The root workspace's `dcarc` binary (DCARC_CLI overrides), or None."""
+    env = os.environ.get("DCARC_CLI")
+    if env:
+        return pathlib.Path(env)
+    for profile in ("release", "debug"):
+        p = ROOT / "target" / profile / "dcarc"
+        if p.exists():
+            return p
+    return None
+
+
+def cli_run(path, out):
+    """`dcarc run path --out out`: (trajectory rows as dict of columns, summary dict)."""
+    exe = cli_binary()
+    if exe is None:
+        pytest.skip("no dcarc binary in target/ (cargo build --release -p dcarc-cli)")
+    subprocess.run(
+        [str(exe), "run", str(path), "--out", str(out), "--force", "--quiet"],
+        check=True,
+    )
+    with open(out / "trajectory.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    cols = {name: [r[i] for r in body] for i, name in enumerate(header)}
+    with open(out / "summary.json") as f:
+        summary = json.load(f)
+    return header, cols, summary
+
+
+# Summary fields that measure the machine, not the run.
+WALL_CLOCK = {"wall_time_s"}
+
+
+def without_wall_clock(x):
+    if isinstance(x, dict):
+        return {k: without_wall_clock(v) for k, v in x.items() if k not in WALL_CLOCK}
+    if isinstance(x, list):
+        return [without_wall_clock(v) for v in x]
+    return x
+
+
+def trapezoid_rms(t, e, t0):
+    """√(∫e² dt / span) over t ≥ t0 by the trapezoid rule on the logged rows."""
+    keep = t >= t0 - 1e-12
+    tt, ee = t[keep], e[keep]
+    integral = float(np.sum(0.5 * np.diff(tt) * (ee[1:] ** 2 + ee[:-1] ** 2)))
+    return math.sqrt(integral / (tt[-1] - tt[0]))
+
+
+@pytest.fixture(scope="module")
+def first():
+    return dcarc.load_scenario(FIRST).run()
+
+
+# --- round trips ------------------------------------------------------------
+
+
+def test_run_arrays_are_float64_numpy_with_the_csv_columns(first):
+    assert first.columns[:5] == ["t", "y_d", "y", "e", "u"]
+    assert first.columns[-1] == "status"
+    assert first.n_rows == 10001  # t_end 20 s at output_interval 2 ms, both ends
+    for name in first.columns:
+        a = first[name]
+        assert isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 1
+        assert a.shape == (first.n_rows,)
+        assert np.array_equal(a, first.array(name), equal_nan=True)
+    t = first["t"]
+    assert t[0] == 0.0 and abs(t[-1] - 20.0) < 1e-9
+    # e is y − y_d, column by column.
+    np.testing.assert_allclose(first["e"], first["y"] - first["y_d"], rtol=0, atol=1e-12)
+
+
+def test_arrays_are_read_only(first):
+    with pytest.raises(ValueError):
+        first["e"][0] = 1.0
+
+
+def test_final_window_rms_recomputed_from_the_rows_continuous(first):
+    m = first.summary["run"]["metrics"]
+    # The metric integrates over every accepted integrator step (Hermite rule);
+    # the rows are a 2 ms grid: trapezoids on them agree to well under 0.1 %.
+    rms = trapezoid_rms(first["t"], first["e"], m["final_window_start"])
+    assert rms == pytest.approx(m["rms_e_final"], rel=1e-3)
+    assert float(np.max(np.abs(first["e"]))) <= m["max_e"] * (1 + 1e-9) + 1e-15
+
+
+def test_final_window_rms_recomputed_from_the_rows_sampled_exactly():
+    # Logged at every sample, the rows are the metric's evaluation points, so
+    # the trapezoid rule on them is the metric itself (sampled mode uses it).
+    text = SAMPLED.read_text().replace("output_interval = 0.002", "output_interval = 0.001")
+    assert "output_interval = 0.001" in text
+    r = dcarc.Scenario.from_toml(text).run()
+    m = r.summary["run"]["metrics"]
+    assert r.summary["mode"] == "sampled"
+    rms = trapezoid_rms(r["t"], r["e"], m["final_window_start"])
+    assert rms == pytest.approx(m["rms_e_final"], rel=1e-9)
+    assert float(np.max(np.abs(r["e"]))) == pytest.approx(m["max_e"], rel=1e-12)
+
+
+def test_summary_and_guarantee(first):
+    s = first.summary
+    assert s["scenario"] == "first_order_dcarc"
+    assert s["controller"] == "dcarc" and s["mode"] == "continuous"
+    assert s["status"] == first.status == "completed"
+    assert first.guarantee == s["guarantee"]
+    g = first.guarantee
+    assert g["theorem"] == "2" and g["covered"] is True and g["held"] is True
+    # A fresh dict each time: mutating one does not change the result.
+    s["scenario"] = "changed"
+    assert first.summary["scenario"] == "first_order_dcarc"
+    assert json.loads(first.summary_json()) == first.summary
+
+
+def test_run_equals_the_cli_trajectory_and_summary(tmp_path, first):
+    header, cols, summary = cli_run(FIRST, tmp_path / "out")
+    assert first.columns == header
+    status_code = {"ok": 0.0, "saturated": 1.0, "fault": 2.0}
+    for name in header:
+        if name == "status":
+            cli = np.array([status_code[v] for v in cols[name]])
+        else:
+            # The CSV writes the shortest round-trip form ({:e}): parsing is exact.
+            cli = np.array([float(v) for v in cols[name]])
+        assert np.array_equal(first[name], cli, equal_nan=True), name
+    assert without_wall_clock(first.summary) == without_wall_clock(summary)
+
+
+def test_manipulator_run_equals_the_cli(tmp_path):
+    r = dcarc.load_scenario(ARM).run()
+    header, cols, summary = cli_run(ARM, tmp_path / "arm")
+    assert r.columns == header
+    for name in ("t", "e1", "e2", "tau1", "tau2"):
+        assert np.array_equal(r[name], np.array([float(v) for v in cols[name]])), name
+    assert without_wall_clock(r.summary) == without_wall_clock(summary)
+
+
+def test_design_is_the_report_of_design_json():
+    sc = dcarc.load_scenario(FIRST)
+    d = sc.design()
+    assert sc.name == "first_order_dcarc" and sc.kind == "single_input"
+    # λ_V and the predicted final bound of Theorem 2, the same numbers as the run's.
+    g = sc.run().guarantee
+    assert d["predicted_final_e1"] == pytest.approx(g["predicted_final_e1"], rel=1e-12)
+    assert all(c["holds"] for c in d["conditions"])
+    assert "vouched_before_run" in d and "warnings" in d
+    exe = cli_binary()
+    if exe is not None:
+        out = subprocess.run(
+            [str(exe), "design", str(FIRST), "--json"], check=True, capture_output=True, text=True
+        )
+        assert json.loads(out.stdout) == d
+
+
+# --- manipulators -----------------------------------------------------------
+
+
+def test_manipulator_scenario_runs_with_per_joint_columns():
+    sc = dcarc.load_scenario(ARM)
+    assert sc.kind == "manipulator"
+    r = sc.run()
+    for name in ("q1", "q2", "e1", "e2", "tau1", "tau2"):
+        assert name in r and r[name].dtype == np.float64
+    np.testing.assert_allclose(r["e1"], r["q1"] - r["q_d1"], rtol=0, atol=1e-12)
+    s = r.summary
+    assert s["plant"] == "manipulator" and s["status"] == "completed"
+    joints = s["run"]["joints"]
+    assert len(joints) == 2
+    # The per-joint metric max |e_i| bounds the logged rows' |e_i|.
+    for i, j in enumerate(joints, start=1):
+        assert float(np.max(np.abs(r[f"e{i}"]))) <= j["max_e"] * (1 + 1e-9) + 1e-15
+    d = sc.design()
+    assert d["joints"] == s["design"]["joints"] and len(d["joints"]) == 2
+
+
+def test_manipulator_from_toml_resolves_urdf_against_base_dir():
+    text = ARM.read_text()
+    r1 = dcarc.Scenario.from_toml(text, base_dir=ARM.parent).run()
+    r2 = dcarc.Scenario.from_toml(text, base_dir=str(ARM.parent)).run()
+    assert np.array_equal(r1["e1"], r2["e1"])
+    # From elsewhere the relative URDF path does not resolve: refused by key.
+    with pytest.raises(dcarc.ScenarioError) as err:
+        dcarc.Scenario.from_toml(text, base_dir=ROOT / "docs")
+    assert err.value.key_path is not None and err.value.key_path.startswith("plant.")
+
+
+# --- errors -----------------------------------------------------------------
+
+
+def test_a_broken_rule_names_its_key_value_and_rule():
+    text = FIRST.read_text().replace("k = 10.0", "k = -1.0")
+    assert "k = -1.0" in text
+    with pytest.raises(dcarc.ScenarioError) as err:
+        dcarc.Scenario.from_toml(text)
+    e = err.value
+    assert isinstance(e, ValueError)
+    assert e.kind == "field"
+    assert e.key_path == "controller.k"
+    assert e.value == "-1"
+    assert e.rule and "k" in str(e)
+    assert "controller.k" in str(e)
+    assert e.snippet is not None and "k = -1.0" in e.snippet
+
+
+def test_an_unknown_key_is_a_parse_error_with_its_path():
+    text = FIRST.read_text().replace("epsilon = 0.005", "epsilonn = 0.005")
+    with pytest.raises(dcarc.ScenarioError) as err:
+        dcarc.Scenario.from_toml(text)
+    assert err.value.kind == "parse"
+    assert err.value.key_path == "controller.epsilonn"
+    assert "epsilon" in str(err.value)  # the did-you-mean hint
+
+
+def test_a_study_file_is_refused_as_such():
+    study = next((ROOT / "examples" / "studies").glob("*.toml"))
+    with pytest.raises(dcarc.ScenarioError) as err:
+        dcarc.load_scenario(study)
+    assert err.value.kind == "wrong_kind" and "study" in str(err.value)
+
+
+def test_messages_equal_the_cli(tmp_path):
+    exe = cli_binary()
+    if exe is None:
+        pytest.skip("no dcarc binary in target/")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(FIRST.read_text().replace("k = 10.0", "k = -1.0"))
+    out = subprocess.run([str(exe), "design", str(bad)], capture_output=True, text=True)
+    assert out.returncode == 3  # invalid input
+    with pytest.raises(dcarc.ScenarioError) as err:
+        dcarc.load_scenario(bad)
+    assert out.stderr.strip() == f"error: {err.value}"
+
+
+def test_a_missing_file_is_file_not_found():
+    with pytest.raises(FileNotFoundError) as err:
+        dcarc.load_scenario(ROOT / "no_such_scenario.toml")
+    assert "no_such_scenario.toml" in str(err.value)
+
+
+def test_bad_argument_types_raise_type_error_naming_the_argument():
+    with pytest.raises(TypeError, match="text"):
+        dcarc.Scenario.from_toml(42)
+    with pytest.raises(TypeError, match="base_dir"):
+        dcarc.Scenario.from_toml(FIRST.read_text(), base_dir=3.5)
+    with pytest.raises(TypeError, match="path"):
+        dcarc.load_scenario(None)
+    r = dcarc.load_scenario(FIRST).run()
+    with pytest.raises(TypeError, match="name"):
+        r.array(1)
+
+
+def test_unknown_column_is_a_key_error_listing_the_columns(first):
+    with pytest.raises(KeyError, match="theta_hat1"):
+        first["no_such_column"]
+    assert "e" in first and "no_such_column" not in first
+
+
+def test_exception_classes():
+    assert issubclass(dcarc.ScenarioError, ValueError)
+    assert issubclass(dcarc.SimulationError, RuntimeError)
+    assert issubclass(dcarc.InternalError, RuntimeError)
+    assert dcarc.ScenarioError.__module__ == "dcarc"
+    assert dcarc.ScenarioError.__name__ == "ScenarioError"
+    # Raised from Python, the attributes exist (None).
+    e = dcarc.ScenarioError("x")
+    assert e.key_path is None and e.value is None and e.rule is None
+
+
+# --- pandas -----------------------------------------------------------------
+
+
+def test_to_pandas_or_a_clear_import_error(first, monkeypatch):
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pandas"):
+            first.to_pandas()
+    else:
+        df = first.to_pandas()
+        assert list(df.columns) == first.columns
+        assert np.array_equal(df["e"].to_numpy(), first["e"])
+    # Without pandas (hidden from the import system), the message says what to do.
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(ImportError, match="pip install pandas"):
+        first.to_pandas()
