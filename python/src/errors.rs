@@ -120,3 +120,12 @@ where
         ))
     })
 }
+
+/// Panics inside [`guarded`]: exists only so that the tests can show a Rust
+/// panic reaching Python as `dcarc.InternalError` (and the interpreter going on).
+#[pyfunction]
+pub fn _panic_inside_guard(py: Python<'_>) -> PyResult<()> {
+    guarded(py, "the panic test", || -> () {
+        panic!("deliberate panic of the test hook")
+    })
+}

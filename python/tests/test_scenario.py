@@ -287,6 +287,27 @@ def test_exception_classes():
     assert e.key_path is None and e.value is None and e.rule is None
 
 
+def test_a_rust_panic_is_an_internal_error_not_a_crash():
+    from dcarc import _dcarc
+
+    with pytest.raises(dcarc.InternalError, match="deliberate panic"):
+        _dcarc._panic_inside_guard()
+    # A plain `except Exception` catches it (pyo3's PanicException would not).
+    try:
+        _dcarc._panic_inside_guard()
+    except Exception as e:  # noqa: BLE001
+        assert isinstance(e, RuntimeError)
+    # The interpreter and the package go on working.
+    assert dcarc.load_scenario(FIRST).name == "first_order_dcarc"
+
+
+def test_help_shows_the_docstrings():
+    assert "trajectory.csv" in dcarc.Scenario.run.__doc__
+    assert "design --json" in dcarc.Scenario.design.__doc__
+    assert "base_dir" in dcarc.Scenario.from_toml.__doc__
+    assert "key_path" in dcarc.ScenarioError.__doc__
+
+
 # --- pandas -----------------------------------------------------------------
 
 
