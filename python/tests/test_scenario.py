@@ -287,6 +287,33 @@ def test_exception_classes():
     assert e.key_path is None and e.value is None and e.rule is None
 
 
+def test_a_run_that_stops_early_raises_with_its_partial_result(tmp_path):
+    text = FIRST.read_text().replace(
+        "output_interval = 0.002", "output_interval = 0.002\ndivergence_bound = 0.5"
+    )
+    with pytest.raises(dcarc.SimulationError, match="diverged") as err:
+        dcarc.Scenario.from_toml(text).run()
+    r = err.value.result
+    assert isinstance(r, dcarc.RunResult)
+    assert r.status == "diverged" and "diverged" in r.summary["error"]
+    # The rows stop where the run did, all inside the bound but the last ones near it.
+    assert 0.0 < r["t"][-1] < 20.0
+    assert np.all(np.abs(r["x1"]) <= 0.5)
+    assert np.max(np.abs(r["x1"])) > 0.4
+    exe = cli_binary()
+    if exe is not None:
+        bad = tmp_path / "diverges.toml"
+        bad.write_text(text)
+        out = subprocess.run(
+            [str(exe), "run", str(bad), "--out", str(tmp_path / "o"), "--quiet"],
+            capture_output=True,
+            text=True,
+        )
+        assert out.returncode == 4  # failed run
+        with open(tmp_path / "o" / "summary.json") as f:
+            assert without_wall_clock(json.load(f)) == without_wall_clock(r.summary)
+
+
 def test_a_rust_panic_is_an_internal_error_not_a_crash():
     from dcarc import _dcarc
 
