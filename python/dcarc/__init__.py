@@ -11,6 +11,8 @@ The same Rust code as the ``dcarc`` command-line tool (no re-implementation):
 - :meth:`Scenario.run` returns a :class:`RunResult`: the ``trajectory.csv``
   columns as numpy arrays by name, the ``summary.json`` as a dict, the
   guarantee record, and :meth:`RunResult.to_pandas` when pandas is installed.
+- :func:`compare` runs a study file as ``dcarc compare`` does and returns its
+  ``results.csv`` and ``summary.csv`` tables (:class:`Table`).
 
 Example::
 
@@ -27,7 +29,10 @@ from ._dcarc import (
     Scenario,
     ScenarioError,
     SimulationError,
+    StudyResult,
+    Table,
     __version__,
+    compare,
     load_scenario,
 )
 
@@ -37,6 +42,9 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "StudyResult",
+    "Table",
     "__version__",
+    "compare",
     "load_scenario",
 ]

@@ -78,5 +78,36 @@ class Scenario:
     def run(self) -> RunResult:
         """Simulates as ``dcarc run`` does (SimulationError if the run stops early)."""
 
+class Table:
+    """A study table (``results.csv``, ``summary.csv``) by column name."""
+
+    @property
+    def columns(self) -> list[str]:
+        """The column names, in the order of the CLI's CSV file."""
+    @property
+    def n_rows(self) -> int:
+        """The number of rows."""
+    def __getitem__(self, name: str) -> npt.NDArray[np.float64] | list[str]:
+        """A numeric column as a read-only float64 array, a text column as a list of str."""
+    def __contains__(self, name: str) -> bool: ...
+    def to_pandas(self) -> Any:
+        """The table as a ``pandas.DataFrame`` (ImportError without pandas)."""
+
+class StudyResult:
+    """The tables of a study run by :func:`compare`."""
+
+    @property
+    def results(self) -> Table:
+        """``results.csv``: one row per run."""
+    @property
+    def summary(self) -> Table:
+        """``summary.csv``: mean and std of every metric per controller × condition."""
+    @property
+    def name(self) -> str:
+        """The study's ``name``."""
+
+def compare(study_path: str | os.PathLike[str], threads: int | None = None) -> StudyResult:
+    """Runs a study file as ``dcarc compare`` does; returns its tables (no files written)."""
+
 def load_scenario(path: str | os.PathLike[str]) -> Scenario:
     """Reads, validates and designs a scenario file (URDF paths relative to its directory)."""

@@ -9,6 +9,7 @@
 //! | `Scenario.from_toml`, `load_scenario` | `dcarc_sim::Plan::from_toml_str` + `Setup::from_plan`; manipulator files (`[plant] kind = "manipulator"`): `arm::resolve::plan_from_str` + `ArmSetup::from_plan` |
 //! | `Scenario.design()`              | `dcarc_cli::run::design_report` / `dcarc_cli::arm::design_json` (`dcarc design --json`) |
 //! | `Scenario.run()`                 | `dcarc_sim::sim::simulate_report` / `dcarc_sim::arm::simulate_arm`, recorded by `Recording` / `ArmRecording`; summary by `dcarc_cli::run::Summary::new` / `dcarc_cli::arm::ArmSummaryJson::new` (`summary.json`) |
+//! | `compare(study_path)`            | `dcarc_sim::study::Study::from_file`, `compare_jobs`, `run_jobs`, `summarize` (`dcarc compare`'s results.csv, summary.csv) |
 //! | `ScenarioError`                  | `dcarc_sim::scenario::ScenarioError` (a `FieldError`'s path, value, rule) |
 //!
 //! Panics: every call into the simulation crates goes through
@@ -25,6 +26,7 @@
 pub mod errors;
 pub mod result;
 pub mod scenario;
+pub mod study;
 
 use pyo3::prelude::*;
 
@@ -34,6 +36,9 @@ fn _dcarc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<scenario::Scenario>()?;
     m.add_class::<result::RunResult>()?;
+    m.add_class::<study::Table>()?;
+    m.add_class::<study::StudyResult>()?;
+    m.add_function(wrap_pyfunction!(study::compare, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(errors::_panic_inside_guard, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -188,6 +188,17 @@ pub(crate) fn json_loads(py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }
 
+/// The `OSError` subclass of `e` (`FileNotFoundError`, `PermissionError`, …)
+/// with a message naming the file and what it was read as.
+pub(crate) fn io_error(py: Python<'_>, what: &str, path: &Path, e: std::io::Error) -> PyErr {
+    let err = PyErr::from(e);
+    let msg = format!("cannot read {what} {}: {}", path.display(), err.value(py));
+    match err.get_type(py).call1((msg,)) {
+        Ok(v) => PyErr::from_value(v),
+        Err(e) => e,
+    }
+}
+
 /// Reads, validates and designs the scenario file at ``path`` (str or
 /// os.PathLike), as ``dcarc run`` does: a manipulator scenario's URDF paths
 /// resolve against the file's directory.
@@ -198,14 +209,7 @@ pub(crate) fn json_loads(py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
 ///     TypeError: ``path`` is not a str or os.PathLike.
 #[pyfunction]
 pub fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<Scenario> {
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        let err = PyErr::from(e);
-        let msg = format!("cannot read scenario {}: {}", path.display(), err.value(py));
-        match err.get_type(py).call1((msg,)) {
-            Ok(v) => PyErr::from_value(v),
-            Err(e) => e,
-        }
-    })?;
+    let text = std::fs::read_to_string(&path).map_err(|e| io_error(py, "scenario", &path, e))?;
     let base = path
         .parent()
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf);

@@ -335,6 +335,83 @@ def test_help_shows_the_docstrings():
     assert "key_path" in dcarc.ScenarioError.__doc__
 
 
+# --- studies ----------------------------------------------------------------
+
+STUDY = ROOT / "examples" / "studies" / "claim2_separation.toml"
+
+
+def test_compare_returns_the_results_and_summary_tables():
+    st = dcarc.compare(STUDY, threads=2)
+    assert st.name == "claim2_separation"
+    res = st.results
+    # 2 controllers × 5 conditions × 1 seed, in job order.
+    assert res.n_rows == 10
+    assert res.columns[:6] == ["index", "controller", "condition", "seed", "params", "status"]
+    assert np.array_equal(res["index"], np.arange(10.0))
+    assert res["controller"] == ["DCARC"] * 5 + ["ARC"] * 5
+    assert res["status"] == ["completed"] * 10
+    assert res["rms_e_final"].dtype == np.float64
+    # The first job is the base scenario with law = "dcarc" and Γ scaled by 0:
+    # the same run as the scenario file with gamma = 0.
+    text = FIRST.read_text().replace(
+        "gamma = [200.0, 200.0, 200.0, 200.0]", "gamma = [0.0, 0.0, 0.0, 0.0]"
+    )
+    m = dcarc.Scenario.from_toml(text).run().summary["run"]["metrics"]
+    assert res["rms_e_final"][0] == m["rms_e_final"]
+    assert res["max_e"][0] == m["max_e"]
+    # summary.csv: one row per controller × condition × metric; seeds = 1, so the
+    # mean is the run's value.
+    sm = st.summary
+    rows = [
+        i
+        for i in range(sm.n_rows)
+        if sm["controller"][i] == "DCARC"
+        and sm["condition"][i] == "Gamma x0 (off)"
+        and sm["metric"][i] == "rms_e_final"
+    ]
+    assert len(rows) == 1 and sm["mean"][rows[0]] == res["rms_e_final"][0]
+    # Thread count does not change the numbers.
+    one = dcarc.compare(STUDY, threads=1).results
+    for name in res.columns:
+        a, b = res[name], one[name]
+        if isinstance(a, list):
+            assert a == b, name
+        else:
+            assert np.array_equal(a, b, equal_nan=True), name
+
+
+def test_compare_equals_the_cli_results_csv(tmp_path):
+    exe = cli_binary()
+    if exe is None:
+        pytest.skip("no dcarc binary in target/")
+    subprocess.run(
+        [str(exe), "compare", str(STUDY), "--out", str(tmp_path / "c"), "--quiet"], check=True
+    )
+    res = dcarc.compare(STUDY).results
+    with open(tmp_path / "c" / "results.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    assert rows[0] == res.columns
+    for i, name in enumerate(rows[0]):
+        col = [r[i] for r in rows[1:]]
+        ours = res[name]
+        if isinstance(ours, list):
+            assert ours == col, name
+        else:
+            assert np.array_equal(ours, np.array([float(v) for v in col]), equal_nan=True), name
+
+
+def test_compare_errors():
+    with pytest.raises(ValueError, match="threads"):
+        dcarc.compare(STUDY, threads=0)
+    with pytest.raises(TypeError, match="threads"):
+        dcarc.compare(STUDY, threads="2")
+    with pytest.raises(dcarc.ScenarioError) as err:
+        dcarc.compare(FIRST)  # a scenario, not a study
+    assert err.value.kind == "wrong_kind"
+    with pytest.raises(FileNotFoundError):
+        dcarc.compare(ROOT / "no_such_study.toml")
+
+
 # --- pandas -----------------------------------------------------------------
 
 
