@@ -128,22 +128,15 @@ impl RunResult {
     /// Raises:
     ///     ImportError: pandas is not installed.
     fn to_pandas(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let pd = py.import("pandas").map_err(|e| {
-            if e.is_instance_of::<PyImportError>(py) {
-                PyImportError::new_err(format!(
-                    "RunResult.to_pandas() needs pandas, which cannot be imported ({}): \
-                     pip install pandas; without it, result[name] gives each column as a numpy array",
-                    e.value(py)
-                ))
-            } else {
-                e
-            }
-        })?;
-        let d = PyDict::new(py);
-        for (n, a) in self.names.iter().zip(&self.arrays) {
-            d.set_item(n, a.bind(py))?;
-        }
-        Ok(pd.call_method1("DataFrame", (d,))?.unbind())
+        to_dataframe(
+            py,
+            "RunResult",
+            "; without it, result[name] gives each column as a numpy array",
+            self.names
+                .iter()
+                .zip(&self.arrays)
+                .map(|(n, a)| (n.as_str(), a.bind(py).clone().into_any())),
+        )
     }
 
     fn __repr__(&self) -> String {
@@ -153,4 +146,31 @@ impl RunResult {
             self.names.len()
         )
     }
+}
+
+/// A ``pandas.DataFrame`` of named columns, for the ``to_pandas`` methods: pandas is
+/// imported here only, and its absence is an ``ImportError`` that says what to install
+/// (`owner` names the class, `hint` is added to the message).
+pub(crate) fn to_dataframe<'py>(
+    py: Python<'py>,
+    owner: &str,
+    hint: &str,
+    columns: impl Iterator<Item = (&'py str, Bound<'py, PyAny>)>,
+) -> PyResult<Py<PyAny>> {
+    let pd = py.import("pandas").map_err(|e| {
+        if e.is_instance_of::<PyImportError>(py) {
+            PyImportError::new_err(format!(
+                "{owner}.to_pandas() needs pandas, which cannot be imported ({}): \
+                 pip install pandas{hint}",
+                e.value(py)
+            ))
+        } else {
+            e
+        }
+    })?;
+    let d = PyDict::new(py);
+    for (n, c) in columns {
+        d.set_item(n, c)?;
+    }
+    Ok(pd.call_method1("DataFrame", (d,))?.unbind())
 }

@@ -6,9 +6,9 @@ use crate::errors::{guarded, scenario_error, SimulationError};
 use crate::scenario::io_error;
 use dcarc_sim::study::{run_jobs, summarize, Metric, Study};
 use numpy::PyArray1;
-use pyo3::exceptions::{PyImportError, PyKeyError, PyValueError};
+use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyList;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -116,21 +116,15 @@ impl Table {
     /// Raises:
     ///     ImportError: pandas is not installed.
     fn to_pandas(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let pd = py.import("pandas").map_err(|e| {
-            if e.is_instance_of::<PyImportError>(py) {
-                PyImportError::new_err(format!(
-                    "Table.to_pandas() needs pandas, which cannot be imported ({}): pip install pandas",
-                    e.value(py)
-                ))
-            } else {
-                e
-            }
-        })?;
-        let d = PyDict::new(py);
-        for (n, c) in self.names.iter().zip(&self.columns) {
-            d.set_item(n, c.bind(py))?;
-        }
-        Ok(pd.call_method1("DataFrame", (d,))?.unbind())
+        crate::result::to_dataframe(
+            py,
+            "Table",
+            "",
+            self.names
+                .iter()
+                .zip(&self.columns)
+                .map(|(n, c)| (n.as_str(), c.bind(py).clone())),
+        )
     }
 
     fn __repr__(&self) -> String {
