@@ -1,0 +1,417 @@
+"""DCARC from dcarc driving the planar2 arm in MuJoCo, against dcarc's own simulation.
+
+The arm is robots/planar2.xml, the MJCF model of robots/planar2.urdf (same masses, centres
+of mass, inertias, frames, joint axes, gravity; viscous damping f_v; no contacts, no
+armature). The scenario is examples/arm/planar2_mujoco.toml: DCARC (R7) sampled at 1 kHz,
+2^17-count encoders, velocity by a filtered encoder difference. This script
+
+1. loads the scenario with ``dcarc.load_scenario`` and builds its controller with
+   ``scenario.controller()`` (a ``dcarc.ArmController``: the core's ``step``, the function
+   dcarc's sampled loop and firmware call);
+2. simulates the MJCF model in MuJoCo with that controller in the loop: at every sample
+   ``t_k = k T_s`` it reads MuJoCo's joint state, measures it like dcarc's sensors
+   (encoder quantisation and the filtered difference, in numpy, exactly the arithmetic of
+   crates/dcarc-sim/src/arm/sensor.rs), calls ``arm.step`` with ``scenario.reference(t_k)``,
+   and holds τ_k over ``substeps`` MuJoCo steps (zero-order hold); the Coulomb friction
+   ``f_c tanh(q̇/v_c)`` of dcarc's plant model, for which MuJoCo has no element, is added
+   to ``qfrc_passive`` by a ``mjcb_passive`` callback (evaluated at every integrator stage);
+3. runs dcarc's own simulation of the same scenario (``scenario.run()``);
+4. compares the two tracking errors e(t) = q(t) − q_d(t) at every sample and prints the
+   largest and RMS difference of ‖e‖ (and of e itself, of τ and of θ̂) with the tolerance.
+
+Usage (from the repository root, with the package and mujoco installed)::
+
+    python python/examples/mujoco_planar2.py [--t-end 6] [--plot] [--out DIR]
+        [--exact-sensing] [--integrator rk4|euler|implicitfast|implicit]
+        [--friction tanh|frictionloss] [--mujoco-substeps N]
+
+Exit status 0 when the agreement is within the tolerance (only checked for the default
+settings: RK4, the tanh friction, MuJoCo at dcarc's step), 1 otherwise. The other flags are
+the measurements python/README.md reports (what an Euler step or MuJoCo's own frictionloss
+do to the agreement).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tomllib
+
+import numpy as np
+
+import dcarc
+
+try:
+    import mujoco
+except ImportError as err:  # pragma: no cover - the message is the point
+    raise SystemExit("this example needs MuJoCo: pip install -r python/tests/requirements.txt (%s)" % err)
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+SCENARIO = os.path.join(ROOT, "examples", "arm", "planar2_mujoco.toml")
+MODEL = os.path.join(ROOT, "robots", "planar2.xml")
+
+#: The agreement the default settings must reach: max over the run of |‖e_MuJoCo‖ − ‖e_dcarc‖|,
+#: in rad. Measured (python/README.md): 1.7e-13 rad with exact sensing, ~5e-6 rad with the
+#: 2^17-count encoders (a handful of encoder readings round the other way, then the two loops
+#: carry slightly different states); the tolerance is the encoder step 2π/2^17 = 4.8e-5 rad.
+TOLERANCE = 2.0 * math.pi / 131072
+
+INTEGRATORS = {
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+}
+
+
+# ---------------------------------------------------------------------------
+# the scenario: the file, optionally with a few keys changed
+
+
+def toml_value(v):
+    """A TOML literal for the values a scenario file holds (scalars, arrays, inline tables)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v) if not isinstance(v, float) or math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join("%s = %s" % (json.dumps(k), toml_value(x)) for k, x in v.items()) + " }"
+    raise TypeError("no TOML literal for %r" % (v,))
+
+
+def toml_dump(doc):
+    """A scenario dict (as tomllib reads it) back to TOML text: top-level scalars, then one
+    [table] per top-level table, nested tables written inline."""
+    lines = ["%s = %s" % (json.dumps(k), toml_value(v)) for k, v in doc.items() if not isinstance(v, dict)]
+    for k, v in doc.items():
+        if isinstance(v, dict):
+            lines.append("")
+            lines.append("[%s]" % k)
+            lines.extend("%s = %s" % (json.dumps(kk), toml_value(vv)) for kk, vv in v.items())
+    return "\n".join(lines) + "\n"
+
+
+def load(path=SCENARIO, t_end=None, exact_sensing=False):
+    """The scenario and its parsed TOML: the file as it is (``dcarc.load_scenario``), or with
+    ``[simulation] t_end`` replaced and/or the ``[sensor]`` table removed (exact q, q̇)."""
+    with open(path, "rb") as f:
+        doc = tomllib.load(f)
+    if t_end is None and not exact_sensing:
+        return dcarc.load_scenario(path), doc
+    if t_end is not None:
+        doc["simulation"]["t_end"] = float(t_end)
+    if exact_sensing:
+        doc.pop("sensor", None)
+    return dcarc.Scenario.from_toml(toml_dump(doc), base_dir=os.path.dirname(os.path.abspath(path))), doc
+
+
+# ---------------------------------------------------------------------------
+# dcarc's sensors, in numpy
+
+
+def round_half_away(x):
+    """Rust's f64::round (halves away from zero), exactly: numpy's round goes to even, and
+    floor(x + 0.5) is wrong for 0.49999999999999994."""
+    r = np.trunc(x)
+    return r + np.where(np.abs(x - r) >= 0.5, np.sign(x), 0.0)
+
+
+class JointSensors:
+    """crates/dcarc-sim/src/arm/sensor.rs's JointSensors::measure without noise:
+
+        q_m,k = Q(q(t_k)),  Q(x) = round(x / Δq) Δq,  Δq = 2π / counts
+        exact:      q̇_m,k = q̇(t_k)
+        difference: q̇_m,k = (q_m,k − q_m,k−1) / T_s
+        filter:     v_k = a v_{k−1} + (1 − a)(q_m,k − q_m,k−1) / T_s,  a = exp(−2π f_c T_s)
+
+    with the true q̇(0) at k = 0 for the difference and the filter. Same operations in the
+    same order as the Rust code, so the same bits."""
+
+    def __init__(self, sensor, n, ts):
+        counts = sensor.get("encoder_counts", 0)
+        counts = [float(counts)] * n if not isinstance(counts, list) else [float(c) for c in counts]
+        # ArmSensor::quantum_of for revolute joints (planar2 has only those).
+        self.quantum = np.array([0.0 if c == 0.0 else 2.0 * math.pi / c for c in counts])
+        self.velocity = sensor.get("velocity", "exact")
+        if self.velocity not in ("exact", "difference", "filter"):
+            raise ValueError("sensor.velocity = %r: this example knows exact, difference, filter" % self.velocity)
+        for key in ("noise_std_q", "noise_std_dq"):
+            if any(x != 0 for x in sensor.get(key, [0.0])):
+                raise ValueError("sensor.%s: dcarc's noise streams are not reproduced here; remove it" % key)
+        self.alpha = math.exp(-2.0 * math.pi * sensor["velocity_cutoff_hz"] * ts) if self.velocity == "filter" else 0.0
+        self.ts = ts
+        self.prev = np.zeros(n)
+        self.filt = np.zeros(n)
+        self.started = False
+
+    def measure(self, q, dq):
+        quantised = self.quantum > 0.0
+        safe = np.where(quantised, self.quantum, 1.0)
+        q_m = np.where(quantised, round_half_away(q / safe) * safe, q)
+        if self.velocity == "exact" or not self.started:
+            dq_m = dq.copy()
+            if self.velocity == "filter":
+                self.filt = dq.copy()
+        elif self.velocity == "difference":
+            dq_m = (q_m - self.prev) / self.ts
+        else:
+            d = (q_m - self.prev) / self.ts
+            self.filt = self.alpha * self.filt + (1.0 - self.alpha) * d
+            dq_m = self.filt.copy()
+        self.prev = q_m
+        self.started = True
+        return q_m, dq_m
+
+
+# ---------------------------------------------------------------------------
+# the MuJoCo side
+
+
+class CoulombFriction:
+    """Adds −f_c tanh(q̇/v_c) to qfrc_passive at every evaluation of the dynamics (every stage
+    of every integrator step) through MuJoCo's global mjcb_passive callback; f_c, v_c from the
+    model's custom numerics coulomb_f_c, coulomb_v_c. A context manager: the previous callback
+    is restored on exit. ``mode = "frictionloss"`` instead sets MuJoCo's own (constraint-based,
+    dry) Coulomb model dof_frictionloss = f_c, for the measurement of what that changes."""
+
+    def __init__(self, model, mode="tanh"):
+        self.model = model
+        self.f_c = np.array(model.numeric("coulomb_f_c").data)
+        self.v_c = np.array(model.numeric("coulomb_v_c").data)
+        if mode not in ("tanh", "frictionloss"):
+            raise ValueError("friction mode %r: tanh or frictionloss" % mode)
+        self.mode = mode
+        self.previous = None
+
+    def _passive(self, m, d):
+        d.qfrc_passive[:] -= self.f_c * np.tanh(d.qvel / self.v_c)
+
+    def __enter__(self):
+        self.previous = mujoco.get_mjcb_passive()
+        if self.mode == "tanh":
+            self.model.dof_frictionloss[:] = 0.0
+            mujoco.set_mjcb_passive(self._passive)
+        else:
+            self.model.dof_frictionloss[:] = self.f_c
+            mujoco.set_mjcb_passive(None)
+        return self
+
+    def __exit__(self, *exc):
+        mujoco.set_mjcb_passive(self.previous)
+        self.model.dof_frictionloss[:] = 0.0
+        return False
+
+
+def load_model(path=MODEL):
+    return mujoco.MjModel.from_xml_path(path)
+
+
+def model_theta(model, names):
+    """The MJCF model's parameters under dcarc's names (``linkK.m``, ``linkK.mc_x``, …, about
+    the link frame's origin, ``jointK.f_v``, ``jointK.f_c``), for checking that a scenario's
+    true θ is this model."""
+    out = {}
+    for k in range(1, model.nbody):
+        m = model.body_mass[k]
+        c = model.body_ipos[k]
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, model.body_iquat[k])
+        R = R.reshape(3, 3)
+        Ic = R @ np.diag(model.body_inertia[k]) @ R.T
+        I = Ic + m * (c @ c * np.eye(3) - np.outer(c, c))
+        link = "link%d" % k
+        out.update({link + ".m": m, link + ".mc_x": m * c[0], link + ".mc_y": m * c[1], link + ".mc_z": m * c[2],
+                    link + ".I_xx": I[0, 0], link + ".I_xy": I[0, 1], link + ".I_yy": I[1, 1],
+                    link + ".I_xz": I[0, 2], link + ".I_yz": I[1, 2], link + ".I_zz": I[2, 2]})
+    f_c = model.numeric("coulomb_f_c").data
+    for i in range(model.nv):
+        out["joint%d.f_v" % (i + 1)] = model.dof_damping[i]
+        out["joint%d.f_c" % (i + 1)] = f_c[i]
+    return np.array([out.get(n, np.nan) for n in names])
+
+
+def simulate_mujoco(model, arm, reference, doc, mujoco_substeps=None, integrator="rk4", friction="tanh"):
+    """The sampled loop of dcarc (crates/dcarc-sim/src/arm/run.rs, "Sampled mode") with MuJoCo
+    as the plant. For k = 0 … K−1, t_k = k T_s: sample (sensors), reference q_d(t_k), the
+    controller's step → τ_k, log (true state at t_k), hold τ_k over ``mujoco_substeps`` MuJoCo
+    steps of T_s / mujoco_substeps (default: the scenario's substeps, i.e. dcarc's RK4 step).
+    A final row at t_end. Returns a dict of numpy arrays: t, q, dq, q_d, e, tau, theta_hat."""
+    sim = doc["simulation"]
+    ts = float(sim["sample_period"])
+    t_end = float(sim["t_end"])
+    substeps = int(mujoco_substeps or sim.get("substeps", 10))
+    n = model.nv
+    ratio = t_end / ts
+    k_total = max(int(math.ceil(ratio - 1e-9 * max(ratio, 1.0))), 1)
+    if abs(k_total * ts - t_end) > 1e-9 * t_end:
+        raise ValueError("t_end = %g is not a whole number of samples of %g s (dcarc shortens the last one)" % (t_end, ts))
+
+    model.opt.timestep = ts / substeps
+    model.opt.integrator = INTEGRATORS[integrator]
+    data = mujoco.MjData(model)
+    q_d, dq_d, _ = reference(0.0)
+    plant = doc.get("plant", {})
+    data.qpos[:] = plant.get("q0", q_d)
+    data.qvel[:] = plant.get("dq0", dq_d)
+    sensors = JointSensors(doc.get("sensor", {}), n, ts)
+
+    rows = k_total + 1
+    log = {k: np.zeros((rows, n)) for k in ("q", "dq", "q_d", "e", "tau")}
+    log["t"] = np.zeros(rows)
+    log["theta_hat"] = np.zeros((rows, arm.num_params))
+    with CoulombFriction(model, friction):
+        mujoco.mj_forward(model, data)
+        for k in range(k_total):
+            tk = k * ts
+            q, dq = data.qpos.copy(), data.qvel.copy()
+            q_m, dq_m = sensors.measure(q, dq)
+            q_d, dq_d, ddq_d = reference(tk)
+            log["theta_hat"][k] = arm.theta_hat
+            tau = arm.step(tk, q_m, dq_m, q_d, dq_d, ddq_d)
+            log["t"][k], log["q"][k], log["dq"][k], log["q_d"][k], log["tau"][k] = tk, q, dq, q_d, tau
+            data.ctrl[:] = tau
+            for _ in range(substeps):
+                mujoco.mj_step(model, data)
+            if not np.all(np.isfinite(data.qpos)):
+                raise RuntimeError("MuJoCo diverged after t = %g s" % tk)
+        q_d, _, _ = reference(t_end)
+        log["t"][-1], log["q"][-1], log["dq"][-1], log["q_d"][-1] = t_end, data.qpos, data.qvel, q_d
+        log["theta_hat"][-1] = arm.theta_hat
+        log["tau"][-1] = np.nan  # dcarc's final row evaluates, does not apply, the law
+    log["e"] = log["q"] - log["q_d"]
+    return log
+
+
+# ---------------------------------------------------------------------------
+# the comparison
+
+
+def dcarc_log(result, n, params):
+    """The same columns from dcarc's trajectory."""
+    stack = lambda fmt: np.column_stack([result[fmt % (i + 1)] for i in range(n)])
+    return {
+        "t": np.asarray(result["t"]),
+        "q": stack("q%d"), "dq": stack("dq%d"), "q_d": stack("q_d%d"), "e": stack("e%d"), "tau": stack("tau%d"),
+        "theta_hat": np.column_stack([np.asarray(result["theta_hat[%s]" % p]) for p in params] or [np.zeros((len(result["t"]), 0))]),
+    }
+
+
+def compare(mj, dc):
+    """Differences of the two runs at the common sample times (they must be the same grid)."""
+    if mj["t"].shape != dc["t"].shape or np.abs(mj["t"] - dc["t"]).max() > 1e-12:
+        raise ValueError("the two runs are not on the same time grid (%d and %d rows)" % (len(mj["t"]), len(dc["t"])))
+    norm_mj = np.linalg.norm(mj["e"], axis=1)
+    norm_dc = np.linalg.norm(dc["e"], axis=1)
+    d_norm = np.abs(norm_mj - norm_dc)
+    d_e = np.linalg.norm(mj["e"] - dc["e"], axis=1)
+    d_tau = np.abs(mj["tau"][:-1] - dc["tau"][:-1]).max(axis=1)
+    scale = np.maximum(np.abs(dc["theta_hat"]).max(axis=0, initial=0.0), 1e-300)
+    d_theta = (np.abs(mj["theta_hat"] - dc["theta_hat"]) / scale).max(axis=1, initial=0.0)
+    return {
+        "max_norm_e_dcarc": float(norm_dc.max()),
+        "rms_norm_e_dcarc": float(np.sqrt(np.mean(norm_dc**2))),
+        "max_norm_e_mujoco": float(norm_mj.max()),
+        "rms_norm_e_mujoco": float(np.sqrt(np.mean(norm_mj**2))),
+        "max_diff_norm_e": float(d_norm.max()),
+        "rms_diff_norm_e": float(np.sqrt(np.mean(d_norm**2))),
+        "max_diff_e": float(d_e.max()),
+        "max_diff_tau": float(d_tau.max()),
+        "max_rel_diff_theta_hat": float(d_theta.max()),
+        "t": mj["t"], "norm_e_mujoco": norm_mj, "norm_e_dcarc": norm_dc, "diff_norm_e": d_norm,
+    }
+
+
+def run(scenario_path=SCENARIO, model_path=MODEL, t_end=None, exact_sensing=False, integrator="rk4",
+        friction="tanh", mujoco_substeps=None):
+    """Both simulations and their comparison; returns (comparison dict, MuJoCo log, dcarc log)."""
+    scenario, doc = load(scenario_path, t_end=t_end, exact_sensing=exact_sensing)
+    model = load_model(model_path)
+    result = scenario.run()
+    params = result.summary["design"]["params"]
+    theta_true = np.array(result.summary["run"]["theta_true"])
+    theta_model = model_theta(model, params)
+    bad = ~(np.abs(theta_model - theta_true) <= 1e-9 * np.maximum(np.abs(theta_true), 1.0))
+    if bad.any():
+        raise ValueError("the scenario's true arm is not the MJCF model: %s" % ", ".join(
+            "%s = %r (scenario) vs %r (MJCF)" % (params[j], float(theta_true[j]), float(theta_model[j])) for j in np.flatnonzero(bad)))
+    arm = scenario.controller()
+    mj = simulate_mujoco(model, arm, scenario.reference, doc, mujoco_substeps, integrator, friction)
+    dc = dcarc_log(result, model.nv, params)
+    return compare(mj, dc), mj, dc
+
+
+def plot(cmp, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    a.plot(cmp["t"], cmp["norm_e_dcarc"], label="dcarc (scenario.run())")
+    a.plot(cmp["t"], cmp["norm_e_mujoco"], "--", label="MuJoCo + dcarc.ArmController")
+    a.set_ylabel("‖e‖ (rad)")
+    a.legend()
+    b.semilogy(cmp["t"], np.maximum(cmp["diff_norm_e"], 1e-17))
+    b.axhline(TOLERANCE, color="r", lw=0.8, label="tolerance")
+    b.set_ylabel("|‖e‖_MuJoCo − ‖e‖_dcarc| (rad)")
+    b.set_xlabel("t (s)")
+    b.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenario", default=SCENARIO, help="scenario file (default: %(default)s)")
+    ap.add_argument("--model", default=MODEL, help="MJCF model (default: %(default)s)")
+    ap.add_argument("--t-end", type=float, help="horizon in s (default: the scenario's)")
+    ap.add_argument("--exact-sensing", action="store_true", help="remove [sensor]: exact q, q' on both sides")
+    ap.add_argument("--integrator", choices=sorted(INTEGRATORS), default="rk4", help="MuJoCo's integrator (default: rk4)")
+    ap.add_argument("--friction", choices=["tanh", "frictionloss"], default="tanh",
+                    help="Coulomb friction in MuJoCo: dcarc's f_c tanh(q'/v_c) (default) or MuJoCo's frictionloss")
+    ap.add_argument("--mujoco-substeps", type=int, help="MuJoCo steps per sample (default: the scenario's substeps)")
+    ap.add_argument("--plot", action="store_true", help="write mujoco_planar2.png (needs matplotlib)")
+    ap.add_argument("--out", default=".", help="directory for the plot and mujoco_planar2.csv (default: .)")
+    args = ap.parse_args(argv)
+
+    cmp, mj, _ = run(args.scenario, args.model, args.t_end, args.exact_sensing, args.integrator, args.friction,
+                     args.mujoco_substeps)
+    os.makedirs(args.out, exist_ok=True)
+    n = mj["q"].shape[1]
+    header = ["t"] + ["%s%d" % (c, i + 1) for c in ("q", "dq", "q_d", "e", "tau") for i in range(n)]
+    table = np.column_stack([mj["t"]] + [mj[c] for c in ("q", "dq", "q_d", "e", "tau")])
+    csv = os.path.join(args.out, "mujoco_planar2.csv")
+    np.savetxt(csv, table, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
+
+    print("MuJoCo %s, integrator %s, friction %s, %s sensing" % (
+        mujoco.__version__, args.integrator, args.friction, "exact" if args.exact_sensing else "the scenario's"))
+    print("                        dcarc        MuJoCo")
+    print("max ‖e‖ (rad)      %12.6e  %12.6e" % (cmp["max_norm_e_dcarc"], cmp["max_norm_e_mujoco"]))
+    print("RMS ‖e‖ (rad)      %12.6e  %12.6e" % (cmp["rms_norm_e_dcarc"], cmp["rms_norm_e_mujoco"]))
+    print("max |‖e‖_MuJoCo − ‖e‖_dcarc| = %.3e rad, RMS %.3e rad (tolerance %.3e rad)" % (
+        cmp["max_diff_norm_e"], cmp["rms_diff_norm_e"], TOLERANCE))
+    print("max ‖e_MuJoCo − e_dcarc‖ = %.3e rad, max |Δτ| = %.3e N m, max relative |Δθ̂| = %.3e" % (
+        cmp["max_diff_e"], cmp["max_diff_tau"], cmp["max_rel_diff_theta_hat"]))
+    print("wrote", csv)
+    if args.plot:
+        png = os.path.join(args.out, "mujoco_planar2.png")
+        plot(cmp, png)
+        print("wrote", png)
+    default = args.integrator == "rk4" and args.friction == "tanh" and args.mujoco_substeps is None
+    if not default:
+        print("(non-default MuJoCo settings: a measurement, the tolerance is not checked)")
+        return 0
+    ok = cmp["max_diff_norm_e"] <= TOLERANCE
+    print("agreement within the tolerance:", "yes" if ok else "NO")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
