@@ -11,6 +11,12 @@ The same Rust code as the ``dcarc`` command-line tool (no re-implementation):
 - :meth:`Scenario.run` returns a :class:`RunResult`: the ``trajectory.csv``
   columns as numpy arrays by name, the ``summary.json`` as a dict, the
   guarantee record, and :meth:`RunResult.to_pandas` when pandas is installed.
+- :meth:`Scenario.controller` (or :class:`Controller` / :class:`ArmController`
+  built from keyword arguments) gives the scenario's controller for your own
+  loop: ``step(t, x, y_d) -> u`` (``step(t, q, dq, q_d, dq_d, ddq_d) -> tau``)
+  is the core's sampled-data step, the function the simulator and firmware
+  call, with every term in ``.terms``; :meth:`Scenario.reference` gives the
+  reference the simulator uses.
 - :func:`compare` runs a study file as ``dcarc compare`` does and returns its
   ``results.csv`` and ``summary.csv`` tables (:class:`Table`).
 
@@ -24,6 +30,8 @@ Example::
 """
 
 from ._dcarc import (
+    ArmController,
+    Controller,
     InternalError,
     RunResult,
     Scenario,
@@ -37,6 +45,8 @@ from ._dcarc import (
 )
 
 __all__ = [
+    "ArmController",
+    "Controller",
     "InternalError",
     "RunResult",
     "Scenario",

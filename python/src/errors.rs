@@ -25,7 +25,9 @@ Attributes:\n\
     rule: the rule the value breaks, in words, or None when not known.\n\
     snippet: the line of the file holding the field, with a caret, or None.\n\
     kind: 'parse' (not TOML, or not the schema: wrong type, unknown or missing key),\n\
-        'field' (a value breaks a rule) or 'wrong_kind' (a study file, say)."
+        'field' (a value breaks a rule) or 'wrong_kind' (a study file, say).\n\
+    argument: for a controller built from keyword arguments, the argument the error\n\
+        is about (``k``, ``theta_min[1]``, ``lambda_``), else None."
 );
 
 pyo3::create_exception!(
@@ -52,7 +54,7 @@ interpreter keeps running; the message quotes the panic. Please report it."
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     let se: Bound<'_, PyType> = py.get_type::<ScenarioError>();
-    for attr in ["key_path", "value", "rule", "snippet", "kind"] {
+    for attr in ["key_path", "value", "rule", "snippet", "kind", "argument"] {
         se.setattr(attr, py.None())?;
     }
     m.add("ScenarioError", se)?;
@@ -68,6 +70,83 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// key path of a parse error; `OSError` for an unreadable file.
 pub fn scenario_error(py: Python<'_>, e: SimScenarioError) -> PyErr {
     let message = e.to_string();
+    build_scenario_error(py, e, message, None)
+}
+
+/// A `ScenarioError` for a scenario document written from the keyword
+/// arguments of `class(...)` (`Controller(**kwargs)`): the message starts with
+/// the argument the key path is about (`controller.k` → `k`,
+/// `plant.theta_min[1]` → `theta_min[1]`), which is also set as `.argument`;
+/// `.key_path` keeps the scenario key. `renamed` maps scenario keys to their
+/// Python spelling (`lambda` → `lambda_`).
+pub fn argument_error(
+    py: Python<'_>,
+    e: SimScenarioError,
+    class: &str,
+    renamed: &[(String, String)],
+) -> PyErr {
+    let path = match &e {
+        SimScenarioError::Parse { path, .. } => Some(path.clone()),
+        SimScenarioError::Field(f) => Some(f.path.clone()),
+        _ => None,
+    };
+    let argument = path
+        .filter(|p| !p.is_empty() && p != ".")
+        .map(|p| argument_of(&p, renamed));
+    // The document was written from the arguments: its line numbers and
+    // snippets would point into text the caller never saw.
+    let what = match &e {
+        SimScenarioError::Field(f) => {
+            let mut f = f.clone();
+            f.snippet = None;
+            f.to_string()
+        }
+        SimScenarioError::Parse { message, .. } => message
+            .lines()
+            .map(str::trim)
+            .filter(|l| {
+                !(l.is_empty()
+                    || l.starts_with('|')
+                    || l.starts_with("TOML parse error")
+                    || l.split_once(" |")
+                        .is_some_and(|(n, _)| n.trim().parse::<u32>().is_ok()))
+            })
+            .collect::<Vec<_>>()
+            .join(" "),
+        other => other.to_string(),
+    };
+    let message = match &argument {
+        Some(a) => format!("{class}(): argument {a}: {what}"),
+        None => format!("{class}(): {what}"),
+    };
+    build_scenario_error(py, e, message, argument)
+}
+
+/// The keyword argument a scenario key path came from.
+fn argument_of(path: &str, renamed: &[(String, String)]) -> String {
+    let mut p = path;
+    for table in ["plant.", "controller.", "simulation."] {
+        if let Some(rest) = p.strip_prefix(table) {
+            p = rest;
+            break;
+        }
+    }
+    for (key, py_name) in renamed {
+        if let Some(rest) = p.strip_prefix(key.as_str()) {
+            if rest.is_empty() || rest.starts_with(['.', '[']) {
+                return format!("{py_name}{rest}");
+            }
+        }
+    }
+    p.to_string()
+}
+
+fn build_scenario_error(
+    py: Python<'_>,
+    e: SimScenarioError,
+    message: String,
+    argument: Option<String>,
+) -> PyErr {
     let none = || None::<String>;
     let (kind, key_path, value, rule, snippet) = match e {
         SimScenarioError::Parse { path, .. } => {
@@ -79,7 +158,7 @@ pub fn scenario_error(py: Python<'_>, e: SimScenarioError) -> PyErr {
             Some(f.path),
             Some(f.value),
             Some(f.rule),
-            f.snippet,
+            f.snippet.filter(|_| argument.is_none()),
         ),
         SimScenarioError::Io(_) => return PyOSError::new_err(message),
         SimScenarioError::WrongKind { .. } => ("wrong_kind", none(), none(), none(), none()),
@@ -92,7 +171,8 @@ pub fn scenario_error(py: Python<'_>, e: SimScenarioError) -> PyErr {
         .and_then(|()| set("key_path", key_path))
         .and_then(|()| set("value", value))
         .and_then(|()| set("rule", rule))
-        .and_then(|()| set("snippet", snippet));
+        .and_then(|()| set("snippet", snippet))
+        .and_then(|()| set("argument", argument));
     match attrs {
         Ok(()) => err,
         Err(e) => e,
@@ -108,17 +188,30 @@ where
     T: Send,
 {
     let caught = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
-    caught.map_err(|payload| {
-        let msg = payload
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| payload.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "(no message)".to_string());
-        InternalError::new_err(format!(
-            "internal error in dcarc during {what} (a Rust panic, stopped at the boundary; \
-             please report it): {msg}"
-        ))
-    })
+    caught.map_err(|payload| internal_error(what, payload))
+}
+
+/// [`guarded`] without releasing the GIL: for short calls (building a
+/// controller) and for code that calls back into Python.
+pub fn guarded_holding_gil<T, F>(what: &str, f: F) -> PyResult<T>
+where
+    F: FnOnce() -> T,
+{
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .map_err(|payload| internal_error(what, payload))
+}
+
+/// `dcarc.InternalError` quoting a caught panic's message.
+fn internal_error(what: &str, payload: Box<dyn std::any::Any + Send>) -> PyErr {
+    let msg = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".to_string());
+    InternalError::new_err(format!(
+        "internal error in dcarc during {what} (a Rust panic, stopped at the boundary; \
+         please report it): {msg}"
+    ))
 }
 
 /// Panics inside [`guarded`]: exists only so that the tests can show a Rust

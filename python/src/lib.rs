@@ -10,6 +10,9 @@
 //! | `Scenario.design()`              | `dcarc_cli::run::design_report` / `dcarc_cli::arm::design_json` (`dcarc design --json`) |
 //! | `Scenario.run()`                 | `dcarc_sim::sim::simulate_report` / `dcarc_sim::arm::simulate_arm`, recorded by `Recording` / `ArmRecording`; summary by `dcarc_cli::run::Summary::new` / `dcarc_cli::arm::ArmSummaryJson::new` (`summary.json`) |
 //! | `compare(study_path)`            | `dcarc_sim::study::Study::from_file`, `compare_jobs`, `run_jobs`, `summarize` (`dcarc compare`'s results.csv, summary.csv) |
+//! | `Scenario.controller()`, `Controller(**kwargs)` | `Setup::from_plan`'s `dcarc::Controller` (kwargs: a scenario document through `Plan::from_toml_str`); `step` = `dcarc::Controller::step`, `evaluate` = `Controller::evaluate` |
+//! | `ArmController`, `Scenario.controller()` of a manipulator | `ArmSetup::from_plan`'s `dcarc::arm::ArmController`; `step` = `ArmController::step` |
+//! | `Scenario.reference(t)`          | the setup's `Reference::eval` / `ArmReference::eval` (what the loops read) |
 //! | `ScenarioError`                  | `dcarc_sim::scenario::ScenarioError` (a `FieldError`'s path, value, rule) |
 //!
 //! Panics: every call into the simulation crates goes through
@@ -23,6 +26,8 @@
 //! panic on user input.
 #![deny(missing_docs)]
 
+pub mod args;
+pub mod controller;
 pub mod errors;
 pub mod result;
 pub mod scenario;
@@ -35,6 +40,8 @@ use pyo3::prelude::*;
 fn _dcarc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<scenario::Scenario>()?;
+    m.add_class::<controller::Controller>()?;
+    m.add_class::<controller::ArmController>()?;
     m.add_class::<result::RunResult>()?;
     m.add_class::<study::Table>()?;
     m.add_class::<study::StudyResult>()?;

@@ -166,6 +166,40 @@ impl Scenario {
         }
     }
 
+    /// The scenario's controller for the user's own loop, with the
+    /// scenario's design, θ̂(0) and initial state: a :class:`Controller`
+    /// (single-input ARC-family laws) or an :class:`ArmController`
+    /// (manipulator). Its ``step`` is the function the simulator's sampled
+    /// loop calls, so fed the same measurements it returns the same inputs
+    /// bit for bit. A new, independent controller on every call.
+    ///
+    /// Raises:
+    ///     ValueError: the scenario's law has no step here (``pid``,
+    ///         ``dcarc_backstepping``: run them with :meth:`run`).
+    fn controller(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        match &self.loaded {
+            Loaded::Siso(s) => crate::controller::siso_controller(py, s),
+            Loaded::Arm(s) => crate::controller::arm_controller(py, s),
+        }
+    }
+
+    /// The scenario's reference at time ``t``, as the simulator evaluates it:
+    /// single-input, a numpy array [y_d, y_d', …, y_d^(n)] (what
+    /// :meth:`Controller.step` reads as ``y_d``); manipulator, the tuple
+    /// (q_d, dq_d, ddq_d) of numpy arrays.
+    fn reference<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyAny>> {
+        Ok(match &self.loaded {
+            Loaded::Siso(s) => {
+                crate::controller::siso_reference(py, &*s.reference, s.plan.order(), t).into_any()
+            }
+            Loaded::Arm(s) => {
+                crate::controller::arm_reference(py, &s.reference, s.plan.joints(), t)
+                    .into_pyobject(py)?
+                    .into_any()
+            }
+        })
+    }
+
     fn __repr__(&self) -> String {
         format!("<dcarc.Scenario {:?} ({})>", self.name(), self.kind())
     }

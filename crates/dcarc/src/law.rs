@@ -549,6 +549,34 @@ where
         }
     }
 
+    /// The same validated law with another model of the same structure: the
+    /// regressor φ and bound δ come from `model` from now on; every gain, the
+    /// box, Γ, L̄ and the compensator stay as designed.
+    ///
+    /// For a model that has no closed form the design could read (a regressor
+    /// written in another language, say): design with a stand-in of the same
+    /// length, then swap. The caller keeps what the design assumed about the
+    /// model true — the bound δ the stand-in reported and, for a δ_φ taken from
+    /// the model ([`DeltaPhi::Model`]), the new model's `delta_phi`.
+    /// Refused when the numbers of parameters differ.
+    pub fn with_model<M2: Model<T>>(
+        self,
+        model: M2,
+    ) -> Result<Controller<T, M2, N, P, NC>, DesignError> {
+        let (expected, found) = (self.num_params(), model.num_params());
+        if expected != found {
+            return Err(DesignError::Dimension {
+                name: "model parameters (length of phi)",
+                expected,
+                found,
+            });
+        }
+        Ok(Controller {
+            model,
+            params: self.params,
+        })
+    }
+
     /// Actuator limits `(u_min, u_max)`; `None` removes them.
     pub fn with_input_limits(mut self, limits: Option<(T, T)>) -> Result<Self, DesignError> {
         if let Some((lo, hi)) = limits {

@@ -154,3 +154,67 @@ fn param_names_are_the_code_names() {
         assert_eq!(p.to_string(), n);
     }
 }
+
+/// φ(x) = [1, x_n] again, but with a different δ: a second model of the same
+/// structure, for `with_model`.
+#[derive(Debug, Clone)]
+struct LinScaled(f64);
+impl Model<f64> for LinScaled {
+    fn num_params(&self) -> usize {
+        2
+    }
+    fn regressor(&self, x: &[f64], phi: &mut [f64]) {
+        phi[0] = self.0;
+        phi[1] = self.0 * x[x.len() - 1];
+    }
+    fn delta_bound(&self, _t: f64, _x: &[f64]) -> f64 {
+        0.1
+    }
+}
+
+#[test]
+fn with_model_keeps_the_design_and_swaps_only_the_regressor() {
+    let c: FirstOrderController<f64, Lin, 2> = design::first_order(Lin, first_spec(None))
+        .unwrap()
+        .controller;
+    // The same regressor under another type: bit for bit the same steps.
+    let same = c.clone().with_model(LinScaled(1.0)).unwrap();
+    // φ doubled: the model term α_f = ẏ_d − φᵀθ̂ changes by exactly −φᵀθ̂.
+    let doubled = c.clone().with_model(LinScaled(2.0)).unwrap();
+    assert_eq!(same.gains().k, c.gains().k);
+    let s0 = c.initial_state(&[0.5, -1.0], &[0.5], &[0.2]).unwrap();
+    let input = StepInput {
+        t: 0.0,
+        x: &[0.5],
+        y_d: &[0.2, 1.0],
+        phi_d: None,
+    };
+    let (mut a, mut b, mut d) = (c.new_output(), same.new_output(), doubled.new_output());
+    let (mut sa, mut sb, mut sd) = (s0.clone(), s0.clone(), s0.clone());
+    let ua = c.step(&mut sa, &input, 1e-2, &mut a);
+    let ub = same.step(&mut sb, &input, 1e-2, &mut b);
+    doubled.step(&mut sd, &input, 1e-2, &mut d);
+    assert_eq!(ua.to_bits(), ub.to_bits());
+    assert_eq!(sa.theta_hat, sb.theta_hat);
+    // DCARC: φ_d = φ(y_d) = [1, 0.2]; θ̂(0) = [0.5, −1]: φ_dᵀθ̂ = 0.3, doubled 0.6.
+    assert!((a.alpha_f - (1.0 - 0.3)).abs() < 1e-15, "{}", a.alpha_f);
+    assert!((d.alpha_f - (1.0 - 0.6)).abs() < 1e-15, "{}", d.alpha_f);
+    // A model with another number of parameters is refused, naming the lengths.
+    #[derive(Debug)]
+    struct Three;
+    impl Model<f64> for Three {
+        fn num_params(&self) -> usize {
+            3
+        }
+        fn regressor(&self, _x: &[f64], phi: &mut [f64]) {
+            phi.fill(1.0);
+        }
+    }
+    let d2: DController<f64, Lin> = c.into_dyn();
+    match d2.with_model(Three) {
+        Err(DesignError::Dimension {
+            expected, found, ..
+        }) => assert_eq!((expected, found), (2, 3)),
+        other => panic!("expected a dimension refusal, got {other:?}"),
+    }
+}

@@ -114,6 +114,19 @@ pub fn plan_from_str(text: &str, base: &Path, urdf: UrdfLoader) -> Result<ArmPla
         .map_err(|e| ScenarioError::from(e).located(text))
 }
 
+/// The number of joints the model of a manipulator `[plant]` table has (its
+/// URDF read relative to `base`, or 1 for an inline joint), for callers that
+/// build a document around a plant and need a reference of the right size
+/// (the Python `ArmController(**kwargs)`). `None` when the table does not
+/// load: the full [`plan_from_str`] of the document then reports why, with
+/// its key path.
+pub fn plant_joints(plant: &toml::Table, base: &Path, urdf: UrdfLoader) -> Option<usize> {
+    let spec: ArmPlantSpec = toml::Value::Table(plant.clone()).try_into().ok()?;
+    load_model(&spec, base, urdf)
+        .ok()
+        .map(|m| m.model.joints_of())
+}
+
 /// Reads, parses and resolves a manipulator scenario file.
 pub fn plan_from_file(path: &Path, urdf: UrdfLoader) -> Result<ArmPlan, ScenarioError> {
     let text = std::fs::read_to_string(path)
