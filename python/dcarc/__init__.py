@@ -7,7 +7,8 @@ The same Rust code as the ``dcarc`` command-line tool (no re-implementation):
   design a scenario file (single-input or ``[plant] kind = "manipulator"``)
   with the CLI's strict rules and messages; a refused file raises
   :class:`ScenarioError` (a ``ValueError``) naming the key path.
-- :meth:`Scenario.design` is the dict ``dcarc design --json`` prints.
+- :meth:`Scenario.design` is a :class:`DesignReport` (conditions, predicted
+  bounds, theorem; ``.to_dict()`` is the JSON ``dcarc design --json`` prints).
 - :meth:`Scenario.run` returns a :class:`RunResult`: the ``trajectory.csv``
   columns as numpy arrays by name, the ``summary.json`` as a dict, the
   guarantee record, and :meth:`RunResult.to_pandas` when pandas is installed.
@@ -29,6 +30,7 @@ Example::
     print(r.summary["run"]["metrics"]["rms_e_final"], r.guarantee["held"])
 """
 
+from ._design import Condition, DesignReport
 from ._dcarc import (
     ArmController,
     Controller,
@@ -45,6 +47,8 @@ from ._dcarc import (
 )
 
 __all__ = [
+    "Condition",
+    "DesignReport",
     "ArmController",
     "Controller",
     "InternalError",

@@ -6,6 +6,8 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
+from ._design import DesignReport
+
 __version__: str
 
 class ScenarioError(ValueError):
@@ -75,8 +77,8 @@ class Scenario:
     @property
     def kind(self) -> Literal["single_input", "manipulator"]:
         """Which kind of plant the scenario describes."""
-    def design(self) -> dict[str, Any]:
-        """The design report: the JSON ``dcarc design --json`` prints."""
+    def design(self) -> DesignReport:
+        """The design report (typed; ``.to_dict()`` is the JSON ``dcarc design --json`` prints)."""
     def run(self) -> RunResult:
         """Simulates as ``dcarc run`` does (SimulationError if the run stops early)."""
     def controller(self) -> Controller | ArmController:

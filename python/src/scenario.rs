@@ -50,6 +50,21 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The design report as a dict (the JSON of `dcarc design --json`).
+    fn design_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let json = guarded(py, "the design report", || -> Result<String, String> {
+            let v = match &self.loaded {
+                Loaded::Siso(s) => {
+                    dcarc_cli::run::design_report(s).map_err(|e| format!("{e:#}"))?
+                }
+                Loaded::Arm(s) => dcarc_cli::arm::design_json(s),
+            };
+            serde_json::to_string(&v).map_err(|e| e.to_string())
+        })?
+        .map_err(SimulationError::new_err)?;
+        json_loads(py, &json)
+    }
+
     fn from_text(py: Python<'_>, text: String, base: PathBuf) -> PyResult<Self> {
         guarded(py, "loading the scenario", move || load(&text, &base))?
             .map(|loaded| Scenario { loaded })
@@ -93,24 +108,21 @@ impl Scenario {
         }
     }
 
-    /// The design report as a dict: the JSON ``dcarc design --json`` prints
-    /// (for a single-input scenario the core's ``DesignReport`` with the error
+    /// The design report as a :class:`DesignReport` (typed accessors:
+    /// ``conditions``, ``holds``, ``predicted_final_error``, ``theorem``,
+    /// ``lambda_v`` …; ``.to_dict()`` is the JSON ``dcarc design --json``
+    /// prints): for a single-input scenario the core's ``DesignReport`` with the error
     /// system (28)–(30), δ_φ of (23), the conditions (12)/(34)/(55), λ_V of
     /// (38), the vouched constants checked before the run and the warnings; for
     /// a manipulator the report of Theorems R-A/R-C, the sampled k_m, k_M, ζ of
-    /// (R8), b_i and the gains). A fresh dict on every call.
+    /// (R8), b_i and the gains). A new object on every call.
     fn design(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let json = guarded(py, "the design report", || -> Result<String, String> {
-            let v = match &self.loaded {
-                Loaded::Siso(s) => {
-                    dcarc_cli::run::design_report(s).map_err(|e| format!("{e:#}"))?
-                }
-                Loaded::Arm(s) => dcarc_cli::arm::design_json(s),
-            };
-            serde_json::to_string(&v).map_err(|e| e.to_string())
-        })?
-        .map_err(SimulationError::new_err)?;
-        json_loads(py, &json)
+        let report = self.design_dict(py)?;
+        Ok(py
+            .import("dcarc._design")?
+            .getattr("DesignReport")?
+            .call1((self.kind(), report))?
+            .unbind())
     }
 
     /// Simulates the scenario, as ``dcarc run`` does, and returns a

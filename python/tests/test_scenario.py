@@ -170,7 +170,30 @@ def test_design_is_the_report_of_design_json():
         out = subprocess.run(
             [str(exe), "design", str(FIRST), "--json"], check=True, capture_output=True, text=True
         )
-        assert json.loads(out.stdout) == d
+        assert json.loads(out.stdout) == d.to_dict()
+    # The typed accessors read the same numbers.
+    assert isinstance(d, dcarc.DesignReport) and d.kind == "single_input"
+    assert d.predicted_final_error == d["predicted_final_e1"]
+    assert d.lambda_v == d["lambda_v"] == pytest.approx(20.0)  # λ_V = 2k, Theorem 2
+    assert d.holds and all(isinstance(c, dcarc.Condition) for c in d.conditions)
+    assert [c.name for c in d.conditions] == [c["name"] for c in d["conditions"]]
+    assert d.theorem is None and "conditions hold" in repr(d)
+    # to_dict() is a copy: changing it does not change the report.
+    dd = d.to_dict()
+    dd["k_s1"] = -1.0
+    assert d.k_s1 == 10.0
+
+
+def test_a_failed_design_condition_shows_in_the_report():
+    # Theorem R-C's region condition (R-C) fails for a tiny e_max: reported, not hidden.
+    text = ARM.read_text()
+    assert "e_max = 0.3" in text
+    text = text.replace("e_max = 0.3", "e_max = 1e-6")
+    d = dcarc.Scenario.from_toml(text, base_dir=ARM.parent).design()
+    failed = [c for c in d.conditions if not c.holds]
+    assert d.kind == "manipulator" and not d.holds
+    assert failed and all(c.lhs >= c.rhs or c.param == "e_max" for c in failed)
+    assert "FAILED" in repr(d)
 
 
 # --- manipulators -----------------------------------------------------------
@@ -192,6 +215,7 @@ def test_manipulator_scenario_runs_with_per_joint_columns():
         assert float(np.max(np.abs(r[f"e{i}"]))) <= j["max_e"] * (1 + 1e-9) + 1e-15
     d = sc.design()
     assert d["joints"] == s["design"]["joints"] and len(d["joints"]) == 2
+    assert d.theorem == s["design"]["theorem"] and d.predicted_final_error == d["predicted_final_e"]
 
 
 def test_manipulator_from_toml_resolves_urdf_against_base_dir():
