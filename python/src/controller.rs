@@ -445,7 +445,11 @@ impl Controller {
             y_d: &self.yd_buf,
             phi_d: tabulated.then_some(self.phi_buf.as_slice()),
         };
-        let u = siso!(&self.law, c => c.step(&mut self.state, &input, ts, &mut self.out));
+        let (law, state, out) = (&self.law, &mut self.state, &mut self.out);
+        let u = guarded_holding_gil(
+            "the step",
+            || siso!(law, c => c.step(state, &input, ts, out)),
+        )?;
         self.callback_error()?;
         Ok(u)
     }
@@ -491,7 +495,8 @@ impl Controller {
             phi_d: tabulated.then_some(self.phi_buf.as_slice()),
         };
         let st = state.as_ref().unwrap_or(&self.state);
-        siso!(&self.law, c => c.evaluate(st, &input, &mut self.out));
+        let (law, out) = (&self.law, &mut self.out);
+        guarded_holding_gil("evaluate", || siso!(law, c => c.evaluate(st, &input, out)))?;
         self.callback_error()?;
         Ok(self.out.u)
     }
@@ -1037,7 +1042,8 @@ impl ArmController {
             ddq_d,
             y_d: tab.then_some(self.yd_buf.as_slice()),
         };
-        self.law.step(&mut self.state, &input, ts, &mut self.out);
+        let (law, state, out) = (&self.law, &mut self.state, &mut self.out);
+        guarded_holding_gil("the step", || law.step(state, &input, ts, out))?;
         Ok(array(py, self.out.tau.as_slice()))
     }
 
@@ -1079,7 +1085,8 @@ impl ArmController {
             y_d: tab.then_some(self.yd_buf.as_slice()),
         };
         let st = state.as_ref().unwrap_or(&self.state);
-        self.law.evaluate(st, &input, &mut self.out);
+        let (law, out) = (&self.law, &mut self.out);
+        guarded_holding_gil("evaluate", || law.evaluate(st, &input, out))?;
         Ok(array(py, self.out.tau.as_slice()))
     }
 
