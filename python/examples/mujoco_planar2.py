@@ -17,18 +17,21 @@ armature). The scenario is examples/arm/planar2_mujoco.toml: DCARC (R7) sampled 
    to ``qfrc_passive`` by a ``mjcb_passive`` callback (evaluated at every integrator stage);
 3. runs dcarc's own simulation of the same scenario (``scenario.run()``);
 4. compares the two tracking errors e(t) = q(t) − q_d(t) at every sample and prints the
-   largest and RMS difference of ‖e‖ (and of e itself, of τ and of θ̂) with the tolerance.
+   largest and RMS difference of ‖e‖ (and of e itself, of τ and of θ̂) with the tolerance;
+5. does it again with exact sensing, where the two must agree to rounding.
 
 Usage (from the repository root, with the package and mujoco installed)::
 
     python python/examples/mujoco_planar2.py [--t-end 6] [--plot] [--out DIR]
-        [--exact-sensing] [--integrator rk4|euler|implicitfast|implicit]
-        [--friction tanh|frictionloss] [--mujoco-substeps N]
+        [--sensing both|scenario|exact] [--integrator rk4|euler|implicitfast|implicit]
+        [--friction tanh|frictionloss] [--mujoco-substeps N] [--delay-substeps N]
+        [--perturb-q0 RAD]
 
-Exit status 0 when the agreement is within the tolerance (only checked for the default
-settings: RK4, the tanh friction, MuJoCo at dcarc's step), 1 otherwise. The other flags are
-the measurements python/README.md reports (what an Euler step or MuJoCo's own frictionloss
-do to the agreement).
+By default it compares twice: with the scenario's sensors (tolerance TOL_QUANTISED) and with
+exact sensing (the [sensor] table removed on both sides, tolerance TOL_EXACT). Exit status 0
+when both are within their tolerances, 1 otherwise; the tolerances are checked for the
+default MuJoCo settings only (RK4 at dcarc's step, the tanh friction, no delay, no
+perturbation): the other flags are the measurements python/README.md reports.
 """
 
 from __future__ import annotations
@@ -53,11 +56,32 @@ ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 SCENARIO = os.path.join(ROOT, "examples", "arm", "planar2_mujoco.toml")
 MODEL = os.path.join(ROOT, "robots", "planar2.xml")
 
-#: The agreement the default settings must reach: max over the run of |‖e_MuJoCo‖ − ‖e_dcarc‖|,
-#: in rad. Measured (python/README.md): 1.7e-13 rad with exact sensing, ~5e-6 rad with the
-#: 2^17-count encoders (a handful of encoder readings round the other way, then the two loops
-#: carry slightly different states); the tolerance is the encoder step 2π/2^17 = 4.8e-5 rad.
-TOLERANCE = 2.0 * math.pi / 131072
+#: Tolerances on d(t) = |‖e_MuJoCo(t)‖ − ‖e_dcarc(t)‖| (rad), by sensing (python/README.md has the
+#: measurements behind them).
+#: exact sensing: the same ODE, the same RK4 steps, the same τ_k, so rounding only (measured
+#: 2.2e-15 rad over the 6 s); 1e-9 also covers MuJoCo at a finer step than dcarc's (then d is
+#: dcarc's own RK4 error, measured 3.6e-10 rad) and nothing else: a different integrator,
+#: friction model or a sampling-phase shift is 1e-5 … 1e-4 rad.
+TOL_EXACT = {"max": 1e-9}
+#: the scenario's 2^17-count encoders: as long as no encoder reading rounds the other way the
+#: two loops see the same counts and d stays at rounding (measured 3.5e-12 rad); but a plant
+#: difference of 1e-12 rad already flips a reading somewhere, the quantised loop (filtered
+#: difference, high-gain robust term) answers with a torque up to 38 N m different for one
+#: sample, and d grows to the quantised loop's own spread: over 54 starts perturbed by 1e-12 …
+#: 1e-6 rad at most 4.1e-4 rad (max) and 3.9e-5 rad (RMS). The tolerance is 2.5 times that,
+#: and below what the sensor model itself does to e (2.1e-3 rad max, 1.0e-3 rad RMS between
+#: dcarc with and without [sensor]), so a MuJoCo loop without the Python quantiser fails it.
+TOL_QUANTISED = {"max": 1e-3, "rms": 1e-4}
+
+
+def tolerance(exact_sensing):
+    return TOL_EXACT if exact_sensing else TOL_QUANTISED
+
+
+def within(cmp, tol):
+    """Whether a comparison is within a tolerance (max and, if given, RMS of d(t))."""
+    return cmp["max_diff_norm_e"] <= tol["max"] and cmp["rms_diff_norm_e"] <= tol.get("rms", math.inf)
+
 
 INTEGRATORS = {
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
@@ -237,12 +261,16 @@ def model_theta(model, names):
     return np.array([out.get(n, np.nan) for n in names])
 
 
-def simulate_mujoco(model, arm, reference, doc, mujoco_substeps=None, integrator="rk4", friction="tanh"):
+def simulate_mujoco(model, arm, reference, doc, mujoco_substeps=None, integrator="rk4", friction="tanh",
+                    delay_substeps=0):
     """The sampled loop of dcarc (crates/dcarc-sim/src/arm/run.rs, "Sampled mode") with MuJoCo
     as the plant. For k = 0 … K−1, t_k = k T_s: sample (sensors), reference q_d(t_k), the
     controller's step → τ_k, log (true state at t_k), hold τ_k over ``mujoco_substeps`` MuJoCo
     steps of T_s / mujoco_substeps (default: the scenario's substeps, i.e. dcarc's RK4 step).
-    A final row at t_end. Returns a dict of numpy arrays: t, q, dq, q_d, e, tau, theta_hat."""
+    A final row at t_end. ``delay_substeps = N`` applies τ_k only N MuJoCo steps after t_k (τ_{k−1}
+    held meanwhile, zero before the first sample): a computation delay, which dcarc's loop does
+    not model, for measuring what a sampling-phase difference does.
+    Returns a dict of numpy arrays: t, q, dq, q_d, e, tau, theta_hat."""
     sim = doc["simulation"]
     ts = float(sim["sample_period"])
     t_end = float(sim["t_end"])
@@ -261,6 +289,8 @@ def simulate_mujoco(model, arm, reference, doc, mujoco_substeps=None, integrator
     data.qpos[:] = plant.get("q0", q_d)
     data.qvel[:] = plant.get("dq0", dq_d)
     sensors = JointSensors(doc.get("sensor", {}), n, ts)
+    if not 0 <= delay_substeps < substeps:
+        raise ValueError("delay_substeps = %d: 0 <= delay < %d MuJoCo steps per sample" % (delay_substeps, substeps))
 
     rows = k_total + 1
     log = {k: np.zeros((rows, n)) for k in ("q", "dq", "q_d", "e", "tau")}
@@ -276,8 +306,9 @@ def simulate_mujoco(model, arm, reference, doc, mujoco_substeps=None, integrator
             log["theta_hat"][k] = arm.theta_hat
             tau = arm.step(tk, q_m, dq_m, q_d, dq_d, ddq_d)
             log["t"][k], log["q"][k], log["dq"][k], log["q_d"][k], log["tau"][k] = tk, q, dq, q_d, tau
-            data.ctrl[:] = tau
-            for _ in range(substeps):
+            for j in range(substeps):
+                if j == delay_substeps:
+                    data.ctrl[:] = tau
                 mujoco.mj_step(model, data)
             if not np.all(np.isfinite(data.qpos)):
                 raise RuntimeError("MuJoCo diverged after t = %g s" % tk)
@@ -329,8 +360,10 @@ def compare(mj, dc):
 
 
 def run(scenario_path=SCENARIO, model_path=MODEL, t_end=None, exact_sensing=False, integrator="rk4",
-        friction="tanh", mujoco_substeps=None):
-    """Both simulations and their comparison; returns (comparison dict, MuJoCo log, dcarc log)."""
+        friction="tanh", mujoco_substeps=None, delay_substeps=0, perturb_q0=0.0):
+    """Both simulations and their comparison; returns (comparison dict, MuJoCo log, dcarc log).
+    ``perturb_q0 = δ`` starts MuJoCo's arm at q(0) + (δ, −δ) rad (dcarc's at q(0)): the
+    sensitivity measurement behind TOL_QUANTISED."""
     scenario, doc = load(scenario_path, t_end=t_end, exact_sensing=exact_sensing)
     model = load_model(model_path)
     result = scenario.run()
@@ -342,27 +375,35 @@ def run(scenario_path=SCENARIO, model_path=MODEL, t_end=None, exact_sensing=Fals
         raise ValueError("the scenario's true arm is not the MJCF model: %s" % ", ".join(
             "%s = %r (scenario) vs %r (MJCF)" % (params[j], float(theta_true[j]), float(theta_model[j])) for j in np.flatnonzero(bad)))
     arm = scenario.controller()
-    mj = simulate_mujoco(model, arm, scenario.reference, doc, mujoco_substeps, integrator, friction)
+    if perturb_q0:
+        q_d0, dq_d0, _ = scenario.reference(0.0)
+        doc["plant"] = dict(doc["plant"])
+        doc["plant"]["q0"] = list(np.asarray(doc["plant"].get("q0", q_d0), float) + perturb_q0 * np.array([1.0, -1.0]))
+    mj = simulate_mujoco(model, arm, scenario.reference, doc, mujoco_substeps, integrator, friction, delay_substeps)
     dc = dcarc_log(result, model.nv, params)
     return compare(mj, dc), mj, dc
 
 
-def plot(cmp, path):
+def plot(runs, path):
+    """‖e‖(t) of both simulators and d(t) with its tolerance, one column per sensing mode."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
-    a.plot(cmp["t"], cmp["norm_e_dcarc"], label="dcarc (scenario.run())")
-    a.plot(cmp["t"], cmp["norm_e_mujoco"], "--", label="MuJoCo + dcarc.ArmController")
-    a.set_ylabel("‖e‖ (rad)")
-    a.legend()
-    b.semilogy(cmp["t"], np.maximum(cmp["diff_norm_e"], 1e-17))
-    b.axhline(TOLERANCE, color="r", lw=0.8, label="tolerance")
-    b.set_ylabel("|‖e‖_MuJoCo − ‖e‖_dcarc| (rad)")
-    b.set_xlabel("t (s)")
-    b.legend()
+    fig, axes = plt.subplots(2, len(runs), sharex=True, figsize=(6 * len(runs), 6), squeeze=False)
+    for col, (label, cmp, tol) in enumerate(runs):
+        a, b = axes[0, col], axes[1, col]
+        a.plot(cmp["t"], cmp["norm_e_dcarc"], label="dcarc (scenario.run())")
+        a.plot(cmp["t"], cmp["norm_e_mujoco"], "--", label="MuJoCo + dcarc.ArmController")
+        a.set_title(label)
+        a.set_ylabel("‖e‖ (rad)")
+        a.legend()
+        b.semilogy(cmp["t"], np.maximum(cmp["diff_norm_e"], 1e-17))
+        b.axhline(tol["max"], color="r", lw=0.8, label="tolerance (max)")
+        b.set_ylabel("|‖e‖_MuJoCo − ‖e‖_dcarc| (rad)")
+        b.set_xlabel("t (s)")
+        b.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -372,45 +413,60 @@ def main(argv=None):
     ap.add_argument("--scenario", default=SCENARIO, help="scenario file (default: %(default)s)")
     ap.add_argument("--model", default=MODEL, help="MJCF model (default: %(default)s)")
     ap.add_argument("--t-end", type=float, help="horizon in s (default: the scenario's)")
-    ap.add_argument("--exact-sensing", action="store_true", help="remove [sensor]: exact q, q' on both sides")
+    ap.add_argument("--sensing", choices=["both", "scenario", "exact"], default="both",
+                    help="the scenario's [sensor] (encoders), exact q, q' (no [sensor]), or both (default)")
     ap.add_argument("--integrator", choices=sorted(INTEGRATORS), default="rk4", help="MuJoCo's integrator (default: rk4)")
     ap.add_argument("--friction", choices=["tanh", "frictionloss"], default="tanh",
                     help="Coulomb friction in MuJoCo: dcarc's f_c tanh(q'/v_c) (default) or MuJoCo's frictionloss")
     ap.add_argument("--mujoco-substeps", type=int, help="MuJoCo steps per sample (default: the scenario's substeps)")
+    ap.add_argument("--delay-substeps", type=int, default=0,
+                    help="apply each tau this many MuJoCo steps late (a computation delay; default 0)")
+    ap.add_argument("--perturb-q0", type=float, default=0.0,
+                    help="start MuJoCo's arm at q(0) + (d, -d) rad (default 0)")
     ap.add_argument("--plot", action="store_true", help="write mujoco_planar2.png (needs matplotlib)")
-    ap.add_argument("--out", default=".", help="directory for the plot and mujoco_planar2.csv (default: .)")
+    ap.add_argument("--out", default=".", help="directory for mujoco_planar2_<sensing>.csv and the plot (default: .)")
     args = ap.parse_args(argv)
 
-    cmp, mj, _ = run(args.scenario, args.model, args.t_end, args.exact_sensing, args.integrator, args.friction,
-                     args.mujoco_substeps)
+    modes = ["scenario", "exact"] if args.sensing == "both" else [args.sensing]
+    default = (args.integrator == "rk4" and args.friction == "tanh" and args.mujoco_substeps is None
+               and args.delay_substeps == 0 and args.perturb_q0 == 0.0)
     os.makedirs(args.out, exist_ok=True)
-    n = mj["q"].shape[1]
-    header = ["t"] + ["%s%d" % (c, i + 1) for c in ("q", "dq", "q_d", "e", "tau") for i in range(n)]
-    table = np.column_stack([mj["t"]] + [mj[c] for c in ("q", "dq", "q_d", "e", "tau")])
-    csv = os.path.join(args.out, "mujoco_planar2.csv")
-    np.savetxt(csv, table, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
-
-    print("MuJoCo %s, integrator %s, friction %s, %s sensing" % (
-        mujoco.__version__, args.integrator, args.friction, "exact" if args.exact_sensing else "the scenario's"))
-    print("                        dcarc        MuJoCo")
-    print("max ‖e‖ (rad)      %12.6e  %12.6e" % (cmp["max_norm_e_dcarc"], cmp["max_norm_e_mujoco"]))
-    print("RMS ‖e‖ (rad)      %12.6e  %12.6e" % (cmp["rms_norm_e_dcarc"], cmp["rms_norm_e_mujoco"]))
-    print("max |‖e‖_MuJoCo − ‖e‖_dcarc| = %.3e rad, RMS %.3e rad (tolerance %.3e rad)" % (
-        cmp["max_diff_norm_e"], cmp["rms_diff_norm_e"], TOLERANCE))
-    print("max ‖e_MuJoCo − e_dcarc‖ = %.3e rad, max |Δτ| = %.3e N m, max relative |Δθ̂| = %.3e" % (
-        cmp["max_diff_e"], cmp["max_diff_tau"], cmp["max_rel_diff_theta_hat"]))
-    print("wrote", csv)
+    print("MuJoCo %s, integrator %s, friction %s%s" % (
+        mujoco.__version__, args.integrator, args.friction,
+        "" if default else " (non-default MuJoCo settings: a measurement, the tolerances are not checked)"))
+    ok, runs = True, []
+    for mode in modes:
+        exact = mode == "exact"
+        tol = tolerance(exact)
+        cmp, mj, _ = run(args.scenario, args.model, args.t_end, exact, args.integrator, args.friction,
+                         args.mujoco_substeps, args.delay_substeps, args.perturb_q0)
+        n = mj["q"].shape[1]
+        header = ["t"] + ["%s%d" % (c, i + 1) for c in ("q", "dq", "q_d", "e", "tau") for i in range(n)]
+        table = np.column_stack([mj["t"]] + [mj[c] for c in ("q", "dq", "q_d", "e", "tau")])
+        csv = os.path.join(args.out, "mujoco_planar2_%s.csv" % mode)
+        np.savetxt(csv, table, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
+        label = "exact sensing" if exact else "the scenario's sensors (2^17-count encoders)"
+        runs.append((label, cmp, tol))
+        good = within(cmp, tol)
+        ok = ok and good
+        print()
+        print(label)
+        print("                       dcarc         MuJoCo")
+        print("  max ‖e‖ (rad)  %13.6e  %13.6e" % (cmp["max_norm_e_dcarc"], cmp["max_norm_e_mujoco"]))
+        print("  RMS ‖e‖ (rad)  %13.6e  %13.6e" % (cmp["rms_norm_e_dcarc"], cmp["rms_norm_e_mujoco"]))
+        print("  d = |‖e‖_MuJoCo − ‖e‖_dcarc|: max %.3e rad, RMS %.3e rad; tolerance max %.0e%s rad" % (
+            cmp["max_diff_norm_e"], cmp["rms_diff_norm_e"], tol["max"],
+            ", RMS %.0e" % tol["rms"] if "rms" in tol else ""))
+        print("  max ‖e_MuJoCo − e_dcarc‖ = %.3e rad, max |Δτ| = %.3e N m, max relative |Δθ̂| = %.3e" % (
+            cmp["max_diff_e"], cmp["max_diff_tau"], cmp["max_rel_diff_theta_hat"]))
+        if default:
+            print("  within the tolerance:", "yes" if good else "NO")
+        print("  wrote", csv)
     if args.plot:
         png = os.path.join(args.out, "mujoco_planar2.png")
-        plot(cmp, png)
+        plot(runs, png)
         print("wrote", png)
-    default = args.integrator == "rk4" and args.friction == "tanh" and args.mujoco_substeps is None
-    if not default:
-        print("(non-default MuJoCo settings: a measurement, the tolerance is not checked)")
-        return 0
-    ok = cmp["max_diff_norm_e"] <= TOLERANCE
-    print("agreement within the tolerance:", "yes" if ok else "NO")
-    return 0 if ok else 1
+    return 0 if ok or not default else 1
 
 
 if __name__ == "__main__":

@@ -219,20 +219,59 @@ def test_the_friction_callback_is_restored():
 
 def test_exact_sensing_agrees_to_rounding():
     """With exact q, q̇ both simulators integrate the same ODE with the same RK4 steps and the
-    same τ_k: the tracking errors agree to rounding (measured 1e-13 rad over 6 s)."""
-    cmp, mj, dc = ex.run(t_end=2.0, exact_sensing=True)
+    same τ_k: the tracking errors agree to rounding (measured 2.2e-15 rad over 6 s), within
+    TOL_EXACT = 1e-9 rad; so do the torques and the estimates."""
+    cmp, _, _ = ex.run(t_end=2.0, exact_sensing=True)
     assert cmp["max_norm_e_dcarc"] > 1e-3  # a real tracking error, not a trivial zero
-    assert cmp["max_diff_norm_e"] <= 1e-10
-    assert cmp["max_diff_e"] <= 1e-10
-    assert cmp["max_rel_diff_theta_hat"] <= 1e-9
+    assert ex.within(cmp, ex.TOL_EXACT), cmp["max_diff_norm_e"]
+    assert cmp["max_diff_e"] <= 1e-12 and cmp["max_diff_tau"] <= 1e-9
+    assert cmp["max_rel_diff_theta_hat"] <= 1e-12
+
+
+def test_a_finer_mujoco_step_differs_by_dcarcs_rk4_error_only():
+    """MuJoCo's RK4 at T_s/16 against dcarc's at T_s/4: the difference is dcarc's own RK4
+    error (measured 3.6e-10 rad over 6 s), still within TOL_EXACT, and no longer rounding."""
+    cmp, _, _ = ex.run(t_end=2.0, exact_sensing=True, mujoco_substeps=16)
+    assert 1e-13 < cmp["max_diff_norm_e"] <= ex.TOL_EXACT["max"]
+
+
+def test_exact_sensing_tolerance_sees_any_other_plant():
+    """What TOL_EXACT would not let through: MuJoCo's own frictionloss instead of the tanh
+    friction, and τ_k applied one MuJoCo step (0.25 ms) late; each is orders of magnitude
+    above it (measured over 6 s: 1.3e-4 and 3.4e-5 rad)."""
+    for kwargs in ({"friction": "frictionloss"}, {"delay_substeps": 1}):
+        cmp, _, _ = ex.run(t_end=2.0, exact_sensing=True, **kwargs)
+        assert cmp["max_diff_norm_e"] > 1e3 * ex.TOL_EXACT["max"], kwargs
 
 
 def test_quantised_sensing_agrees_within_the_stated_tolerance():
     """The scenario as shipped (2^17-count encoders, filtered difference): within
-    ex.TOLERANCE, the example's stated tolerance."""
+    TOL_QUANTISED (on this machine no reading rounds the other way: d is at rounding)."""
     cmp, _, _ = ex.run(t_end=2.0)
-    assert cmp["max_diff_norm_e"] <= ex.TOLERANCE
-    assert cmp["max_diff_norm_e"] < 0.05 * cmp["max_norm_e_dcarc"]
+    assert ex.within(cmp, ex.TOL_QUANTISED), (cmp["max_diff_norm_e"], cmp["rms_diff_norm_e"])
+
+
+def test_quantised_tolerance_holds_when_readings_round_the_other_way():
+    """MuJoCo started 1e-9 rad off dcarc's q(0): encoder readings flip (the torques then differ
+    by more than 1 N m for a sample), and the difference is the quantised loop's own spread,
+    still within TOL_QUANTISED (measured at 2 s: 9.3e-5 rad max, 1.8e-5 rad RMS)."""
+    cmp, _, _ = ex.run(t_end=2.0, perturb_q0=1e-9)
+    assert cmp["max_diff_tau"] > 1.0
+    assert ex.within(cmp, ex.TOL_QUANTISED), (cmp["max_diff_norm_e"], cmp["rms_diff_norm_e"])
+
+
+def test_quantised_tolerance_sees_a_missing_quantiser():
+    """MuJoCo with exact sensing against dcarc with its encoders fails TOL_QUANTISED (measured
+    at 2 s: 2.0e-3 rad max, 8.3e-4 rad RMS): the tolerance is tighter than the sensor's effect."""
+    sc, doc = ex.load(t_end=2.0)
+    r = sc.run()
+    dc = ex.dcarc_log(r, 2, r.summary["design"]["params"])
+    exact = dict(doc)
+    exact.pop("sensor")
+    mj = ex.simulate_mujoco(ex.load_model(), sc.controller(), sc.reference, exact)
+    cmp = ex.compare(mj, dc)
+    assert cmp["rms_diff_norm_e"] > 3 * ex.TOL_QUANTISED["rms"]
+    assert not ex.within(cmp, ex.TOL_QUANTISED)
 
 
 def test_the_euler_residual_is_first_order_in_the_step():
@@ -247,17 +286,20 @@ def test_the_euler_residual_is_first_order_in_the_step():
 
 def test_the_example_runs_from_the_command_line(tmp_path):
     args = ["--t-end", "0.5", "--out", str(tmp_path)]
-    try:
-        import matplotlib  # noqa: F401
-
+    if importlib.util.find_spec("matplotlib") is not None:
         args.append("--plot")
-    except ImportError:
-        pass
     p = subprocess.run([sys.executable, str(ROOT / "python" / "examples" / "mujoco_planar2.py"), *args],
                        capture_output=True, text=True, cwd=str(ROOT))
     assert p.returncode == 0, p.stdout + p.stderr
-    assert "agreement within the tolerance: yes" in p.stdout
-    table = np.loadtxt(tmp_path / "mujoco_planar2.csv", delimiter=",", skiprows=1)
-    assert table.shape == (501, 11)
+    assert p.stdout.count("within the tolerance: yes") == 2, p.stdout
+    for mode in ("scenario", "exact"):
+        table = np.loadtxt(tmp_path / ("mujoco_planar2_%s.csv" % mode), delimiter=",", skiprows=1)
+        assert table.shape == (501, 11)
     if "--plot" in args:
         assert (tmp_path / "mujoco_planar2.png").stat().st_size > 0
+
+
+def test_the_example_fails_when_outside_the_tolerance(tmp_path, monkeypatch):
+    """Exit status 1 when a comparison misses its tolerance (here a tolerance made impossible)."""
+    monkeypatch.setitem(ex.TOL_EXACT, "max", 0.0)
+    assert ex.main(["--t-end", "0.2", "--sensing", "exact", "--out", str(tmp_path)]) == 1
