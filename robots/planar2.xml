@@ -68,10 +68,12 @@
   <default>
     <!-- armature 0, frictionloss 0: see above. -->
     <joint type="hinge" armature="0" frictionloss="0" limited="false"/>
+    <!-- contype = conaffinity = 0: no geom ever collides; group 1: MuJoCo's visual group -->
     <geom contype="0" conaffinity="0" group="1"/>
   </default>
 
   <worldbody>
+    <!-- drawing only: a light in front of the arm's plane (the base's -y side, 2 m off, 1 m up) -->
     <light pos="0 -2 1" dir="0 1 -0.5"/>
     <!-- the shoulder's origin: xyz = 0, rpy = (pi/2, 0, 0) -->
     <body name="link1" pos="0 0 0" xyaxes="1 0 0 0 0 1">

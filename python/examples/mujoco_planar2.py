@@ -65,12 +65,13 @@ MODEL = os.path.join(ROOT, "robots", "planar2.xml")
 TOL_EXACT = {"max": 1e-9}
 #: the scenario's 2^17-count encoders: as long as no encoder reading rounds the other way the
 #: two loops see the same counts and d stays at rounding (measured 3.5e-12 rad); but a plant
-#: difference of 1e-12 rad already flips a reading somewhere, the quantised loop (filtered
-#: difference, high-gain robust term) answers with a torque up to 38 N m different for one
-#: sample, and d grows to the quantised loop's own spread: over 54 starts perturbed by 1e-12 …
-#: 1e-6 rad at most 4.1e-4 rad (max) and 3.9e-5 rad (RMS). The tolerance is 2.5 times that,
-#: and below what the sensor model itself does to e (2.1e-3 rad max, 1.0e-3 rad RMS between
-#: dcarc with and without [sensor]), so a MuJoCo loop without the Python quantiser fails it.
+#: difference of 1e-12 rad mostly, of 1e-10 rad always flips a reading somewhere in the 6 s,
+#: the quantised loop (filtered difference, high-gain robust term) answers with a torque up
+#: to 38 N m different for one sample, and d grows to the quantised loop's own spread: over 54
+#: starts perturbed by 1e-12 … 1e-6 rad at most 4.1e-4 rad (max) and 3.9e-5 rad (RMS). The
+#: tolerance is 2.5 times that, and below what the sensor model itself does to e (2.1e-3 rad
+#: max, 1.0e-3 rad RMS between dcarc with and without [sensor]), so a MuJoCo loop without the
+#: Python quantiser fails it.
 TOL_QUANTISED = {"max": 1e-3, "rms": 1e-4}
 
 
@@ -99,8 +100,10 @@ def toml_value(v):
     """A TOML literal for the values a scenario file holds (scalars, arrays, inline tables)."""
     if isinstance(v, bool):
         return "true" if v else "false"
+    if isinstance(v, float) and not math.isfinite(v):
+        return "nan" if v != v else ("inf" if v > 0 else "-inf")
     if isinstance(v, (int, float)):
-        return repr(v) if not isinstance(v, float) or math.isfinite(v) else ("nan" if v != v else ("inf" if v > 0 else "-inf"))
+        return repr(v)
     if isinstance(v, str):
         return json.dumps(v)
     if isinstance(v, list):
@@ -261,6 +264,29 @@ def model_theta(model, names):
     return np.array([out.get(n, np.nan) for n in names])
 
 
+def check_plant(doc, model, names, theta_true):
+    """ValueError unless the scenario's true plant is the MJCF model: the same θ (inertial
+    parameters, f_v, f_c), v_c and gravity, and nothing MuJoCo's side does not reproduce."""
+    plant = doc.get("plant", {})
+    for key in ("disturbance", "payload", "rotor_inertia", "randomize"):
+        if key in plant:
+            raise ValueError("plant.%s: not reproduced in MuJoCo by this example; remove it" % key)
+    if "friction" not in plant:
+        raise ValueError("plant.friction: the MJCF model has the URDF's joint friction; the scenario needs [plant.friction]")
+    v_c = plant["friction"].get("v_c", [0.01] * model.nv)
+    if list(map(float, v_c)) != list(model.numeric("coulomb_v_c").data):
+        raise ValueError("plant.friction.v_c = %r: the MJCF's coulomb_v_c is %r" % (v_c, list(model.numeric("coulomb_v_c").data)))
+    gravity = [float(g) for g in plant.get("gravity", [0.0, 0.0, -9.81])]
+    if gravity != list(model.opt.gravity):
+        raise ValueError("plant.gravity = %r: the MJCF's gravity is %r" % (gravity, list(model.opt.gravity)))
+    theta_model = model_theta(model, names)
+    bad = ~(np.abs(theta_model - theta_true) <= 1e-9 * np.maximum(np.abs(theta_true), 1.0))
+    if bad.any():
+        raise ValueError("the scenario's true arm is not the MJCF model: %s" % ", ".join(
+            "%s = %r (scenario) vs %r (MJCF)" % (names[j], float(theta_true[j]), float(theta_model[j]))
+            for j in np.flatnonzero(bad)))
+
+
 def simulate_mujoco(model, arm, reference, doc, mujoco_substeps=None, integrator="rk4", friction="tanh",
                     delay_substeps=0):
     """The sampled loop of dcarc (crates/dcarc-sim/src/arm/run.rs, "Sampled mode") with MuJoCo
@@ -368,12 +394,7 @@ def run(scenario_path=SCENARIO, model_path=MODEL, t_end=None, exact_sensing=Fals
     model = load_model(model_path)
     result = scenario.run()
     params = result.summary["design"]["params"]
-    theta_true = np.array(result.summary["run"]["theta_true"])
-    theta_model = model_theta(model, params)
-    bad = ~(np.abs(theta_model - theta_true) <= 1e-9 * np.maximum(np.abs(theta_true), 1.0))
-    if bad.any():
-        raise ValueError("the scenario's true arm is not the MJCF model: %s" % ", ".join(
-            "%s = %r (scenario) vs %r (MJCF)" % (params[j], float(theta_true[j]), float(theta_model[j])) for j in np.flatnonzero(bad)))
+    check_plant(doc, model, params, np.array(result.summary["run"]["theta_true"]))
     arm = scenario.controller()
     if perturb_q0:
         q_d0, dq_d0, _ = scenario.reference(0.0)

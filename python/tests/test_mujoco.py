@@ -174,6 +174,20 @@ def test_the_scenarios_true_arm_is_the_mjcf_model(tmp_path):
         ex.run(str(path))
 
 
+@pytest.mark.parametrize("change, message", [
+    (lambda p: p.pop("friction"), r"plant\.friction: the MJCF model has the URDF's joint friction"),
+    (lambda p: p.update(friction={"v_c": [0.02, 0.01]}), r"plant\.friction\.v_c = \[0\.02, 0\.01\]"),
+    (lambda p: p.update(gravity=[0.0, 0.0, -9.8]), r"plant\.gravity = \[0\.0, 0\.0, -9\.8\]"),
+    (lambda p: p.update(disturbance=[{"kind": "constant", "value": 0.1}] * 2), r"plant\.disturbance: not reproduced"),
+])
+def test_a_plant_the_mjcf_is_not_is_refused(change, message):
+    sc, doc = ex.load(t_end=0.01)
+    r = sc.run()
+    change(doc["plant"])
+    with pytest.raises(ValueError, match=message):
+        ex.check_plant(doc, ex.load_model(), r.summary["design"]["params"], np.array(r.summary["run"]["theta_true"]))
+
+
 # ---------------------------------------------------------------------------
 # the example's sensors are dcarc's
 
