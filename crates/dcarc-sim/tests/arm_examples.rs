@@ -112,3 +112,70 @@ fn the_payload_is_picked_up() {
         f.summary.theta_hat_final[j]
     );
 }
+
+/// The payload example with the change at `tc`, or without a change
+/// (`tc = None`; the payload stays at its initial mass 0), sampled or made
+/// continuous, over 0.4 s.
+fn payload_variant(tc: Option<f64>, continuous: bool) -> ArmSetup {
+    let path = example("planar2_dcarc_sampled.toml");
+    let mut doc: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
+    doc["simulation"]["t_end"] = toml::Value::Float(0.4);
+    let payload = doc["plant"]["payload"].as_table_mut().unwrap();
+    match tc {
+        Some(tc) => {
+            payload["change"]["t"] = toml::Value::Float(tc);
+        }
+        None => {
+            payload.remove("change");
+        }
+    }
+    if continuous {
+        let sim = doc["simulation"].as_table_mut().unwrap();
+        sim.insert("mode".into(), toml::Value::String("continuous".into()));
+        sim.remove("sample_period");
+        sim.remove("substeps");
+        sim.insert("output_interval".into(), toml::Value::Float(1e-3));
+        doc.remove("sensor");
+        doc["controller"]
+            .as_table_mut()
+            .unwrap()
+            .insert("y_d".into(), toml::Value::String("online".into()));
+    }
+    let text = toml::to_string(&doc).unwrap();
+    let plan = resolve::plan_from_str(&text, path.parent().unwrap(), dcarc_sim::arm::urdf::load)
+        .unwrap_or_else(|e| panic!("{e}"));
+    ArmSetup::from_plan(plan).unwrap()
+}
+
+#[test]
+fn a_payload_change_acts_from_its_time_on_not_at_the_last_stage_before_it() {
+    // The change falls exactly on a logged time t_c (a sample, or an output time
+    // in continuous mode). The integration segment that ends at t_c belongs to
+    // the old payload, stage at t = t_c included: the state at t_c must be
+    // bit for bit the one of the run without any change, and the next logged
+    // state must differ.
+    for (continuous, dt) in [(false, 5e-4), (true, 1e-3)] {
+        let k = 300.0;
+        let tc = k * dt; // the loop's own t_k = k·T_s (or j·Δt_out)
+        let (mut a, mut b) = (ArmRecording::default(), ArmRecording::default());
+        simulate_arm(&payload_variant(Some(tc), continuous), &mut a).unwrap();
+        simulate_arm(&payload_variant(None, continuous), &mut b).unwrap();
+        let i = a
+            .t()
+            .iter()
+            .position(|&t| t == tc)
+            .expect("t_c is a logged time");
+        for q in [
+            dcarc_sim::arm::ArmQuantity::Q(0),
+            dcarc_sim::arm::ArmQuantity::DQ(1),
+        ] {
+            let (qa, qb) = (a.column(q), b.column(q));
+            let first_diff = (0..=i).find(|&r| qa[r].to_bits() != qb[r].to_bits());
+            assert_eq!(
+                first_diff, None,
+                "continuous = {continuous}: rows up to t_c (row {i})"
+            );
+            assert_ne!(qa[i + 1], qb[i + 1], "continuous = {continuous}: after t_c");
+        }
+    }
+}

@@ -331,6 +331,11 @@ struct ArmRun<'a> {
     /// (t, V) the envelope starts from (restarted at a payload change).
     origin: (f64, f64),
     change_seen: bool,
+    /// Start of the integration segment being integrated. Segments are split
+    /// at a payload change, so the true θ of the whole segment — including a
+    /// stage evaluated at its end, t = t_change — is `theta_at(segment_start)`:
+    /// the left limit before the change, the new θ from it on.
+    segment_start: f64,
     /// Last time after the payload change that some |e_i| left its band.
     unsettled_after_change: Option<f64>,
     edges: Edges,
@@ -407,6 +412,7 @@ impl<'a> ArmRun<'a> {
             k_bar: 0.0,
             origin: (0.0, setup.v0),
             change_seen: false,
+            segment_start: 0.0,
             unsettled_after_change: None,
             edges: Edges {
                 on: vec![false; p],
@@ -470,7 +476,8 @@ impl<'a> ArmRun<'a> {
         for i in 0..n {
             self.tau_minus_d[i] = self.out.tau[i] - self.d[i];
         }
-        let theta = self.setup.plan.plant.theta_at(t);
+        // The segment's θ, not θ(t): see `segment_start`.
+        let theta = self.setup.plan.plant.theta_at(self.segment_start);
         let ok = self.setup.plan.model.dynamics().forward_dynamics(
             theta,
             &z[..n],
@@ -1088,6 +1095,7 @@ fn continuous(
                     if target <= t {
                         continue;
                     }
+                    run.segment_start = t;
                     match &mut stepper {
                         Stepper::Dp(dp) => {
                             if let Err(e) = dp.integrate_to(run, &mut t, &mut z, target) {
@@ -1251,8 +1259,10 @@ fn samples(
         let sub = ts / s.substeps as f64;
         let mut held = Held { run: &mut *run };
         if let Some(tc) = change.filter(|&tc| tc > tk && tc < t_next) {
+            held.run.segment_start = t;
             rk.integrate_to(&mut held, &mut t, &mut z, tc, sub);
         }
+        held.run.segment_start = t;
         rk.integrate_to(&mut held, &mut t, &mut z, t_next, sub);
         // 6. divergence
         diverged(t, &z, bound)?;
