@@ -1,16 +1,30 @@
 #!/bin/sh
 # Builds the Python package from source into python/target/venv and runs its
-# pytest suite. Usage: python/run_tests.sh [pytest arguments]
+# pytest suite (python/tests/, which also runs python/examples/).
+# Usage: python/run_tests.sh [pytest arguments]
+#
+# Installs python/tests/requirements.txt (pinned: maturin, numpy, pytest and what
+# the examples import) into the venv, then builds and installs the package with
+# the maturin build backend — the same build as the README's `pip install
+# ./python`, but without build isolation (maturin comes from the venv, so no
+# download per build) and with the cargo profile DCARC_PY_PROFILE (default
+# release, as pip's; .ci/run uses dev, whose settings python/Cargo.toml makes the
+# root workspace's, together with CARGO_TARGET_DIR=target, so the crates `cargo
+# test --workspace` compiled are reused).
 #
 # The CLI cross-checks use the root workspace's target/release/dcarc (or
 # target/debug/dcarc) when it exists; DCARC_CLI=/path/to/dcarc picks another.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 venv="$here/target/venv"
+profile="${DCARC_PY_PROFILE:-release}"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --upgrade "maturin>=1.9.4,<2" numpy pytest
-"$venv/bin/python" -m pip install --quiet --force-reinstall --no-deps "$here"
+pip="$venv/bin/python -m pip --disable-pip-version-check"
+$pip install --quiet -r "$here/tests/requirements.txt"
+# The backend runs `maturin` by name: the venv's, on PATH.
+PATH="$venv/bin:$PATH" $pip install --quiet --no-build-isolation --no-deps --force-reinstall \
+    --config-settings=build-args="--profile $profile" "$here"
 cd "$here/.."
 exec "$venv/bin/python" -m pytest "$here/tests" "$@"
