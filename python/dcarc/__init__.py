@@ -7,10 +7,17 @@ The same Rust code as the ``dcarc`` command-line tool (no re-implementation):
   design a scenario file (single-input or ``[plant] kind = "manipulator"``)
   with the CLI's strict rules and messages; a refused file raises
   :class:`ScenarioError` (a ``ValueError``) naming the key path.
-- :meth:`Scenario.design` is the dict ``dcarc design --json`` prints.
+- :meth:`Scenario.design` is a :class:`DesignReport` (conditions, predicted
+  bounds, theorem; ``.to_dict()`` is the JSON ``dcarc design --json`` prints).
 - :meth:`Scenario.run` returns a :class:`RunResult`: the ``trajectory.csv``
   columns as numpy arrays by name, the ``summary.json`` as a dict, the
   guarantee record, and :meth:`RunResult.to_pandas` when pandas is installed.
+- :meth:`Scenario.controller` (or :class:`Controller` / :class:`ArmController`
+  built from keyword arguments) gives the scenario's controller for your own
+  loop: ``step(t, x, y_d) -> u`` (``step(t, q, dq, q_d, dq_d, ddq_d) -> tau``)
+  is the core's sampled-data step, the function the simulator and firmware
+  call, with every term in ``.terms``; :meth:`Scenario.reference` gives the
+  reference the simulator uses.
 - :func:`compare` runs a study file as ``dcarc compare`` does and returns its
   ``results.csv`` and ``summary.csv`` tables (:class:`Table`).
 
@@ -23,7 +30,10 @@ Example::
     print(r.summary["run"]["metrics"]["rms_e_final"], r.guarantee["held"])
 """
 
+from ._design import Condition, DesignReport
 from ._dcarc import (
+    ArmController,
+    Controller,
     InternalError,
     RunResult,
     Scenario,
@@ -37,6 +47,10 @@ from ._dcarc import (
 )
 
 __all__ = [
+    "Condition",
+    "DesignReport",
+    "ArmController",
+    "Controller",
     "InternalError",
     "RunResult",
     "Scenario",
