@@ -101,3 +101,42 @@ def test_notebook_numbers_equal_the_cli_summary(notebook, tmp_path):
             assert values[col] == pytest.approx(want, rel=1e-8, abs=0.0), (law, name)
             assert table[law][name] == want, (law, name)  # same code, same bits
         assert table[law]["guarantee_held"] == summary["guarantee"]["held"]
+
+
+def test_python_control_loop_agrees_with_dcarc(tmp_path):
+    """dcarc's controller inside a python-control nlsys loop (RK45, rtol 1e-10)
+    against dcarc's own continuous simulation of the same scenario (dopri5, the
+    same tolerances): the same law, only the integrators differ."""
+    stdout = run_example("python_control_first_order.py", "--out", tmp_path)
+    res = json.loads((tmp_path / "agreement.json").read_text())
+    assert res["rows"] == 1001 and res["rtol"] == 1e-10
+    # Observed 1.5e-10 in x and 5e-12 in θ̂ (bench/peers: scipy against dcarc,
+    # 1.2e-10); 1e-8 leaves room for another scipy's step choices.
+    assert res["max_abs_diff_x"] < 1e-8, res
+    assert res["max_abs_diff_theta_hat"] < 1e-8, res
+    # The comparison is only like-for-like while the projection is inactive.
+    assert res["theta_hat_box_margin"] > 0.0
+    assert "max |x_ct - x_dcarc|" in stdout
+    assert_png(tmp_path / "python_control_vs_dcarc.png")
+
+
+def test_python_control_example_detects_a_wrong_law(tmp_path):
+    """The agreement is not automatic: the same loop with the controller's k
+    changed (k = 12 instead of 10) departs from dcarc's run by far more."""
+    text = (ROOT / "examples" / "peer_first_order.toml").read_text()
+    assert "k = 10.0" in text
+    code = (EXAMPLES / "python_control_first_order.py").read_text()
+    # Build the controller from a modified copy of the scenario; the reference
+    # run stays the shipped file's.
+    code = code.replace("ctrl = scenario.controller()",
+                        "ctrl = dcarc.Scenario.from_toml(SCENARIO.read_text()"
+                        ".replace('k = 10.0', 'k = 12.0')).controller()")
+    assert "k = 12.0" in code
+    script = tmp_path / "wrong.py"
+    script.write_text(code.replace("pathlib.Path(__file__).resolve().parents[2]",
+                                  f"pathlib.Path({str(ROOT)!r})"))
+    proc = subprocess.run([sys.executable, str(script), "--out", str(tmp_path), "--rtol", "1e-8",
+                           "--atol", "1e-10"], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    res = json.loads((tmp_path / "agreement.json").read_text())
+    assert res["max_abs_diff_x"] > 1e-5, res
