@@ -8,9 +8,8 @@
 # the maturin build backend — the same build as the README's `pip install
 # ./python`, but without build isolation (maturin comes from the venv, so no
 # download per build) and with the cargo profile DCARC_PY_PROFILE (default
-# release, as pip's; .ci/run uses dev, whose settings python/Cargo.toml makes the
-# root workspace's, together with CARGO_TARGET_DIR=target, so the crates `cargo
-# test --workspace` compiled are reused).
+# release, as pip's; .ci/run uses ci, release at opt-level 1: the cheapest cold
+# build measured, python/Cargo.toml). CARGO_TARGET_DIR is honoured.
 #
 # The CLI cross-checks use the root workspace's target/release/dcarc (or
 # target/debug/dcarc) when it exists; DCARC_CLI=/path/to/dcarc picks another.
