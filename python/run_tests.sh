@@ -20,10 +20,11 @@ profile="${DCARC_PY_PROFILE:-release}"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-pip="$venv/bin/python -m pip --disable-pip-version-check"
-$pip install --quiet -r "$here/tests/requirements.txt"
+py="$venv/bin/python"
+"$py" -m pip install --disable-pip-version-check --quiet -r "$here/tests/requirements.txt"
 # The backend runs `maturin` by name: the venv's, on PATH.
-PATH="$venv/bin:$PATH" $pip install --quiet --no-build-isolation --no-deps --force-reinstall \
+PATH="$venv/bin:$PATH" "$py" -m pip install --disable-pip-version-check --quiet \
+    --no-build-isolation --no-deps --force-reinstall \
     --config-settings=build-args="--profile $profile" "$here"
 cd "$here/.."
 exec "$venv/bin/python" -m pytest "$here/tests" "$@"

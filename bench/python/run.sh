@@ -15,11 +15,12 @@ venv="$root/target/bench-python-venv"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-pip="$venv/bin/python -m pip --disable-pip-version-check"
-$pip install --quiet -r bench/python/requirements.txt
+py="$venv/bin/python"
+"$py" -m pip install --disable-pip-version-check --quiet -r bench/python/requirements.txt
 cargo build --quiet --release -p dcarc-cli
 cargo build --quiet --release -p dcarc-sim --example step_timing
-PATH="$venv/bin:$PATH" $pip install --quiet --no-build-isolation --no-deps --force-reinstall ./python
+PATH="$venv/bin:$PATH" "$py" -m pip install --disable-pip-version-check --quiet \
+    --no-build-isolation --no-deps --force-reinstall ./python
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(date -u +%Y-%m-%dT%H:%MZ)"
 echo "load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 bin="${CARGO_TARGET_DIR:-$root/target}/release"
