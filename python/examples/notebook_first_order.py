@@ -13,9 +13,9 @@
 #
 #     |e(t)| ≤ c·√(V envelope(t)),   V = ½z²,  c = √2  (the design's `e1_per_sqrt_vs`),
 #
-# with the envelope of V the simulator logs (`v_envelope` column, eq. (18) for
-# n = 1: z² ≤ e^{−2kt} z(0)² + (ε/k)(1 − e^{−2kt})) and the predicted final
-# bound √(ε/k). The numbers are those `dcarc run` writes to summary.json.
+# with the envelope of V the simulator logs (`v_envelope` column; for n = 1 the
+# bound (9) of Theorems 1 and 2, z² ≤ e^{−2kt} z(0)² + (ε/k)(1 − e^{−2kt})) and
+# the predicted final bound √(ε/k). The numbers are those `dcarc run` writes to summary.json.
 #
 #     python python/examples/notebook_first_order.py --out out/notebook
 #
