@@ -71,19 +71,11 @@ def bench_first_order(step_timing, steps, reps):
     rows = list(zip(t, x, yd))
     rows_list = list(zip(t, x, yd_list))
 
-    def python_numpy():
+    def python_loop(inputs):
         ctrl = sc.controller()
         step = ctrl.step
         s = 0.0
-        for tk, xk, ydk in rows:
-            s += step(tk, xk, ydk)
-        return s
-
-    def python_list():
-        ctrl = sc.controller()
-        step = ctrl.step
-        s = 0.0
-        for tk, xk, ydk in rows_list:
+        for tk, xk, ydk in inputs:
             s += step(tk, xk, ydk)
         return s
 
@@ -94,8 +86,8 @@ def bench_first_order(step_timing, steps, reps):
         return s
 
     rust = rust_steps(step_timing, FIRST, steps, reps)
-    py, s_py = median_ns(python_numpy, steps, reps)
-    pyl, _ = median_ns(python_list, steps, reps)
+    py, s_py = median_ns(lambda: python_loop(rows), steps, reps)
+    pyl, _ = median_ns(lambda: python_loop(rows_list), steps, reps)
     loop, _ = median_ns(loop_alone, steps, reps)
     return {
         "scenario": str(FIRST.relative_to(ROOT)),

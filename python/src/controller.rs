@@ -309,6 +309,21 @@ fn fault_word(f: dcarc::Fault) -> &'static str {
     }
 }
 
+/// The period of one `step`: `dt` if given, else the controller's
+/// `sample_period`; finite and > 0.
+fn step_period(dt: Option<f64>, sample_period: Option<f64>) -> PyResult<f64> {
+    match dt.or(sample_period) {
+        Some(ts) if ts.is_finite() && ts > 0.0 => Ok(ts),
+        Some(ts) => Err(PyValueError::new_err(format!(
+            "dt: must be finite and > 0, got {ts}"
+        ))),
+        None => Err(PyValueError::new_err(
+            "dt: this controller has no sample_period (its scenario is continuous); \
+             pass step(..., dt=T_s) or build it with sample_period=T_s",
+        )),
+    }
+}
+
 /// `sample_period` as Python prints it.
 fn period(ts: Option<f64>) -> String {
     ts.map_or_else(|| "None".to_string(), |t| format!("{t:?}"))
@@ -380,7 +395,7 @@ impl Controller {
                 ));
             }
         }
-        doc.default_reference(|_| {
+        doc.default_reference(|| {
             let mut t = toml::Table::new();
             t.insert("kind".into(), toml::Value::String("constant".into()));
             t.insert("value".into(), toml::Value::Float(0.0));
@@ -424,20 +439,7 @@ impl Controller {
         phi_d: Option<&Bound<'_, PyAny>>,
         dt: Option<f64>,
     ) -> PyResult<f64> {
-        let ts = match dt.or(self.ts) {
-            Some(ts) if ts.is_finite() && ts > 0.0 => ts,
-            Some(ts) => {
-                return Err(PyValueError::new_err(format!(
-                    "dt: must be finite and > 0, got {ts}"
-                )))
-            }
-            None => {
-                return Err(PyValueError::new_err(
-                    "dt: this controller has no sample_period (its scenario is continuous); \
-                     pass step(..., dt=T_s) or build it with sample_period=T_s",
-                ))
-            }
-        };
+        let ts = step_period(dt, self.ts)?;
         let tabulated = self.read_inputs(x, y_d, phi_d)?;
         let input = StepInput {
             t,
@@ -826,12 +828,11 @@ impl KwargsDoc {
         }
     }
 
-    /// Sets `[reference]` when the caller gave none.
-    fn default_reference(&mut self, make: impl FnOnce(&toml::Table) -> toml::Table) {
+    /// Sets `[reference]` to `make()` when the caller gave none.
+    fn default_reference(&mut self, make: impl FnOnce() -> toml::Table) {
         if !self.tables.contains_key("reference") {
-            let plant = self.table("plant").clone();
             self.tables
-                .insert("reference".into(), toml::Value::Table(make(&plant)));
+                .insert("reference".into(), toml::Value::Table(make()));
         }
     }
 
@@ -975,7 +976,7 @@ impl ArmController {
             dcarc_sim::arm::resolve::plant_joints(&plant, &base2, dcarc_sim::arm::urdf::load)
         })?
         .unwrap_or(1);
-        doc.default_reference(|_| hold_reference(n));
+        doc.default_reference(|| hold_reference(n));
         let text = doc.finish();
         let setup = guarded_holding_gil("building the controller", || {
             dcarc_sim::arm::resolve::plan_from_str(&text, &base, dcarc_sim::arm::urdf::load)
@@ -1017,31 +1018,9 @@ impl ArmController {
         y_d: Option<&Bound<'_, PyAny>>,
         dt: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let ts = match dt.or(self.ts) {
-            Some(ts) if ts.is_finite() && ts > 0.0 => ts,
-            Some(ts) => {
-                return Err(PyValueError::new_err(format!(
-                    "dt: must be finite and > 0, got {ts}"
-                )))
-            }
-            None => {
-                return Err(PyValueError::new_err(
-                    "dt: this controller has no sample_period (its scenario is continuous); \
-                     pass step(..., dt=T_s) or build it with sample_period=T_s",
-                ))
-            }
-        };
+        let ts = step_period(dt, self.ts)?;
         let tab = self.read_inputs(q, dq, q_d, dq_d, ddq_d, y_d)?;
-        let [q, dq, q_d, dq_d, ddq_d] = &self.bufs;
-        let input = dcarc::arm::ArmInput {
-            t,
-            q,
-            dq,
-            q_d,
-            dq_d,
-            ddq_d,
-            y_d: tab.then_some(self.yd_buf.as_slice()),
-        };
+        let input = arm_input(t, &self.bufs, tab.then_some(self.yd_buf.as_slice()));
         let (law, state, out) = (&self.law, &mut self.state, &mut self.out);
         guarded_holding_gil("the step", || law.step(state, &input, ts, out))?;
         Ok(array(py, self.out.tau.as_slice()))
@@ -1074,16 +1053,7 @@ impl ArmController {
             s.theta_hat.as_mut_slice().copy_from_slice(&buf);
             state = Some(s);
         }
-        let [q, dq, q_d, dq_d, ddq_d] = &self.bufs;
-        let input = dcarc::arm::ArmInput {
-            t,
-            q,
-            dq,
-            q_d,
-            dq_d,
-            ddq_d,
-            y_d: tab.then_some(self.yd_buf.as_slice()),
-        };
+        let input = arm_input(t, &self.bufs, tab.then_some(self.yd_buf.as_slice()));
         let st = state.as_ref().unwrap_or(&self.state);
         let (law, out) = (&self.law, &mut self.out);
         guarded_holding_gil("evaluate", || law.evaluate(st, &input, out))?;
@@ -1226,6 +1196,25 @@ impl ArmController {
             self.law.num_params(),
             period(self.ts)
         )
+    }
+}
+
+/// The core's step input from the buffers `read_inputs` filled
+/// (`q, dq, q_d, dq_d, ddq_d`) and an optional tabulated Y_d.
+fn arm_input<'a>(
+    t: f64,
+    bufs: &'a [Vec<f64>; 5],
+    y_d: Option<&'a [f64]>,
+) -> dcarc::arm::ArmInput<'a, f64> {
+    let [q, dq, q_d, dq_d, ddq_d] = bufs;
+    dcarc::arm::ArmInput {
+        t,
+        q,
+        dq,
+        q_d,
+        dq_d,
+        ddq_d,
+        y_d,
     }
 }
 

@@ -11,21 +11,9 @@ import sys
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+from support import ROOT, cli_binary  # noqa: E402
 EXAMPLES = ROOT / "python" / "examples"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def cli_binary():
-    """The root workspace's `dcarc` binary (DCARC_CLI overrides), or None."""
-    env = os.environ.get("DCARC_CLI")
-    if env:
-        return pathlib.Path(env)
-    for profile in ("release", "debug"):
-        p = ROOT / "target" / profile / "dcarc"
-        if p.exists():
-            return p
-    return None
 
 
 def run_example(name, *args):

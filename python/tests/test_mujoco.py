@@ -5,8 +5,6 @@ sensors are dcarc's, and MuJoCo driven by dcarc's DCARC tracks like dcarc's own 
 import importlib.util
 import json
 import math
-import os
-import pathlib
 import subprocess
 import sys
 
@@ -21,7 +19,7 @@ if sys.version_info < (3, 11):
 
 import mujoco  # noqa: E402  (python/tests/requirements.txt; a missing install is a failure)
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+from support import ROOT, cli_binary  # noqa: E402
 URDF = ROOT / "robots" / "planar2.urdf"
 MJCF = ROOT / "robots" / "planar2.xml"
 TOL = 1e-9
@@ -41,18 +39,6 @@ def rel(a, b):
     """max |a − b| / max |b| (floored at 1e-12), the measure of tests/pinocchio/crosscheck.py."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-12))
-
-
-def cli_binary():
-    """The root workspace's `dcarc` binary (DCARC_CLI overrides), or None."""
-    env = os.environ.get("DCARC_CLI")
-    if env:
-        return pathlib.Path(env)
-    for profile in ("release", "debug"):
-        p = ROOT / "target" / profile / "dcarc"
-        if p.exists():
-            return p
-    return None
 
 
 def fmt(x):

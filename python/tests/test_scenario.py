@@ -4,8 +4,6 @@ the same refusals (python/run_tests.sh runs this from the repository root)."""
 import csv
 import json
 import math
-import os
-import pathlib
 import subprocess
 
 import numpy as np
@@ -13,22 +11,10 @@ import pytest
 
 import dcarc
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+from support import ROOT, cli_binary  # noqa: E402
 FIRST = ROOT / "examples" / "first_order_dcarc.toml"
 SAMPLED = ROOT / "examples" / "first_order_dcarc_sampled.toml"
 ARM = ROOT / "examples" / "arm" / "planar2_dcarc.toml"
-
-
-def cli_binary():
-    """The root workspace's `dcarc` binary (DCARC_CLI overrides), or None."""
-    env = os.environ.get("DCARC_CLI")
-    if env:
-        return pathlib.Path(env)
-    for profile in ("release", "debug"):
-        p = ROOT / "target" / profile / "dcarc"
-        if p.exists():
-            return p
-    return None
 
 
 def cli_run(path, out):
