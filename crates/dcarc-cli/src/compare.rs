@@ -7,12 +7,16 @@ use crate::output::{write_atomic, OutputDir};
 use crate::plot::{render, BarChart, Figure, HeatMap, LineStyle, Panel, Series};
 use anyhow::{Context, Result};
 use base64::Engine;
-use dcarc_sim::arm::{ArmQuantity, ArmRecording};
+use dcarc_sim::arm::ArmQuantity;
 use dcarc_sim::sim::Recording;
+use dcarc_sim::siso::Quantity;
+
+/// A manipulator run's recording.
+type ArmRecording = Recording<ArmQuantity>;
 use dcarc_sim::study::{
     broken_rule, evaluate_claim, mean_std, run_jobs, summarize, time_interleaved, tolerated,
-    zoom_window, Axis, JobResult, Metric, StepTiming, Study, StudyPlan, StudyRecording, StudySetup,
-    SummaryRow, Timings, Verdict,
+    zoom_window, Axis, JobResult, Metric, StepTiming, Study, StudyRecording, SummaryRow, Timings,
+    Verdict,
 };
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -105,7 +109,7 @@ fn measure_timing(study: &Study) -> Result<Timings> {
         .map(|ci| {
             study
                 .plan(ci, &study.spec.conditions[0].set, 0)
-                .and_then(StudySetup::from_plan)
+                .and_then(dcarc_sim::Setup::from_plan)
         })
         .collect::<Result<Vec<_>, _>>()?;
     let times = time_interleaved(&setups, 20_000, 9).map_err(anyhow::Error::msg)?;
@@ -148,8 +152,8 @@ pub fn overlay_figure(
 ) -> Result<Vec<Figure>> {
     let plan = study.plan(0, &study.spec.conditions[cond].set, 0)?;
     match plan {
-        StudyPlan::Siso(scn) => {
-            let list: Vec<(String, &Recording)> = recs
+        dcarc_sim::Plan::Siso(scn) => {
+            let list: Vec<(String, &Recording<Quantity>)> = recs
                 .iter()
                 .filter_map(|(n, r)| match r {
                     StudyRecording::Siso(r) => Some((n.clone(), r)),
@@ -158,7 +162,7 @@ pub fn overlay_figure(
                 .collect();
             Ok(vec![siso_overlay_figure(study, cond, &scn, &list)?])
         }
-        StudyPlan::Arm(plan) => {
+        dcarc_sim::Plan::Arm(plan) => {
             let list: Vec<(String, &ArmRecording)> = recs
                 .iter()
                 .filter_map(|(n, r)| match r {
@@ -175,8 +179,8 @@ pub fn overlay_figure(
 fn siso_overlay_figure(
     study: &Study,
     cond: usize,
-    scn: &dcarc_sim::plan::Plan,
-    recs: &[(String, &Recording)],
+    scn: &dcarc_sim::siso::Plan,
+    recs: &[(String, &Recording<Quantity>)],
 ) -> Result<Figure> {
     let mut err = Vec::new();
     let mut inp = Vec::new();
@@ -303,7 +307,7 @@ pub fn arm_overlay_figures(
 ) -> (Figure, Figure) {
     let n = plan.joints();
     let w = zoom_window(&plan.horizon);
-    let sampled = matches!(plan.timing, dcarc_sim::arm::plan::ArmTiming::Sampled(_));
+    let sampled = matches!(plan.timing, dcarc_sim::plan::Timing::Sampled(_));
     let e_norm = |r: &ArmRecording, k: usize| -> f64 {
         (0..n)
             .map(|i| r.column(ArmQuantity::E(i))[k].powi(2))
@@ -487,7 +491,7 @@ pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChar
         .and_then(|p| p.siso().map(|p| p.plant.units.clone()))
         .unwrap_or_default();
     let (uy, uu) = (units.y.as_deref(), units.u.as_deref());
-    let metrics: &[(Metric, bool)] = if study.manipulator {
+    let metrics: &[(Metric, bool)] = if study.manipulator() {
         &ARM_BAR_METRICS
     } else {
         &BAR_METRICS
@@ -513,7 +517,7 @@ pub fn bar_charts(study: &Study, summary: &[SummaryRow]) -> Vec<(Metric, BarChar
                     if log { " (log axis)" } else { "" }
                 ),
                 y_label: match metric {
-                    _ if study.manipulator => match metric {
+                    _ if study.manipulator() => match metric {
                         Metric::RmsEFinal => "RMS ‖e‖, final window".into(),
                         Metric::MaxEFinal => "max ‖e‖, final window".into(),
                         Metric::TorqueNoiseFinal => "torque noise, final window".into(),
@@ -637,8 +641,8 @@ pub fn table_columns(manipulator: bool) -> Vec<(String, String)> {
 
 /// Markdown table of the main metrics (means ± std over repetitions).
 fn metric_table(study: &Study, summary: &[SummaryRow], timing: &Timings) -> Vec<Vec<String>> {
-    let metrics = table_metrics(study.manipulator);
-    let mut rows = vec![table_columns(study.manipulator)
+    let metrics = table_metrics(study.manipulator());
+    let mut rows = vec![table_columns(study.manipulator())
         .into_iter()
         .map(|(h, _)| h)
         .collect()];
@@ -742,7 +746,7 @@ pub fn verdict_reason(
                     .map(|k| mean(&dc, k, m) / mean(&arc, k, m))
                     .collect();
                 let what = match m {
-                    Metric::RmsEFinal if study.manipulator => "steady-state RMS ‖e‖".to_string(),
+                    Metric::RmsEFinal if study.manipulator() => "steady-state RMS ‖e‖".to_string(),
                     Metric::TorqueNoiseFinal => "steady-state torque noise".to_string(),
                     _ => m.description().trim_end_matches('.').to_string(),
                 };
@@ -760,13 +764,13 @@ pub fn verdict_reason(
                 parts.join("; "),
                 conds.len()
             );
-            if study.manipulator {
+            if study.manipulator() {
                 text += &noise_sources(&dc, &arc, &conds, &mean);
             }
             text
         }
         ClaimKind::Separation => {
-            let e = if study.manipulator {
+            let e = if study.manipulator() {
                 "‖e‖"
             } else {
                 "|e₁|"
@@ -809,7 +813,11 @@ pub fn verdict_reason(
                     .last()
                     .map_or("none".to_string(), |&i| format!("“{}”", conds[i]))
             };
-            let en = if study.manipulator { "‖e‖" } else { "|e|" };
+            let en = if study.manipulator() {
+                "‖e‖"
+            } else {
+                "|e|"
+            };
             let mut rules = format!("final max {en} at most {tol:e}");
             if let Some(m) = claim.saturation_max {
                 rules += &format!(", at most {m} of the points saturated");
@@ -1053,7 +1061,7 @@ pub fn compare(
         .as_ref()
         .map(|v| verdict_reason(&study, &rows, &summary, &timing, v))
         .unwrap_or_default();
-    let columns = table_columns(study.manipulator);
+    let columns = table_columns(study.manipulator());
     if let Some(v) = &verdict {
         md += &format!(
             "## Claim: {}\n\n**Verdict: {}**\n\nCriterion: {}\n\nWhy: {reason}\n\n",

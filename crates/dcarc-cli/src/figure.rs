@@ -3,8 +3,9 @@
 //! against its envelope, the input and its terms, and the estimates in their box.
 
 use crate::plot::{Figure, LineStyle, Panel, Series};
-use dcarc_sim::plan::{Plan, Timing};
-use dcarc_sim::sim::{Recording, Setup};
+use dcarc_sim::plan::Timing;
+use dcarc_sim::sim::Recording;
+use dcarc_sim::siso::{Plan, Quantity, Setup};
 
 fn series(label: &str, t: &[f64], y: Vec<f64>, style: LineStyle, color: usize) -> Series {
     Series {
@@ -38,7 +39,7 @@ pub fn e1_per_sqrt_v(setup: &Setup) -> f64 {
 }
 
 /// The bound on `|e_1(t)|` the envelope of `V` implies: `c √(V envelope)` at every logged time.
-pub fn e1_envelope(setup: &Setup, r: &Recording) -> Vec<f64> {
+pub fn e1_envelope(setup: &Setup, r: &Recording<Quantity>) -> Vec<f64> {
     let c = e1_per_sqrt_v(setup);
     r.v_envelope()
         .iter()
@@ -80,7 +81,11 @@ fn sample_period(plan: &Plan) -> Option<f64> {
 
 /// [`figure`] for a finished run: where the run is not covered by its
 /// theorem's hypotheses, the panels that draw the theorem's bounds say so.
-pub fn figure_for_run(setup: &Setup, r: &Recording, g: &dcarc_sim::sim::Guarantee) -> Figure {
+pub fn figure_for_run(
+    setup: &Setup,
+    r: &Recording<Quantity>,
+    g: &dcarc_sim::sim::Guarantee,
+) -> Figure {
     let mut fig = figure(setup, r);
     if g.theorem.is_some() && !g.covered {
         for p in &mut fig.panels {
@@ -93,7 +98,7 @@ pub fn figure_for_run(setup: &Setup, r: &Recording, g: &dcarc_sim::sim::Guarante
 }
 
 /// The standard figure of a run.
-pub fn figure(setup: &Setup, r: &Recording) -> Figure {
+pub fn figure(setup: &Setup, r: &Recording<Quantity>) -> Figure {
     let scn = &setup.plan;
     let units = &scn.plant.units;
     let (uy, uu) = (units.y.as_deref(), units.u.as_deref());
@@ -116,7 +121,7 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
     } else {
         LineStyle::Solid
     };
-    let theorem = dcarc_sim::sim::Theorem::of(setup).map_or(String::new(), |t| t.to_string());
+    let theorem = setup.theorem().map_or(String::new(), |t| t.to_string());
     let mut panels = vec![
         Panel {
             title: "Output and reference".into(),

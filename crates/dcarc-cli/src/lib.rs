@@ -9,6 +9,7 @@ pub mod exit;
 pub mod figure;
 pub mod output;
 pub mod plot;
+pub mod report;
 pub mod robot;
 pub mod run;
 pub mod schema;

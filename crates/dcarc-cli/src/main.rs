@@ -140,7 +140,9 @@ fn main() -> ExitCode {
             }
             _ => Exit::Success,
         }),
-        Command::Design { scenario, json } => design(&scenario, json).map(|()| Exit::Success),
+        Command::Design { scenario, json } => {
+            dcarc_cli::report::design(&scenario, json).map(|()| Exit::Success)
+        }
         Command::Compare {
             study,
             out,
@@ -182,36 +184,4 @@ fn main() -> ExitCode {
             Exit::of(&e).into()
         }
     }
-}
-
-fn design(path: &std::path::Path, json: bool) -> anyhow::Result<()> {
-    if dcarc_cli::arm::is_manipulator_file(path) {
-        return dcarc_cli::arm::design(path, json);
-    }
-    let setup = dcarc_sim::Setup::from_plan(dcarc_sim::Plan::from_file(path)?)?;
-    if json {
-        let d = run::design_report(&setup)?;
-        println!("{}", serde_json::to_string_pretty(&d)?);
-    } else {
-        run::print_design(&setup.plan.name, &setup);
-        let vouched = dcarc_sim::sim::vouched_before_run(&setup);
-        let warnings = dcarc_sim::sim::warnings(&setup);
-        for c in &vouched {
-            if let Some(b) = &c.before_run {
-                println!(
-                    "  vouched {} = {:?}: {}: worst required/vouched = {:.4} at t = {:.4} s ({})",
-                    c.name,
-                    c.value,
-                    b.rule,
-                    b.worst_ratio,
-                    b.at_t,
-                    if b.held { "held" } else { "DOES NOT HOLD" }
-                );
-            }
-        }
-        for w in &warnings {
-            println!("  warning {}: {}", w.field, w.message);
-        }
-    }
-    Ok(())
 }

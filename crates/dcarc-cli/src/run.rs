@@ -1,25 +1,28 @@
-//! `dcarc run`: simulate one scenario and write the trajectory, the summary
-//! and the plots.
+//! `dcarc run`: simulate one scenario of any plant kind and write the
+//! trajectory, the summary and the plots — one path for every kind, with the
+//! kind supplying its columns (the engine's rows), its design report and its
+//! figure ([`crate::report::Report`]).
 
-pub use crate::figure::{figure, figure_for_run};
 use crate::output::{write_atomic, OutputDir};
 use crate::plot::render;
+use crate::report::{with_report, Estimate, Report, Visit};
 use anyhow::{Context, Result};
-use dcarc_sim::plan::{ControllerPlan, Plan};
 use dcarc_sim::scenario::Mode;
 use dcarc_sim::sim::{
-    simulate_report, status_name, Decimated, Finished, Guarantee, Observer, Progress, Quantity,
-    Row, RunStatus, RunSummary, Setup, SimError, VouchedCheck, Warning,
+    status_word, Decimated, Guarantee, Observer, Progress, Quantity, Row, RunReport, RunStatus,
+    SimError, Tee, VouchedCheck, Warning,
 };
+use dcarc_sim::Setup;
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 
-/// Streams every logged row to a CSV file, one column per
-/// [`Quantity`] of the row (the header comes from the first row).
+/// Streams every logged row to a CSV file, one column per quantity of the
+/// run (the header comes from the first row); numbers in `{:e}`, the step
+/// status as a word.
 pub struct CsvObserver<W: Write> {
     w: csv::Writer<W>,
-    columns: Vec<Quantity>,
+    started: bool,
     buf: Vec<String>,
 }
 
@@ -28,7 +31,7 @@ impl<W: Write> CsvObserver<W> {
     pub fn new(w: W) -> Self {
         Self {
             w: csv::Writer::from_writer(w),
-            columns: Vec::new(),
+            started: false,
             buf: Vec::new(),
         }
     }
@@ -39,40 +42,35 @@ impl<W: Write> CsvObserver<W> {
     }
 }
 
-impl<W: Write> Observer for CsvObserver<W> {
-    fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
-        if self.columns.is_empty() {
-            self.columns = r.columns();
-            let header = self.columns.iter().map(|q| q.name());
+impl<W: Write, Q: Quantity> Observer<Q> for CsvObserver<W> {
+    fn record(&mut self, r: &Row<'_, Q>) -> Result<(), String> {
+        if !self.started {
+            self.started = true;
+            let header = r.columns.names();
             self.w.write_record(header).map_err(|e| e.to_string())?;
         }
         self.buf.clear();
-        for &q in &self.columns {
-            self.buf.push(match q {
-                Quantity::Status => status_name(r.terms.status).to_string(),
-                q => format!("{:e}", r.value(q)),
+        for (&q, &v) in r.columns.quantities().iter().zip(r.values) {
+            self.buf.push(if q.is_status() {
+                status_word(v).to_string()
+            } else {
+                format!("{v:e}")
             });
         }
         self.w.write_record(&self.buf).map_err(|e| e.to_string())
     }
 }
 
-struct Tee<'a>(&'a mut dyn Observer, &'a mut dyn Observer);
-
-impl Observer for Tee<'_> {
-    fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
-        self.0.record(r)?;
-        self.1.record(r)
-    }
-}
-
-/// `summary.json`.
+/// `summary.json`, whatever the plant kind; `R` is the kind's run summary.
 #[derive(Debug, Serialize)]
-pub struct Summary<'a> {
+pub struct Summary<'a, R> {
     /// Scenario name.
     pub scenario: &'a str,
-    /// Law.
-    pub controller: dcarc_sim::scenario::LawKind,
+    /// The plant kind where it is not the single-input default (`"manipulator"`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plant: Option<&'static str>,
+    /// The law, as the scenario names it.
+    pub controller: &'static str,
     /// Simulation mode.
     pub mode: Mode,
     /// `"completed"`, `"diverged"` or `"failed: …"`.
@@ -86,238 +84,43 @@ pub struct Summary<'a> {
     /// Every constant the scenario vouches for, checked along the run
     /// (and before it where the reference alone determines it).
     pub vouched: &'a [VouchedCheck],
-    /// Valid but doubtful settings.
-    pub warnings: &'a [Warning],
-    /// The design report (gains, λ_V, conditions): [`design_json`].
+    /// Valid but doubtful settings (kinds that give advice).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warnings: Option<&'a [Warning]>,
+    /// The design report: [`Report::design_json`].
     pub design: serde_json::Value,
-    /// Metrics and run statistics.
-    pub run: &'a RunSummary,
+    /// Metrics and run statistics (the kind's run summary).
+    pub run: &'a R,
+    /// θ̂ at the end by parameter name (kinds with named parameters).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimates: Option<Vec<Estimate>>,
 }
 
-impl<'a> Summary<'a> {
+impl<'a, R: RunReport + Serialize> Summary<'a, R> {
     /// The `summary.json` of a run of `setup` that ended with `run` (and
-    /// `stopped`, the reason it stopped early, if it did); `warnings` are
-    /// [`dcarc_sim::sim::warnings`] of `setup`. The Python package builds its
-    /// `RunResult.summary` with this same function.
-    pub fn new(
-        setup: &'a Setup,
-        run: &'a RunSummary,
+    /// `stopped`, the reason it stopped early, if it did); `warnings` are the
+    /// setup's advice ([`dcarc_sim::Designed::warnings`]). The Python package
+    /// builds its `RunResult.summary` with this same function.
+    pub fn new<S: Report<Summary = R>>(
+        setup: &'a S,
+        run: &'a R,
         stopped: Option<&SimError>,
-        warnings: &'a [Warning],
+        warnings: Option<&'a [Warning]>,
     ) -> Self {
-        let plan = &setup.plan;
         Summary {
-            scenario: &plan.name,
-            controller: plan.controller.kind(),
-            mode: plan.mode(),
+            scenario: setup.name(),
+            plant: setup.plant_tag(),
+            controller: setup.law_name(),
+            mode: setup.mode(),
             status: stopped.map_or(RunStatus::Completed, RunStatus::from),
             error: stopped.map(|e| e.to_string()),
-            guarantee: &run.guarantee,
-            vouched: &run.vouched,
+            guarantee: run.guarantee(),
+            vouched: run.vouched(),
             warnings,
-            design: design_json(setup),
+            design: setup.design_json(),
             run,
+            estimates: setup.estimates(run),
         }
-    }
-}
-
-/// What `dcarc design --json` prints for a single-input scenario: [`design_json`]
-/// with the vouched constants checked before the run
-/// ([`dcarc_sim::sim::vouched_before_run`]) and the warnings
-/// ([`dcarc_sim::sim::warnings`]).
-pub fn design_report(setup: &Setup) -> Result<serde_json::Value> {
-    let mut d = design_json(setup);
-    d["vouched_before_run"] = serde_json::to_value(dcarc_sim::sim::vouched_before_run(setup))?;
-    d["warnings"] = serde_json::to_value(dcarc_sim::sim::warnings(setup))?;
-    Ok(d)
-}
-
-/// The error system of (28)–(30) as plain rows (`XiSystem` holds nalgebra
-/// matrices), with the eigenvalues of `A_ξ` that the `no_std` core does not
-/// compute. λ(P_ξ) and k_Q are `None` when `x_ξ` is empty (n = 1 without
-/// compensator).
-#[derive(Debug, Serialize)]
-pub struct XiJson {
-    /// `A_ξ` of (29), rows.
-    pub a_xi: Vec<Vec<f64>>,
-    /// Eigenvalues of `A_ξ` as `[re, im]` pairs.
-    pub a_xi_eigenvalues: Vec<[f64; 2]>,
-    /// `B_ξ` of (29).
-    pub b_xi: Vec<f64>,
-    /// `Q_ξ` of (30), rows.
-    pub q_xi: Vec<Vec<f64>>,
-    /// `P_ξ` solving (30), rows.
-    pub p_xi: Vec<Vec<f64>>,
-    /// `‖A_ξᵀP_ξ + P_ξA_ξ + Q_ξ‖_F/‖Q_ξ‖_F`.
-    pub lyapunov_residual: f64,
-    /// λ_min(P_ξ).
-    pub lambda_min_p: Option<f64>,
-    /// λ_max(P_ξ).
-    pub lambda_max_p: Option<f64>,
-    /// k_Q of (34).
-    pub k_q: Option<f64>,
-    /// δ_ξ of (32).
-    pub delta_xi: f64,
-    /// δ_xξ of (32).
-    pub delta_x_xi: f64,
-}
-
-fn rows(m: &dcarc::nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
-    (0..m.nrows())
-        .map(|i| m.row(i).iter().copied().collect())
-        .collect()
-}
-
-impl XiJson {
-    /// The error system of `setup` (the α layer's for backstepping).
-    pub fn new(setup: &Setup) -> Self {
-        let xi = &setup.xi;
-        let nx = xi.a_xi.nrows();
-        let eig = if nx == 0 {
-            Vec::new()
-        } else {
-            let mut v: Vec<[f64; 2]> = xi
-                .a_xi
-                .complex_eigenvalues()
-                .iter()
-                .map(|c| [c.re, c.im])
-                .collect();
-            v.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-            v
-        };
-        let some = |v: f64| (nx > 0).then_some(v);
-        Self {
-            a_xi: rows(&xi.a_xi),
-            a_xi_eigenvalues: eig,
-            b_xi: xi.b_xi.iter().copied().collect(),
-            q_xi: rows(&xi.q_xi),
-            p_xi: rows(&xi.p_xi),
-            lyapunov_residual: xi.lyapunov_residual,
-            lambda_min_p: some(xi.lambda_min_p),
-            lambda_max_p: some(xi.lambda_max_p),
-            k_q: some(xi.k_q),
-            delta_xi: xi.delta_xi,
-            delta_x_xi: xi.delta_x_xi,
-        }
-    }
-}
-
-fn object(v: impl Serialize) -> serde_json::Map<String, serde_json::Value> {
-    match serde_json::to_value(v) {
-        Ok(serde_json::Value::Object(m)) => m,
-        _ => unreachable!("a struct serializes to a JSON object"),
-    }
-}
-
-/// The design of a scenario as JSON (what `dcarc design --json` prints and
-/// `summary.json` holds under `design`): the core's [`dcarc::DesignReport`]
-/// (serialized by dcarc's `serde` feature), the error system ([`XiJson`]),
-/// the δ_φ of (23) used and the region of a catalogue δ_φ. `conditions`
-/// lists every condition checked. For backstepping (§5) the fields above
-/// describe the α layer (33), and `backstepping` holds the core's
-/// [`dcarc::BacksteppingReport`] (without `alpha_layer`, which is the top
-/// level) with what the scenario told the controller: δ_φu3, δ_φu4, δ_u.
-pub fn design_json(setup: &Setup) -> serde_json::Value {
-    let mut j = object(setup.report);
-    j.extend(object(XiJson::new(setup)));
-    j.insert("delta_phi".into(), setup.delta_phi.clone().into());
-    j.insert(
-        "operating_region".into(),
-        serde_json::to_value(&setup.region).unwrap_or_default(),
-    );
-    if let Some(b) = &setup.backstepping {
-        let (dphi_u3, dphi_u4, delta_u) = input_layer_bounds(setup);
-        j.insert(
-            "conditions".into(),
-            serde_json::to_value(setup.conditions()).unwrap_or_default(),
-        );
-        let mut bj = object(b.report);
-        bj.remove("alpha_layer");
-        bj.insert("delta_phi_u3".into(), dphi_u3.into());
-        bj.insert("delta_phi_u4".into(), dphi_u4.into());
-        bj.insert("delta_u".into(), delta_u.into());
-        j.insert("backstepping".into(), bj.into());
-    }
-    j.into()
-}
-
-/// What a backstepping scenario told the controller about the input layer:
-/// `(δ_φu3, δ_φu4, δ_u)` of (43)–(45) (zeros for every other law).
-fn input_layer_bounds(setup: &Setup) -> (f64, f64, f64) {
-    let delta_u = setup.plan.plant.input.as_ref().map_or(0.0, |i| i.delta_u);
-    match &setup.plan.controller {
-        ControllerPlan::Backstepping(b) => (b.delta_phi_u3, b.delta_phi_u4, delta_u),
-        _ => (0.0, 0.0, delta_u),
-    }
-}
-
-/// Prints the design report for people.
-pub fn print_design(name: &str, setup: &Setup) {
-    let r = &setup.report;
-    let d = XiJson::new(setup);
-    println!("design of {name}: n = {}, n_c = {}", r.n, r.n_c);
-    match dcarc_sim::sim::Theorem::of(setup) {
-        Some(th) => println!("  guarantee: {th}, part A: {}", th.statement()),
-        None => println!(
-            "  guarantee: none (law = \"{}\" has no theorem in this theory)",
-            setup.plan.controller.kind().name()
-        ),
-    }
-    if !d.a_xi.is_empty() {
-        println!("  A_xi (29) = {:?}", d.a_xi);
-        println!("  eigenvalues of A_xi = {:?}", d.a_xi_eigenvalues);
-        println!(
-            "  P_xi (30) = {:?}   (residual {:.2e})",
-            d.p_xi, d.lyapunov_residual
-        );
-        println!(
-            "  lambda(P_xi) in [{:.6}, {:.6}], k_Q = {:.6}",
-            d.lambda_min_p.unwrap_or(f64::NAN),
-            d.lambda_max_p.unwrap_or(f64::NAN),
-            d.k_q.unwrap_or(f64::NAN)
-        );
-        println!(
-            "  delta_phi (23) = {:?} -> delta_xi = {:.6}, delta_xxi = {:.6} (32)",
-            setup.delta_phi, d.delta_xi, d.delta_x_xi
-        );
-        if let Some(m) = &setup.region {
-            println!("  (delta_phi from the catalogue, valid while |x_j| <= {m:?})");
-        }
-    }
-    for c in setup.conditions() {
-        let tag = if c.holds { " ok " } else { "FAIL" };
-        println!(
-            "  [{tag}] {:<62} lhs = {:<12.6} rhs = {:<12.6}",
-            c.name, c.lhs, c.rhs
-        );
-    }
-    println!("  k_s1 = {} (required >= {})", r.k_s1, r.k_s1_required);
-    println!(
-        "  lambda_V (38) = {:.6}; V_s(inf) <= eps/lambda_V = {:.4e}; |e_1(inf)| <= {:.4e}",
-        r.lambda_v, r.predicted_final_vs, r.predicted_final_e1
-    );
-    if let Some(bs) = &setup.backstepping {
-        let b = &bs.report;
-        let (dphi_u3, dphi_u4, delta_u) = input_layer_bounds(setup);
-        // The core's serialized name ("closed_form", "autodiff").
-        let partials = serde_json::to_value(b.partials).unwrap_or_default();
-        println!(
-            "  backstepping (46), partials of alpha_s: {}",
-            partials.as_str().unwrap_or("?")
-        );
-        println!(
-            "  delta_phiu3 = {}, delta_phiu4 = {} (44)-(45); delta_u = {}; |d alpha_s/d xi| <= {:.6}",
-            dphi_u3, dphi_u4, delta_u,
-            b.alpha_s_xi_bound
-        );
-        println!(
-            "  d_1 = {}, d_2 = {}, d_3 = {}; k_su = {} (required >= {} by (55))",
-            b.d_1, b.d_2, b.d_3, b.k_su, b.k_su_required
-        );
-        println!(
-            "  lambda_V (56) = {:.6}; eps_V = eps + eps_u = {}; V_st(inf) <= eps_V/lambda_V = {:.4e}; |e_1(inf)| <= {:.4e}",
-            b.lambda_v, b.epsilon_v, b.predicted_final_vst, b.predicted_final_e1
-        );
     }
 }
 
@@ -386,61 +189,71 @@ fn with_progress<R>(show: bool, t_end: f64, progress: &Progress, work: impl FnOn
     })
 }
 
-/// Runs `scenario_path` and writes `out/{trajectory.csv, summary.json, plot.png, plot.svg}`
-/// (a manipulator scenario, `[plant] kind = "manipulator"`, goes to [`crate::arm::run`]).
-/// A run that stops early still writes what it has and then returns the
-/// [`dcarc_sim::sim::SimError`] (with where the data is) as the error.
+/// Runs `scenario_path` (any plant kind) and writes
+/// `out/{trajectory.csv, summary.json, plot.png, plot.svg}`. A run that stops
+/// early still writes what it has and then returns the [`SimError`] (with
+/// where the data is) as the error.
 pub fn run(scenario_path: &Path, out: &Path, force: bool, quiet: bool) -> Result<RunOutcome> {
-    if crate::arm::is_manipulator_file(scenario_path) {
-        return crate::arm::run(scenario_path, out, force, quiet);
-    }
-    let setup = Setup::from_plan(Plan::from_file(scenario_path)?)?;
-    let plan = &setup.plan;
-    let warnings = dcarc_sim::sim::warnings(&setup);
-    let dir = OutputDir::create(out, force)?;
-    let file = std::fs::File::create(dir.file("trajectory.csv"))
-        .context("cannot create trajectory.csv")?;
-    let mut csv_obs = CsvObserver::new(std::io::BufWriter::new(file));
-    let mut dec = Decimated::for_horizon(&plan.horizon, 20_000);
-    let progress = Progress::new();
-    let finished = with_progress(!quiet, plan.horizon.t_end, &progress, || {
-        simulate_report(&setup, &mut Tee(&mut csv_obs, &mut dec), Some(&progress))
-    })?;
-    csv_obs.flush().context("cannot write trajectory.csv")?;
-    drop(csv_obs);
+    let setup = Setup::from_file(scenario_path)?;
+    with_report(&setup, Run { out, force, quiet })
+}
 
-    let Finished {
-        summary: run,
-        stopped,
-    } = finished;
-    let summary = Summary::new(&setup, &run, stopped.as_ref(), &warnings);
-    write_atomic(
-        &dir.file("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
-    let fig = figure_for_run(&setup, &dec.rec, &run.guarantee);
-    let height = crate::figure::run_figure_height(fig.panels.len());
-    render(&fig, &dir.file("plot.png"), 1200, height)?;
-    render(&fig, &dir.file("plot.svg"), 1200, height)?;
-    let target = dir.commit()?;
-    if !quiet {
-        print_summary(&summary, &target);
+/// The one run path, generic over the kind.
+struct Run<'a> {
+    out: &'a Path,
+    force: bool,
+    quiet: bool,
+}
+
+impl Visit for Run<'_> {
+    type Output = Result<RunOutcome>;
+
+    fn visit<S: Report>(self, setup: &S) -> Result<RunOutcome> {
+        let warnings = setup.warnings();
+        let dir = OutputDir::create(self.out, self.force)?;
+        let file = std::fs::File::create(dir.file("trajectory.csv"))
+            .context("cannot create trajectory.csv")?;
+        let mut csv_obs = CsvObserver::new(std::io::BufWriter::new(file));
+        let horizon = setup.horizon();
+        let mut dec = Decimated::for_horizon(horizon, 20_000);
+        let progress = Progress::new();
+        let finished = with_progress(!self.quiet, horizon.t_end, &progress, || {
+            setup.simulate(&mut Tee(&mut csv_obs, &mut dec), Some(&progress))
+        })?;
+        csv_obs.flush().context("cannot write trajectory.csv")?;
+        drop(csv_obs);
+
+        let run = &finished.summary;
+        let stopped = finished.stopped.as_ref();
+        let summary = Summary::new(setup, run, stopped, warnings.as_deref());
+        write_atomic(
+            &dir.file("summary.json"),
+            serde_json::to_string_pretty(&summary)?.as_bytes(),
+        )?;
+        let fig = setup.figure(&dec.rec, run.guarantee());
+        let height = crate::figure::run_figure_height(fig.panels.len());
+        render(&fig, &dir.file("plot.png"), 1200, height)?;
+        render(&fig, &dir.file("plot.svg"), 1200, height)?;
+        let target = dir.commit()?;
+        if !self.quiet {
+            print_summary(setup, &summary, run, &target);
+        }
+        if let Some(e) = finished.stopped {
+            return Err(anyhow::Error::new(e).context(format!(
+                "the run stopped early (data up to that time is in {})",
+                target.display()
+            )));
+        }
+        Ok(RunOutcome {
+            guarantee_broken: run.guarantee().broken(),
+            vouched_failed: run
+                .vouched()
+                .iter()
+                .filter(|c| !c.held)
+                .map(|c| c.name.clone())
+                .collect(),
+        })
     }
-    if let Some(e) = stopped {
-        return Err(anyhow::Error::new(e).context(format!(
-            "the run stopped early (data up to that time is in {})",
-            target.display()
-        )));
-    }
-    Ok(RunOutcome {
-        guarantee_broken: run.guarantee.broken(),
-        vouched_failed: run
-            .vouched
-            .iter()
-            .filter(|c| !c.held)
-            .map(|c| c.name.clone())
-            .collect(),
-    })
 }
 
 /// `x` with 4 significant digits, plain or in e-notation as fits.
@@ -513,51 +326,26 @@ pub fn print_guarantee(g: &Guarantee, vouched: &[VouchedCheck], warnings: &[Warn
     }
 }
 
-fn print_summary(s: &Summary<'_>, target: &Path) {
-    println!("scenario      {}", s.scenario);
+/// The run for people: the scenario and the controller, the kind's metrics
+/// around the guarantee, and where the files are.
+fn print_summary<S: Report>(
+    setup: &S,
+    s: &Summary<'_, S::Summary>,
+    run: &S::Summary,
+    target: &Path,
+) {
+    println!("scenario      {}{}", s.scenario, setup.scenario_note(run));
     println!(
         "controller    {} ({} mode)",
-        s.controller.name(),
+        s.controller,
         match s.mode {
             Mode::Continuous => "continuous",
             Mode::Sampled => "sampled-data",
         }
     );
-    let r = s.run;
-    let m = &r.metrics;
-    println!(
-        "tracking      rms |e| = {}, max |e| = {}  (over {} evaluation points)",
-        num(m.rms_e),
-        num(m.max_e),
-        m.points
-    );
-    println!(
-        "final window  rms |e| = {}, max |e| = {}  (from t = {} s; predicted final bound {})",
-        num(m.rms_e_final),
-        num(m.max_e_final),
-        num(m.final_window_start),
-        if s.guarantee.theorem.is_some() {
-            num(s.guarantee.predicted_final_e1)
-        } else {
-            "none for this law".into()
-        }
-    );
-    print_guarantee(s.guarantee, s.vouched, s.warnings);
-    println!(
-        "input         max |u| = {}, rms u = {}, chattering = {} per s",
-        num(m.max_u),
-        num(m.rms_u),
-        num(m.chattering)
-    );
-    println!(
-        "estimates     theta_hat = {:?} (true {:?}), stayed in box: {}",
-        r.theta_hat_final
-            .iter()
-            .map(|v| (v * 1e4).round() / 1e4)
-            .collect::<Vec<_>>(),
-        r.theta_true,
-        m.theta_hat_in_box
-    );
+    setup.print_metrics(run);
+    print_guarantee(s.guarantee, s.vouched, s.warnings.unwrap_or(&[]));
+    setup.print_estimates(run);
     println!(
         "wrote         {}/{{trajectory.csv, summary.json, plot.png, plot.svg}}",
         target.display()

@@ -7,8 +7,8 @@
 mod support;
 
 use dcarc_cli::arm::figure;
-use dcarc_sim::arm::observe::ArmDecimated;
-use dcarc_sim::arm::{resolve, simulate_arm, ArmSetup};
+use dcarc_sim::arm::ArmDecimated;
+use dcarc_sim::arm::{simulate_arm, ArmSetup};
 use std::path::{Path, PathBuf};
 use support::{assert_success, dcarc, read_json};
 
@@ -198,10 +198,9 @@ fn every_arm_example_figure_fits() {
     let tmp = tempfile::tempdir().unwrap();
     for path in arm_examples() {
         let short = shortened(&path, 0.5, tmp.path());
-        let plan = resolve::plan_from_file(&short, dcarc_sim::arm::urdf::load);
-        let setup = ArmSetup::from_plan(plan.unwrap()).unwrap();
-        let mut dec = ArmDecimated::new(setup.plan.horizon.rows(), 20_000);
-        let f = simulate_arm(&setup, &mut dec).unwrap();
+        let setup = ArmSetup::from_file(&short).unwrap();
+        let mut dec = ArmDecimated::for_horizon(&setup.plan.horizon, 20_000);
+        let f = simulate_arm(&setup, &mut dec, None).unwrap();
         let fig = figure(&setup, &dec.rec, &f.summary.guarantee);
         let h = dcarc_cli::figure::run_figure_height(fig.panels.len());
         let layout = fig.layout(1200, h).unwrap();

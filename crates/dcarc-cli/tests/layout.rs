@@ -8,9 +8,10 @@ use std::path::{Path, PathBuf};
 use dcarc_cli::compare::{bar_charts, overlay_figure, overlay_runs, BAR_SIZE, OVERLAY_SIZE};
 use dcarc_cli::figure::{e1_per_sqrt_v, figure, figure_for_run, run_figure_height};
 use dcarc_cli::plot::{render, Layout};
-use dcarc_sim::sim::{Decimated, Guarantee, Recording};
+use dcarc_sim::sim::Guarantee;
+use dcarc_sim::siso::{simulate, Plan, Setup};
+use dcarc_sim::siso::{Decimated, Recording};
 use dcarc_sim::study::{run_jobs, summarize, Study};
-use dcarc_sim::{simulate, Plan, Setup};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -90,7 +91,7 @@ fn every_study_figure_fits() {
             .spec
             .set
             .insert("simulation.final_window".into(), toml::Value::Float(0.1));
-        if study.manipulator {
+        if study.manipulator() {
             // The payload pick-up inside the short run.
             study
                 .spec
@@ -105,7 +106,7 @@ fn every_study_figure_fits() {
             let figs = overlay_figure(&study, ki, &list).unwrap();
             assert_eq!(
                 figs.len(),
-                if study.manipulator { 2 } else { 1 },
+                if study.manipulator() { 2 } else { 1 },
                 "{}",
                 path.display()
             );

@@ -23,8 +23,9 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use dcarc::StepInput;
 use dcarc_sim::integrate::{OdeSystem, Rk4};
-use dcarc_sim::sim::{NullObserver, Plant};
-use dcarc_sim::{simulate, Plan, Setup};
+use dcarc_sim::sim::NullObserver;
+use dcarc_sim::siso::Plant;
+use dcarc_sim::siso::{simulate, Plan, Setup};
 use std::hint::black_box;
 use std::time::Duration;
 

@@ -53,8 +53,8 @@ use dcarc::{
     Gains, HBound, Model, ParamBox, RegressorSource, RobustForm, StepInput,
 };
 use dcarc_sim::integrate::{DormandPrince54, DpOptions, OdeSystem, Rk4};
-use dcarc_sim::sim::Recording;
-use dcarc_sim::{simulate, Plan, Setup};
+use dcarc_sim::siso::Recording;
+use dcarc_sim::siso::{simulate, Plan, Setup};
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::io::Write;

@@ -26,12 +26,10 @@
 
 use dcarc::arm::ArmInput;
 use dcarc::StepInput;
-use dcarc_sim::arm::plan::ArmTiming;
 use dcarc_sim::arm::reference::JointTargets;
-use dcarc_sim::arm::{resolve, urdf, ArmSetup};
+use dcarc_sim::arm::ArmSetup;
 use dcarc_sim::plan::Timing;
-use dcarc_sim::sim::Setup;
-use dcarc_sim::Plan;
+use dcarc_sim::siso::Setup;
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::path::Path;
@@ -47,19 +45,16 @@ fn main() {
     let steps: usize = args[1].parse().expect("steps: a positive integer");
     let reps: usize = args[2].parse().expect("repetitions: a positive integer");
     let dt: Option<f64> = args.get(3).map(|s| s.parse().expect("dt: a number"));
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| {
-        eprintln!("error: {}: {e}", path.display());
-        std::process::exit(3);
-    });
-    let (kind, (ns, checksum)) = if resolve::is_manipulator(&text) {
-        let base = path.parent().unwrap_or(Path::new("."));
-        let plan = resolve::plan_from_str(&text, base, urdf::load).unwrap_or_else(|e| fail(e));
-        let setup = ArmSetup::from_plan(plan).unwrap_or_else(|e| fail(e));
-        ("manipulator", time_arm(&setup, steps, reps, dt))
-    } else {
-        let plan = Plan::from_toml_str(&text).unwrap_or_else(|e| fail(e));
-        let setup = Setup::from_plan(plan).unwrap_or_else(|e| fail(e));
-        ("single_input", time_siso(&setup, steps, reps, dt))
+    let plan = dcarc_sim::Plan::from_file(path).unwrap_or_else(|e| fail(e));
+    let (kind, (ns, checksum)) = match plan {
+        dcarc_sim::Plan::Arm(plan) => {
+            let setup = ArmSetup::from_plan(*plan).unwrap_or_else(|e| fail(e));
+            ("manipulator", time_arm(&setup, steps, reps, dt))
+        }
+        dcarc_sim::Plan::Siso(plan) => {
+            let setup = Setup::from_plan(*plan).unwrap_or_else(|e| fail(e));
+            ("single_input", time_siso(&setup, steps, reps, dt))
+        }
     };
     let mut sorted = ns.clone();
     sorted.sort_by(f64::total_cmp);
@@ -128,12 +123,12 @@ fn time_siso(setup: &Setup, steps: usize, reps: usize, dt: Option<f64>) -> (Vec<
 fn time_arm(setup: &ArmSetup, steps: usize, reps: usize, dt: Option<f64>) -> (Vec<f64>, f64) {
     let ctrl = &setup.controller;
     let ts = match (&setup.plan.timing, dt) {
-        (ArmTiming::Sampled(s), _) => s.ts,
+        (Timing::Sampled(s), _) => s.ts,
         (_, Some(dt)) => dt,
         _ => fail("a continuous scenario has no sample period: pass dt"),
     };
     let c = &setup.plan.controller;
-    let theta_hat0 = c.law.adapts().then(|| c.theta_hat0.clone());
+    let theta_hat0 = c.law.adaptation().map(|a| a.theta_hat0.clone());
     let state0 = ctrl
         .initial_state(theta_hat0.as_deref())
         .unwrap_or_else(|e| fail(e));

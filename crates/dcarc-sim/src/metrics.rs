@@ -266,6 +266,23 @@ impl MetricsAccumulator {
     }
 }
 
+/// The steady-state torque noise of each term of an arm law (`√Σ_i σ_i²` of the
+/// second-difference estimator over the final window): which feedback carries the
+/// measurement noise into τ.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct TermNoise {
+    /// The model term (`Yθ̂`, `Y_dθ̂`, computed torque's model).
+    pub model: f64,
+    /// `−K_s s`.
+    pub k_s: f64,
+    /// `−k_n(e) s` (R9).
+    pub k_n: f64,
+    /// The robust term `τ_s2` (R6).
+    pub robust: f64,
+    /// PD's `−K_p e − K_d ė`, DCAL's `−K_p e` and `−k_a‖e‖²s`.
+    pub pd: f64,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -63,6 +63,18 @@ impl GaussianNoise {
     }
 }
 
+/// The noise of measurement channel `channel` of a sensor seeded with `seed`:
+/// its own ChaCha8 stream, seeded with `seed · 0x9E3779B97F4A7C15 + channel`
+/// (the golden-ratio multiplier spreads consecutive seeds), so that channels
+/// are independent and a repetition's `seed + s` moves every channel.
+pub fn channel_noise(std: f64, seed: u64, channel: u64) -> GaussianNoise {
+    GaussianNoise::new(
+        std,
+        seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(channel),
+    )
+}
+
 /// Rounds `value` to the nearest multiple of `quantum`:
 /// `q · round(value / q)` (halves away from zero). `quantum = 0` means no
 /// quantisation; the sign of `quantum` is ignored.

@@ -17,8 +17,8 @@
 //! dropped from defaults; and the Rust-specific `format`s (`double`,
 //! `uint64`, …) are dropped, their ranges being kept as `minimum`.
 
+use crate::siso::Scenario;
 use crate::study::StudySpec;
-use crate::Scenario;
 use schemars::generate::SchemaSettings;
 use schemars::JsonSchema;
 use serde_json::{Map, Value};

@@ -3,7 +3,7 @@
 //! covered by their theorem and the envelope held; the sampled linear motor
 //! tracks to micrometres; the payload example picks up its load.
 
-use dcarc_sim::arm::observe::ArmRecording;
+use dcarc_sim::arm::ArmRecording;
 use dcarc_sim::arm::{resolve, simulate_arm, ArmSetup};
 use std::path::{Path, PathBuf};
 
@@ -45,7 +45,7 @@ fn every_example_runs_and_continuous_ones_are_covered() {
     for name in names {
         let setup = short(&name, 0.5);
         let mut rec = ArmRecording::default();
-        let f = simulate_arm(&setup, &mut rec).unwrap();
+        let f = simulate_arm(&setup, &mut rec, None).unwrap();
         assert!(f.stopped.is_none(), "{name}: {:?}", f.stopped);
         let s = &f.summary;
         assert!(rec.len() > 10, "{name}");
@@ -72,7 +72,7 @@ fn every_example_runs_and_continuous_ones_are_covered() {
 #[test]
 fn the_linear_motor_tracks_to_micrometres() {
     let setup = short("linear_motor_dcarc.toml", 1.0);
-    let f = simulate_arm(&setup, &mut ArmRecording::default()).unwrap();
+    let f = simulate_arm(&setup, &mut ArmRecording::default(), None).unwrap();
     let j = &f.summary.joints[0];
     // 20 mm amplitude at 1 Hz, 1 um encoder, 2 kHz: the error stays within tens of um.
     assert!(j.max_e_final < 5e-5, "{}", j.max_e_final);
@@ -90,7 +90,7 @@ fn the_linear_motor_tracks_to_micrometres() {
 fn the_payload_is_picked_up() {
     let setup = short("planar2_dcarc_sampled.toml", 6.0);
     let mut rec = ArmRecording::default();
-    let f = simulate_arm(&setup, &mut rec).unwrap();
+    let f = simulate_arm(&setup, &mut rec, None).unwrap();
     let pl = &setup.plan.plant;
     let ch = pl.payload_change.as_ref().unwrap();
     let j = pl
@@ -158,8 +158,8 @@ fn a_payload_change_acts_from_its_time_on_not_at_the_last_stage_before_it() {
         let k = 300.0;
         let tc = k * dt; // the loop's own t_k = k·T_s (or j·Δt_out)
         let (mut a, mut b) = (ArmRecording::default(), ArmRecording::default());
-        simulate_arm(&payload_variant(Some(tc), continuous), &mut a).unwrap();
-        simulate_arm(&payload_variant(None, continuous), &mut b).unwrap();
+        simulate_arm(&payload_variant(Some(tc), continuous), &mut a, None).unwrap();
+        simulate_arm(&payload_variant(None, continuous), &mut b, None).unwrap();
         let i = a
             .t()
             .iter()

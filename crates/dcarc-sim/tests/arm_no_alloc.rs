@@ -8,9 +8,9 @@
 //! filtered velocity) and continuous (DCARC, ARC). A counting
 //! `#[global_allocator]` (this test binary only) counts, per thread.
 
-use dcarc_sim::arm::observe::NullArmObserver;
 use dcarc_sim::arm::resolve::plan_from_str;
 use dcarc_sim::arm::{simulate_arm, ArmSetup};
+use dcarc_sim::sim::NullObserver;
 use std::path::{Path, PathBuf};
 
 #[path = "../../dcarc/tests/support/count_alloc.rs"]
@@ -38,8 +38,8 @@ fn setup(example: &str, edit: impl Fn(&mut toml::Table)) -> ArmSetup {
 
 /// Allocations of one run (after a warm-up run), with its evaluations.
 fn allocations(s: &ArmSetup) -> (u64, u64) {
-    simulate_arm(s, &mut NullArmObserver).unwrap();
-    let (f, n) = count(|| simulate_arm(s, &mut NullArmObserver).unwrap());
+    simulate_arm(s, &mut NullObserver, None).unwrap();
+    let (f, n) = count(|| simulate_arm(s, &mut NullObserver, None).unwrap());
     assert!(f.stopped.is_none());
     (n, f.summary.controller_evaluations)
 }

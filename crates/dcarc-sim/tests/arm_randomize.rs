@@ -363,7 +363,7 @@ fn one_encoder_count_for_every_joint_is_the_per_joint_array() {
     assert_eq!(scalar.timing, array.timing);
     assert_eq!(scalar.plant, array.plant);
     match &scalar.timing {
-        dcarc_sim::arm::plan::ArmTiming::Sampled(s) => {
+        dcarc_sim::plan::Timing::Sampled(s) => {
             // 2π / 4096 per count on both revolute joints.
             for q in &s.sensor.quantum {
                 assert!((q - std::f64::consts::TAU / 4096.0).abs() < 1e-15, "{q}");

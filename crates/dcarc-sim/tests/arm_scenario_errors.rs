@@ -254,8 +254,11 @@ fn a_rule_error_shows_the_line_of_its_key() {
 #[test]
 fn a_single_input_loader_refuses_a_manipulator_file_by_name() {
     let text = std::fs::read_to_string(dir().join(PLANAR)).unwrap();
-    assert!(dcarc_sim::arm::resolve::is_manipulator(&text));
-    let e = dcarc_sim::Plan::from_toml_str(&text)
+    let kind = dcarc_sim::Document::from_text(text.as_str(), &dir())
+        .unwrap()
+        .kind;
+    assert_eq!(kind, dcarc_sim::PlantKind::Manipulator);
+    let e = dcarc_sim::siso::Plan::from_toml_str(&text)
         .unwrap_err()
         .to_string();
     assert!(e.contains("manipulator"), "{e}");
@@ -345,7 +348,7 @@ mod no_panic {
             let text = toml::to_string(&doc).unwrap();
             if let Ok(plan) = plan_from_str(&text, &dir(), load) {
                 if let Ok(setup) = dcarc_sim::arm::ArmSetup::from_plan(plan) {
-                    let _ = dcarc_sim::arm::simulate_arm(&setup, &mut dcarc_sim::arm::observe::NullArmObserver);
+                    let _ = dcarc_sim::arm::simulate_arm(&setup, &mut dcarc_sim::sim::NullObserver, None);
                 }
             }
         }

@@ -11,15 +11,15 @@
 //! Runs are short (`simulation.t_end` ≤ 1 s with the payload change moved
 //! inside, except the one run that must be long enough to be thinned).
 
-use dcarc_sim::arm::plan::{ArmPlan, ArmTiming};
+use dcarc_sim::arm::plan::ArmPlan;
 use dcarc_sim::arm::scenario::ArmLawKind;
 use dcarc_sim::arm::{simulate_arm, ArmQuantity, ArmRecording, ArmRunSummary, ArmSetup};
+use dcarc_sim::plan::Timing;
 use dcarc_sim::scenario::ScenarioError;
 use dcarc_sim::sim::RunStatus;
 use dcarc_sim::study::{
     evaluate_claim, run_job, run_jobs, time_study_controller, tolerated, tolerated_run,
-    zoom_window, ClaimSpec, JobResult, Metric, Outcome, Study, StudyPlan, StudyRecording,
-    StudySpec,
+    zoom_window, ClaimSpec, JobResult, Metric, Outcome, Study, StudyRecording, StudySpec,
 };
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -50,10 +50,10 @@ fn study(spec: &str, base: Table) -> Study {
     try_study(spec, base).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn arm(p: StudyPlan) -> ArmPlan {
+fn arm(p: dcarc_sim::Plan) -> ArmPlan {
     match p {
-        StudyPlan::Arm(p) => *p,
-        StudyPlan::Siso(_) => panic!("an arm base resolved to a single-input plan"),
+        dcarc_sim::Plan::Arm(p) => *p,
+        dcarc_sim::Plan::Siso(_) => panic!("an arm base resolved to a single-input plan"),
     }
 }
 
@@ -66,9 +66,9 @@ fn plan(s: &Study, ci: usize, cond: &str, seed: u32) -> ArmPlan {
     arm(s.plan(ci, &cond, seed).unwrap_or_else(|e| panic!("{e}")))
 }
 
-fn sampling(p: &ArmPlan) -> &dcarc_sim::arm::plan::ArmSampling {
+fn sampling(p: &ArmPlan) -> &dcarc_sim::plan::Sampling<dcarc_sim::arm::sensor::ArmSensor> {
     match &p.timing {
-        ArmTiming::Sampled(s) => s,
+        Timing::Sampled(s) => s,
         other => panic!("not sampled: {other:?}"),
     }
 }
@@ -171,8 +171,15 @@ fn gamma_scale_multiplies_every_gamma_of_a_scalar_gamma_base() {
     for (file, g) in [(PLANAR, 2.0), (PUMA, 1.0)] {
         assert_eq!(base(file)["controller"]["gamma"].as_float(), Some(g));
         let s = study(&one_controller(file, "{}"), base(file));
-        let g0 = plan(&s, 0, "{}", 0).controller.gamma;
-        let g10 = plan(&s, 0, "{ gamma_scale = 10.0 }", 0).controller.gamma;
+        let gamma = |set: &str| {
+            let c = plan(&s, 0, set, 0).controller;
+            c.law
+                .adaptation()
+                .map(|a| a.gamma.clone())
+                .unwrap_or_default()
+        };
+        let g0 = gamma("{}");
+        let g10 = gamma("{ gamma_scale = 10.0 }");
         assert_eq!(g0.len(), g10.len());
         let free = g0.iter().filter(|&&x| x > 0.0).count();
         assert!(free > 0, "{file}: no adapted parameter");
@@ -183,7 +190,7 @@ fn gamma_scale_multiplies_every_gamma_of_a_scalar_gamma_base() {
             assert_rel(&format!("{file}: Γ_{j} x 10"), *b, 10.0 * a, 1e-15);
         }
         // Γ x 0 is allowed (the separation study's Γ = 0).
-        let z = plan(&s, 0, "{ gamma_scale = 0.0 }", 0).controller.gamma;
+        let z = gamma("{ gamma_scale = 0.0 }");
         assert!(z.iter().all(|&x| x == 0.0), "{file}: {z:?}");
     }
 }
@@ -269,17 +276,22 @@ fn a_pd_controller_drops_the_dcarc_keys_of_the_base_but_not_its_own() {
     let s = study(&spec, base(PLANAR));
     let d = plan(&s, 0, "{}", 0).controller;
     let p = plan(&s, 1, "{}", 0).controller;
-    assert_eq!(d.law, ArmLawKind::Dcarc);
-    assert!(d.gamma.contains(&2.0) && d.epsilon == [1.0, 0.5]);
-    assert_eq!(p.law, ArmLawKind::Pd);
+    assert_eq!(d.kind(), ArmLawKind::Dcarc);
+    let (Some(a), Some(r)) = (d.law.adaptation(), d.law.robust()) else {
+        panic!("DCARC adapts and has a robust term: {:?}", d.law)
+    };
+    assert!(a.gamma.contains(&2.0) && r.epsilon == [1.0, 0.5]);
+    assert_eq!(p.kind(), ArmLawKind::Pd);
     // The base's Γ, ε, ζ, λ, K_s, e_max are gone; its torque limits (read by PD) stay.
-    assert!(p.gamma.iter().all(|&g| g == 0.0), "{:?}", p.gamma);
-    assert!(p.epsilon.is_empty() && p.lambda.is_empty() && p.k_s.is_empty());
-    assert_eq!(p.e_max, None);
+    assert!(p.law.adaptation().is_none() && p.law.robust().is_none());
+    assert!(p.law.sliding().is_none() && p.law.zeta().is_none());
     assert_eq!(p.tau_max, Some(vec![120.0, 30.0]));
     // K_p, K_d as given, n × n column-major: diag(300, 100), diag(60, 20).
-    assert_eq!(p.k_p, [300.0, 0.0, 0.0, 100.0]);
-    assert_eq!(p.k_d, [60.0, 0.0, 0.0, 20.0]);
+    let dcarc_sim::arm::plan::ArmLawPlan::Pd { feedback, .. } = &p.law else {
+        panic!("a PD plan: {:?}", p.law)
+    };
+    assert_eq!(feedback.k_p, [300.0, 0.0, 0.0, 100.0]);
+    assert_eq!(feedback.k_d, [60.0, 0.0, 0.0, 20.0]);
     // A PD controller that sets Γ itself is refused by the resolver.
     let spec = format!(
         "name = \"t\"\nbase = \"{PLANAR}\"\n\
@@ -391,7 +403,7 @@ fn logged(file: &str, set: &str) -> Logged {
     );
     let setup = ArmSetup::from_plan(p).unwrap_or_else(|e| panic!("{e}"));
     let mut rec = ArmRecording::default();
-    let f = simulate_arm(&setup, &mut rec).unwrap();
+    let f = simulate_arm(&setup, &mut rec, None).unwrap();
     assert!(f.stopped.is_none(), "{:?}", f.stopped);
     assert_eq!(
         rec.len() as u64,
@@ -642,7 +654,7 @@ fn claim_study(controllers: &[&str], conditions: &[&str], seeds: u32, claim: &st
         spec: toml::from_str(&text).unwrap_or_else(|e| panic!("{e}")),
         base: Table::new(),
         path: arm_dir().join("claim_test.toml"),
-        manipulator: true,
+        kind: dcarc_sim::PlantKind::Manipulator,
     }
 }
 
@@ -869,7 +881,7 @@ fn a_run_is_tolerated_by_the_error_torque_and_edge_rules_at_their_bounds() {
 fn study_step_timing_gives_ordered_quartiles_for_every_controller() {
     let s = Study::from_file(&arm_dir().join("planar2_claim1_computation.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
-    assert!(s.manipulator);
+    assert!(s.manipulator());
     assert_eq!(s.spec.controllers.len(), 3);
     for ci in 0..3 {
         let t = time_study_controller(&s, ci, 200, 9).unwrap_or_else(|e| panic!("{e}"));
@@ -938,7 +950,7 @@ fn a_short_arm_study_end_to_end_keeps_every_row_of_the_zoom_window() {
     // row, and every row of the zoom window.
     let setup = ArmSetup::from_plan(p).unwrap();
     let mut full = ArmRecording::default();
-    simulate_arm(&setup, &mut full).unwrap();
+    simulate_arm(&setup, &mut full, None).unwrap();
     let Some(StudyRecording::Arm(thin)) = &out[0].1 else {
         unreachable!()
     };

@@ -8,9 +8,10 @@
 //! - every hypothesis that breaks shows as a "not covered" reason, and a ζ
 //!   that is too small shows as a worst (R8) ratio above 1.
 
-use dcarc_sim::arm::observe::{ArmQuantity, ArmRecording, NullArmObserver};
 use dcarc_sim::arm::resolve::plan_from_str;
-use dcarc_sim::arm::{simulate_arm, ArmFinished, ArmSetup};
+use dcarc_sim::arm::{simulate_arm, ArmRunSummary, ArmSetup};
+use dcarc_sim::arm::{ArmQuantity, ArmRecording};
+use dcarc_sim::sim::{Finished, NullObserver};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
@@ -25,8 +26,8 @@ fn setup_in(text: &str, dir: &Path) -> ArmSetup {
     ArmSetup::from_plan(plan).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn run(setup: &ArmSetup) -> ArmFinished {
-    let f = simulate_arm(setup, &mut NullArmObserver).unwrap();
+fn run(setup: &ArmSetup) -> Finished<ArmRunSummary> {
+    let f = simulate_arm(setup, &mut NullObserver, None).unwrap();
     assert!(f.stopped.is_none(), "{:?}", f.stopped);
     f
 }
@@ -221,7 +222,7 @@ fn sampled_converges_to_continuous_as_ts_goes_to_zero() {
     let q1_at = |text: &str| -> Vec<f64> {
         let setup = setup_in(text, &examples());
         let mut rec = ArmRecording::default();
-        let f = simulate_arm(&setup, &mut rec).unwrap();
+        let f = simulate_arm(&setup, &mut rec, None).unwrap();
         assert!(f.stopped.is_none());
         let t = rec.t().to_vec();
         let q = rec.column(ArmQuantity::Q(0)).to_vec();
@@ -384,7 +385,7 @@ fn the_encoder_quantises_what_the_law_sees() {
         .replace("encoder_counts = [1e6]", "encoder_counts = [1e4]");
     let setup = setup_in(&text, &examples());
     let mut rec = ArmRecording::default();
-    simulate_arm(&setup, &mut rec).unwrap();
+    simulate_arm(&setup, &mut rec, None).unwrap();
     let qm = rec.column(ArmQuantity::QMeas(0));
     let q = rec.column(ArmQuantity::Q(0));
     // 1e4 counts per metre: multiples of 0.1 mm, within half a count of the truth.

@@ -3,8 +3,9 @@
 //! (Δ = Δ_u = 0); sampled mode converging to continuous as T_s → 0;
 //! invalid backstepping scenarios refused with the field named.
 
-use dcarc_sim::sim::{simulate, Recording, Setup};
-use dcarc_sim::{Scenario, ScenarioError};
+use dcarc_sim::siso::Scenario;
+use dcarc_sim::siso::{simulate, Recording, Setup};
+use dcarc_sim::ScenarioError;
 use std::path::PathBuf;
 use toml::Value;
 use toml_edit::Edit;
@@ -26,7 +27,7 @@ fn edited(edits: &[Edit<'_>]) -> Result<Scenario, ScenarioError> {
     Ok(s)
 }
 
-fn run(s: &Scenario) -> (Setup, Recording, dcarc_sim::RunSummary) {
+fn run(s: &Scenario) -> (Setup, Recording, dcarc_sim::siso::RunSummary) {
     let setup = Setup::new(s).unwrap();
     let mut rec = Recording::default();
     let sum = simulate(&setup, &mut rec).unwrap();

@@ -7,8 +7,9 @@
 #[path = "support/toml_edit.rs"]
 mod toml_edit;
 
-use dcarc_sim::sim::{simulate, Recording, Setup, SimError};
-use dcarc_sim::Scenario;
+use dcarc_sim::siso::Scenario;
+use dcarc_sim::siso::{simulate, Recording, Setup};
+use dcarc_sim::SimError;
 use toml_edit::{edited, f, i, s, set, tbl, Edit};
 
 const BASE: &str = include_str!("fixtures/first_order.toml");

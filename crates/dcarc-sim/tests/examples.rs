@@ -1,8 +1,8 @@
 //! The shipped example scenarios load, design and run, and their numbers
 //! agree with the theory (Theorems 1/2).
 
-use dcarc_sim::sim::{simulate, Recording, Setup};
-use dcarc_sim::Scenario;
+use dcarc_sim::siso::Scenario;
+use dcarc_sim::siso::{simulate, Recording, Setup};
 use std::path::PathBuf;
 
 fn example(name: &str) -> Scenario {

@@ -4,8 +4,9 @@
 //! for a tiny `divergence_bound` and for a plant that really runs away
 //! (an unstable plant behind an actuator too weak for it).
 
-use dcarc_sim::sim::{simulate, Recording, Setup, SimError};
-use dcarc_sim::Scenario;
+use dcarc_sim::siso::Scenario;
+use dcarc_sim::siso::{simulate, Recording, Setup};
+use dcarc_sim::SimError;
 use std::path::PathBuf;
 
 fn example_text(name: &str) -> String {
@@ -67,7 +68,13 @@ fn assert_rows_complete_and_finite(rec: &Recording) -> usize {
     n
 }
 
-fn run(text: &str) -> (Result<dcarc_sim::RunSummary, SimError>, Recording, Setup) {
+fn run(
+    text: &str,
+) -> (
+    Result<dcarc_sim::siso::RunSummary, SimError>,
+    Recording,
+    Setup,
+) {
     let scn = Scenario::from_toml_str(text).unwrap_or_else(|e| panic!("{e}"));
     let setup = Setup::new(&scn).unwrap_or_else(|e| panic!("{e}"));
     let mut rec = Recording::default();

@@ -7,8 +7,9 @@
 #[path = "support/toml_edit.rs"]
 mod toml_edit;
 
-use dcarc_sim::sim::{simulate, Decimated, NullObserver, RunSummary, Setup, Theorem};
-use dcarc_sim::Plan;
+use dcarc_sim::sim::{NullObserver, Theorem};
+use dcarc_sim::siso::Plan;
+use dcarc_sim::siso::{simulate, Decimated, RunSummary, Setup};
 use std::f64::consts::PI;
 use toml_edit::{del, edited, f, s, set, Edit};
 
@@ -151,7 +152,7 @@ fn a_given_h_is_checked_before_and_along_the_run() {
         set("simulation.output_interval", f(1e-4)),
     ];
     let st = setup(BASE, &edits);
-    let before = dcarc_sim::sim::vouched_before_run(&st);
+    let before = dcarc_sim::siso::vouched_before_run(&st);
     assert_eq!(before.len(), 1);
     let b = before[0]
         .before_run
@@ -282,14 +283,14 @@ fn doubtful_settings_are_warned_about() {
             set("simulation.output_interval", f(0.01)),
         ],
     );
-    let w = dcarc_sim::sim::warnings(&st);
+    let w = dcarc_sim::siso::warnings(&st);
     let fields: Vec<&str> = w.iter().map(|w| w.field.as_str()).collect();
     assert!(fields.contains(&"simulation.sample_period"), "{w:?}");
     assert!(fields.contains(&"simulation.output_interval"), "{w:?}");
     assert!(w.iter().any(|w| w.message.contains("k_s1 * T_s")));
     // The fixture as shipped draws no warning about sampling.
     let st = setup(SAMPLED, &[]);
-    assert!(dcarc_sim::sim::warnings(&st)
+    assert!(dcarc_sim::siso::warnings(&st)
         .iter()
         .all(|w| w.field != "simulation.sample_period"));
 }

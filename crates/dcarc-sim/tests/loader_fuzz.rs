@@ -8,8 +8,9 @@
 //! (docs/RELIABILITY.md). Input classes that once hung or panicked have
 //! regression tests below.
 
-use dcarc_sim::sim::{simulate, Recording, Setup};
-use dcarc_sim::{Scenario, ScenarioError};
+use dcarc_sim::siso::Scenario;
+use dcarc_sim::siso::{simulate, Recording, Setup};
+use dcarc_sim::ScenarioError;
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use std::path::PathBuf;

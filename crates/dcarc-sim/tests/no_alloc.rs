@@ -29,7 +29,7 @@ use dcarc::{
     Real, RegressorSource, Status, StepInput,
 };
 use dcarc_sim::sim::NullObserver;
-use dcarc_sim::{simulate, Scenario, Setup};
+use dcarc_sim::siso::{simulate, Scenario, Setup};
 
 #[path = "support/toml_edit.rs"]
 mod toml_edit;

@@ -23,8 +23,10 @@ mod toml_edit;
 use dcarc_sim::error::FieldError;
 use dcarc_sim::integrate::DpOptions;
 use dcarc_sim::noise::GaussianNoise;
-use dcarc_sim::sim::{simulate, Observer, Row, Setup};
-use dcarc_sim::{Scenario, ScenarioError};
+use dcarc_sim::sim::{Observer, Row};
+use dcarc_sim::siso::Scenario;
+use dcarc_sim::siso::{simulate, Quantity, Setup};
+use dcarc_sim::ScenarioError;
 use proptest::prelude::*;
 use std::collections::HashSet;
 use std::time::{Duration, Instant};
@@ -858,9 +860,9 @@ fn controller_rules() {
         // Keys only some laws read (one table in scenario/controller.rs).
         refused("pid given k", BASE, &[set("controller.law", s("pid")), set("controller.pid", tbl(&[("omega", f(5.0))]))], "controller.k", "(given)", "not used by law = \"pid\": remove it"),
         refused("pid given gamma", BASE, &[set("controller.law", s("pid")), set("controller.pid", tbl(&[("omega", f(5.0))])), del("controller.k"), del("controller.epsilon")], "controller.gamma", "(given)", "not used by law = \"pid\": remove it"),
-        refused("dcarc given a pid table", BASE, &[set("controller.pid", tbl(&[("omega", f(5.0))]))], "controller.pid", "(given)", "only used by law = \"pid\": remove it"),
-        refused("dcarc given epsilon_u", BASE, &[set("controller.epsilon_u", f(0.1))], "controller.epsilon_u", "(given)", "only used by law = \"dcarc_backstepping\": remove it"),
-        refused("arc given partials", BASE, &[set("controller.law", s("arc")), set("controller.partials", s("autodiff"))], "controller.partials", "(given)", "only used by law = \"dcarc_backstepping\": remove it"),
+        refused("dcarc given a pid table", BASE, &[set("controller.pid", tbl(&[("omega", f(5.0))]))], "controller.pid", "(given)", "not used by law = \"dcarc\" (only by \"pid\"): remove it"),
+        refused("dcarc given epsilon_u", BASE, &[set("controller.epsilon_u", f(0.1))], "controller.epsilon_u", "(given)", "not used by law = \"dcarc\" (only by \"dcarc_backstepping\"): remove it"),
+        refused("arc given partials", BASE, &[set("controller.law", s("arc")), set("controller.partials", s("autodiff"))], "controller.partials", "(given)", "not used by law = \"arc\" (only by \"dcarc_backstepping\"): remove it"),
         refused("k 0", BASE, &[set("controller.k", f(0.0))], "controller.k", "0", "> 0"),
         refused("k negative", BASE, &[set("controller.k", f(-10.0))], "controller.k", "-10", "> 0"),
         refused("k NaN", BASE, &[set("controller.k", f(f64::NAN))], "controller.k", "NaN", "finite"),
@@ -1763,8 +1765,8 @@ struct Budget {
     limit: Duration,
 }
 
-impl Observer for Budget {
-    fn record(&mut self, _row: &Row<'_>) -> Result<(), String> {
+impl Observer<Quantity> for Budget {
+    fn record(&mut self, _row: &Row<'_, Quantity>) -> Result<(), String> {
         if self.start.elapsed() > self.limit {
             Err("time budget exhausted".into())
         } else {

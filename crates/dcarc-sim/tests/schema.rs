@@ -165,7 +165,7 @@ fn the_schema_rejects_what_the_parser_rejects() {
         let text = fixture_with(from, to);
         // dcarc refuses it (so the case is a real error) …
         assert!(
-            dcarc_sim::Scenario::from_toml_str(&text).is_err(),
+            dcarc_sim::siso::Scenario::from_toml_str(&text).is_err(),
             "dcarc accepts `{to}`"
         );
         // … and so does the schema, naming it.
@@ -285,7 +285,7 @@ fn the_reference_documents_every_key_and_only_keys_that_exist() {
         .and_then(|s| s.split("```").next())
         .unwrap();
     assert!(example.contains("name = \"minimal\""), "{example}");
-    let s = dcarc_sim::Scenario::from_toml_str(example).unwrap_or_else(|e| panic!("{e}"));
-    dcarc_sim::Setup::new(&s).unwrap_or_else(|e| panic!("{e}"));
+    let s = dcarc_sim::siso::Scenario::from_toml_str(example).unwrap_or_else(|e| panic!("{e}"));
+    dcarc_sim::siso::Setup::new(&s).unwrap_or_else(|e| panic!("{e}"));
     assert!(errors(&scenario_schema(), &toml_to_json(example)).is_empty());
 }

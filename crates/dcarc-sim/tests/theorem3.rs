@@ -7,8 +7,8 @@
 //! so the constant δ_φ of (23) given to the design is an exact global bound:
 //! δ_φ,j = Σ_i θ̄_i sup|∂φ_i/∂x_j|.
 
-use dcarc_sim::sim::{simulate, Recording, Setup};
-use dcarc_sim::Scenario;
+use dcarc_sim::siso::Scenario;
+use dcarc_sim::siso::{simulate, Recording, Setup};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -187,7 +187,7 @@ output_interval = 0.002
     )
 }
 
-fn run(text: &str) -> (Setup, dcarc_sim::RunSummary, Recording) {
+fn run(text: &str) -> (Setup, dcarc_sim::siso::RunSummary, Recording) {
     let scn = Scenario::from_toml_str(text).unwrap_or_else(|e| panic!("{e}\n{text}"));
     let setup = Setup::new(&scn).unwrap_or_else(|e| panic!("{e}\n{text}"));
     let mut rec = Recording::default();

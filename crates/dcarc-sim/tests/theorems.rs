@@ -17,8 +17,8 @@
 //! Scenarios are written as TOML text (the public scenario format), so a
 //! failing case prints a document that can be re-run with the CLI.
 
-use dcarc_sim::sim::{simulate, Recording, RunSummary, Setup};
-use dcarc_sim::Scenario;
+use dcarc_sim::siso::Scenario;
+use dcarc_sim::siso::{simulate, Recording, RunSummary, Setup};
 use proptest::prelude::*;
 use proptest::test_runner::{Config as ProptestConfig, TestCaseError};
 use std::fmt::Write as _;

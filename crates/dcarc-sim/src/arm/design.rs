@@ -41,8 +41,9 @@
 //! trajectory with the true θ (`controller.zeta` in `vouched`).
 
 use super::model::{mul, ArmDynamics, Workspace};
-use super::plan::{ArmPlan, ZetaPlan};
+use super::plan::{ArmPlan, Mismatch, ZetaPlan};
 use super::reference::{ArmReference, JointTargets};
+use dcarc::arm::ZetaSource;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -120,6 +121,18 @@ pub struct SampledDesign {
     pub note: &'static str,
 }
 
+impl SampledDesign {
+    /// Where the ζ come from, as the core's design report states it.
+    pub fn zeta_source(&self) -> ZetaSource {
+        match self.zeta_safety {
+            Some(safety) => ZetaSource::Estimated {
+                safety_factor: safety,
+            },
+            None => ZetaSource::Given,
+        }
+    }
+}
+
 /// The columns whose mismatch can go to `b_i`: a state-independent bound
 /// `sup |Y_ij| = 1` (Coulomb `tanh`, cogging `sin`/`cos`), on joint `i`.
 pub fn bounded_joint(name: &str) -> Option<usize> {
@@ -141,7 +154,7 @@ pub fn sample(plan: &ArmPlan) -> SampledDesign {
     let c = &plan.controller;
     let (n, p) = (plan.joints(), plan.num_params());
     let mut ws = Workspace::new(n, p);
-    let mut rng = ChaCha8Rng::seed_from_u64(c.design_seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(c.design.seed);
     let theta_bar = pl.theta_bar();
 
     // θ pool: consistent vertices and interior points.
@@ -182,7 +195,7 @@ pub fn sample(plan: &ArmPlan) -> SampledDesign {
     let mut m = vec![0.0; n * n];
     let (mut k_m, mut k_big_m, mut k_big_m_true) = (f64::INFINITY, 0.0f64, 0.0f64);
     let mut q = vec![0.0; n];
-    let samples = c.design_samples;
+    let samples = c.design.samples;
     for k in 0..samples {
         for i in 0..n {
             let [lo, hi] = pl.joint_ranges[i];
@@ -205,7 +218,7 @@ pub fn sample(plan: &ArmPlan) -> SampledDesign {
     let mut b = vec![0.0; n];
     let split = (0..p)
         .map(|j| {
-            if c.bounded.contains(&j) {
+            if c.law.bounded().contains(&j) {
                 let i = bounded_joint(&names[j]).unwrap_or(0);
                 b[i] += 2.0 * theta_bar[j];
                 SplitTerm {
@@ -225,11 +238,20 @@ pub fn sample(plan: &ArmPlan) -> SampledDesign {
         })
         .collect();
 
-    let (zeta, zeta_fitted, zeta_safety, zeta_samples, zeta_source) = match c.zeta {
-        ZetaPlan::Given(z) => (z, None, None, None, "given"),
-        ZetaPlan::Unused => ([0.0; 4], None, None, None, "unused"),
-        ZetaPlan::Estimate { safety } => {
-            let (fit, counts) = fit_zeta(plan, &theta_bar, &mut rng, &mut ws);
+    let mismatch = c.law.mismatch();
+    let (zeta, zeta_fitted, zeta_safety, zeta_samples, zeta_source) = match mismatch {
+        Some(Mismatch {
+            zeta: ZetaPlan::Given { zeta, .. },
+            ..
+        }) => (*zeta, None, None, None, "given"),
+        None => ([0.0; 4], None, None, None, "unused"),
+        Some(
+            m @ Mismatch {
+                zeta: &ZetaPlan::Estimate { safety, e_max },
+                ..
+            },
+        ) => {
+            let (fit, counts) = fit_zeta(plan, &m, e_max, &theta_bar, &mut rng, &mut ws);
             let z = fit.map(|v| v * safety);
             (z, Some(fit), Some(safety), Some(counts), "estimate")
         }
@@ -344,18 +366,19 @@ pub fn fit_two(samples: &[(f64, f64, f64)], c: f64) -> (f64, f64) {
 /// Fits ζ on the samples (before the safety factor); returns them and (times, errors per time).
 fn fit_zeta(
     plan: &ArmPlan,
+    mismatch: &Mismatch<'_>,
+    e_max: f64,
     theta_bar: &[f64],
     rng: &mut ChaCha8Rng,
     ws: &mut Workspace,
 ) -> ([f64; 4], (usize, usize)) {
     let _ = ws;
     let model = plan.model.dynamics();
-    let c = &plan.controller;
+    let samples = plan.controller.design.samples;
     let (n, p) = (plan.joints(), plan.num_params());
-    let e_max = c.e_max.unwrap_or(0.1);
     let reference = ArmReference::build(&plan.reference, n);
-    let times = ((c.design_samples as f64).sqrt().ceil() as usize).max(2);
-    let per = (c.design_samples / times).max(2);
+    let times = ((samples as f64).sqrt().ceil() as usize).max(2);
+    let per = (samples / times).max(2);
     let mut at = JointTargets::new(n);
     let (mut y_d, mut y, mut y1) = (vec![0.0; n * p], vec![0.0; n * p], vec![0.0; n * p]);
     let mut scratch = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
@@ -391,8 +414,8 @@ fn fit_zeta(
             let r = super::model::norm(&e);
             mismatch_regressor(
                 model,
-                &c.lambda,
-                &c.bounded,
+                mismatch.lambda,
+                mismatch.bounded,
                 &at,
                 &e,
                 &zero,
@@ -409,8 +432,8 @@ fn fit_zeta(
                 s[j] = h;
                 mismatch_regressor(
                     model,
-                    &c.lambda,
-                    &c.bounded,
+                    mismatch.lambda,
+                    mismatch.bounded,
                     &at,
                     &e,
                     &s,

@@ -22,6 +22,11 @@ pub mod resolve;
 pub mod setup;
 pub mod urdf;
 
-pub use observe::{ArmObserver, ArmQuantity, ArmRecording, ArmRow};
-pub use run::{simulate_arm, ArmFinished, ArmRunSummary, JointMetrics, TermNoise};
+pub use observe::ArmQuantity;
+pub use run::{simulate_arm, ArmRunSummary, JointMetrics};
 pub use setup::ArmSetup;
+
+/// A manipulator run's recording.
+pub type ArmRecording = crate::sim::Recording<ArmQuantity>;
+/// A manipulator run's thinned recording.
+pub type ArmDecimated = crate::sim::Decimated<ArmQuantity>;

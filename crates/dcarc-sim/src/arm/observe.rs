@@ -1,65 +1,46 @@
-//! What a manipulator run reports: logged rows, their columns, observers and
-//! an in-memory recording — the pattern of [`crate::sim::observe`] (the
-//! columns of a row are defined once, by [`ArmQuantity`]: name, order,
-//! value), with per-joint columns.
+//! What a manipulator run reports: the columns of its rows ([`ArmQuantity`]:
+//! name, order, value, defined once), per joint; the generic rows, observers
+//! and recordings of [`crate::sim::observe`] carry them.
 //!
 //! Column names count joints from 1 and name parameters as the model does:
 //! `q1`, `q_d1`, `e1`, `s1`, `tau1`, `tau_s2_3` (a term whose name ends in
 //! a digit gets `_` before the joint), `theta_hat[link2.m]`.
 
+use crate::sim::{status_code, Columns};
 use dcarc::arm::DArmOutput;
 
-/// One logged row of a manipulator run.
+/// The state of one logged point of a manipulator run, from which the run
+/// fills its row.
 #[derive(Debug)]
-pub struct ArmRow<'a> {
+pub(crate) struct ArmRowView<'a> {
     /// Time t, s.
-    pub t: f64,
+    pub(crate) t: f64,
     /// True joint positions q.
-    pub q: &'a [f64],
+    pub(crate) q: &'a [f64],
     /// True joint velocities q̇.
-    pub dq: &'a [f64],
+    pub(crate) dq: &'a [f64],
     /// Reference q_d.
-    pub q_d: &'a [f64],
+    pub(crate) q_d: &'a [f64],
     /// Reference velocity q̇_d.
-    pub dq_d: &'a [f64],
-    /// Reference acceleration q̈_d.
-    pub ddq_d: &'a [f64],
+    pub(crate) dq_d: &'a [f64],
     /// What the controller measured (q).
-    pub q_meas: &'a [f64],
+    pub(crate) q_meas: &'a [f64],
     /// What the controller measured (q̇).
-    pub dq_meas: &'a [f64],
+    pub(crate) dq_meas: &'a [f64],
     /// The true sliding variable `s = ė + Λe`.
-    pub s: &'a [f64],
+    pub(crate) s: &'a [f64],
     /// θ̂ the law used.
-    pub theta_hat: &'a [f64],
+    pub(crate) theta_hat: &'a [f64],
     /// The law's output (τ and every term).
-    pub out: &'a DArmOutput<f64>,
+    pub(crate) out: &'a DArmOutput<f64>,
     /// V_s (R-A) or W (R-C) from the true state; NaN without a theorem.
-    pub v: f64,
+    pub(crate) v: f64,
     /// Its envelope (at the running k̄_M).
-    pub v_envelope: f64,
+    pub(crate) v_envelope: f64,
     /// The running maximum `k̄_M(t) = max_{τ≤t} λ_max(M(q(τ)))`.
-    pub k_bar_m: f64,
+    pub(crate) k_bar_m: f64,
     /// `‖Ỹ_Lθ‖` over the right side of (R8) here (NaN where not checked).
-    pub zeta_ratio: f64,
-    /// Parameter names (for the θ̂ columns).
-    pub param_names: &'a [String],
-}
-
-/// Receives logged rows.
-pub trait ArmObserver {
-    /// Called once per logged row, in time order.
-    fn record(&mut self, row: &ArmRow<'_>) -> Result<(), String>;
-}
-
-/// Discards everything.
-#[derive(Debug, Default)]
-pub struct NullArmObserver;
-
-impl ArmObserver for NullArmObserver {
-    fn record(&mut self, _row: &ArmRow<'_>) -> Result<(), String> {
-        Ok(())
-    }
+    pub(crate) zeta_ratio: f64,
 }
 
 /// One quantity of a logged row (a column of trajectory.csv).
@@ -175,14 +156,29 @@ impl ArmQuantity {
     }
 }
 
-impl ArmRow<'_> {
-    /// The columns this row has.
-    pub fn columns(&self) -> Vec<ArmQuantity> {
-        ArmQuantity::columns(self.q.len(), self.theta_hat.len())
+impl crate::sim::Quantity for ArmQuantity {
+    fn is_status(self) -> bool {
+        self == ArmQuantity::Status
+    }
+}
+
+/// The columns of a manipulator run with `n` joints and the parameters
+/// `param_names`, named.
+pub fn columns(n: usize, param_names: &[String]) -> Columns<ArmQuantity> {
+    let q = ArmQuantity::columns(n, param_names.len());
+    let names = q.iter().map(|c| c.name(param_names)).collect();
+    Columns::new(q, names)
+}
+
+impl ArmRowView<'_> {
+    /// Writes the value of every column into `values`.
+    pub(crate) fn fill(&self, columns: &Columns<ArmQuantity>, values: &mut Vec<f64>) {
+        values.clear();
+        values.extend(columns.quantities().iter().map(|&q| self.value(q)));
     }
 
     /// The value of `q` in this row (NaN for an index out of range).
-    pub fn value(&self, q: ArmQuantity) -> f64 {
+    pub(crate) fn value(&self, q: ArmQuantity) -> f64 {
         use ArmQuantity::*;
         let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(f64::NAN);
         let o = self.out;
@@ -210,117 +206,8 @@ impl ArmRow<'_> {
             VEnvelope => self.v_envelope,
             KBarM => self.k_bar_m,
             ZetaRatio => self.zeta_ratio,
-            Status => match o.status {
-                dcarc::Status::Ok => 0.0,
-                dcarc::Status::Saturated => 1.0,
-                _ => 2.0,
-            },
+            Status => status_code(o.status),
         }
-    }
-}
-
-/// An in-memory recording of a manipulator run: one column per quantity.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct ArmRecording {
-    columns: Vec<ArmQuantity>,
-    names: Vec<String>,
-    data: Vec<Vec<f64>>,
-}
-
-impl ArmRecording {
-    /// The quantities recorded, in column order.
-    pub fn columns(&self) -> &[ArmQuantity] {
-        &self.columns
-    }
-
-    /// The column names, in order.
-    pub fn names(&self) -> &[String] {
-        &self.names
-    }
-
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.data.first().map_or(0, Vec::len)
-    }
-
-    /// `true` before the first row.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The column of `q` (empty if not recorded).
-    pub fn column(&self, q: ArmQuantity) -> &[f64] {
-        self.columns
-            .iter()
-            .position(|&c| c == q)
-            .map_or(&[], |i| &self.data[i])
-    }
-
-    /// The column called `name`, if recorded.
-    pub fn by_name(&self, name: &str) -> Option<&[f64]> {
-        let i = self.names.iter().position(|n| n == name)?;
-        Some(&self.data[i])
-    }
-
-    /// Time.
-    pub fn t(&self) -> &[f64] {
-        self.column(ArmQuantity::T)
-    }
-}
-
-impl ArmObserver for ArmRecording {
-    fn record(&mut self, r: &ArmRow<'_>) -> Result<(), String> {
-        if self.columns.is_empty() {
-            self.columns = r.columns();
-            self.names = self.columns.iter().map(|q| q.name(r.param_names)).collect();
-            self.data = vec![Vec::new(); self.columns.len()];
-        }
-        for (q, col) in self.columns.iter().zip(&mut self.data) {
-            col.push(r.value(*q));
-        }
-        Ok(())
-    }
-}
-
-/// Keeps every `stride`-th row in an [`ArmRecording`] (plots of long runs).
-#[derive(Debug, Clone, Default)]
-pub struct ArmDecimated {
-    /// The rows kept.
-    pub rec: ArmRecording,
-    stride: u64,
-    seen: u64,
-    /// Rows with `t` in this window are all kept.
-    window: Option<(f64, f64)>,
-}
-
-impl ArmDecimated {
-    /// Keeps about `max_rows` of the `rows` a run will log.
-    pub fn new(rows: u64, max_rows: u64) -> Self {
-        Self {
-            rec: ArmRecording::default(),
-            stride: (rows / max_rows.max(1)).max(1),
-            seen: 0,
-            window: None,
-        }
-    }
-
-    /// Also keeps every row with `window.0 <= t <= window.1` (a zoom on the
-    /// steady state, where thinning would hide the per-sample torque noise).
-    pub fn keep_window(mut self, window: (f64, f64)) -> Self {
-        self.window = Some(window);
-        self
-    }
-}
-
-impl ArmObserver for ArmDecimated {
-    fn record(&mut self, r: &ArmRow<'_>) -> Result<(), String> {
-        let keep = self.seen.is_multiple_of(self.stride)
-            || self.window.is_some_and(|(a, b)| r.t >= a && r.t <= b);
-        self.seen += 1;
-        if keep {
-            self.rec.record(r)?;
-        }
-        Ok(())
     }
 }
 

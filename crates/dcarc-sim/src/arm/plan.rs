@@ -7,13 +7,13 @@
 //! | `[plant]` (+ the URDF) | [`ArmPlantPlan`] and the model [`ArmModelKind`] |
 //! | `[reference]` | [`ArmReferenceSpec`] (validated as it is) |
 //! | `[controller]` | [`ArmControllerPlan`] |
-//! | `[simulation]`, `[sensor]` | [`ArmTiming`] and [`Horizon`] |
+//! | `[simulation]`, `[sensor]` | [`Timing`] (with [`ArmSensor`]) and [`Horizon`] |
 
 use super::model::{ArmDynamics, JointType, LinearAxis, Workspace};
 use super::scenario::{ArmLawKind, ArmReferenceSpec};
 use super::sensor::ArmSensor;
 use crate::noise::DisturbanceSpec;
-use crate::plan::{Horizon, Integrator, Mode, PhiDSource};
+use crate::plan::{Horizon, Mode, PhiDSource, Timing};
 use dcarc::arm::ArmModel;
 use dcarc::RobustForm;
 use std::sync::Arc;
@@ -87,8 +87,8 @@ pub struct ArmPlan {
     pub reference: ArmReferenceSpec,
     /// The controller.
     pub controller: ArmControllerPlan,
-    /// Continuous or sampled.
-    pub timing: ArmTiming,
+    /// Continuous or sampled, with the joint sensors.
+    pub timing: Timing<ArmSensor>,
     /// Length of the run, logging and the metrics' windows.
     pub horizon: Horizon,
     /// The settling band per joint (default 2 % of max |q_d,i|, at least 1e-9).
@@ -108,10 +108,7 @@ impl ArmPlan {
 
     /// Continuous or sampled.
     pub fn mode(&self) -> Mode {
-        match self.timing {
-            ArmTiming::Continuous(_) => Mode::Continuous,
-            ArmTiming::Sampled(_) => Mode::Sampled,
-        }
+        self.timing.mode()
     }
 }
 
@@ -223,85 +220,285 @@ pub struct PayloadChange {
     pub outside_box: Vec<String>,
 }
 
-/// Where the ζ of (R8) come from.
+/// The ζ of (R8), and the operating region `‖e‖ ≤ e_max` they hold on
+/// (DCAL, DRC, DCARC: the laws whose proofs use (R8)).
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum ZetaPlan {
-    /// Given by the user.
-    Given([f64; 4]),
-    /// Estimated at design time by sampling, times `safety`.
-    Estimate {
-        /// The safety factor (default 2).
-        safety: f64,
+    /// Given by the user, on the region `e_max` if one is stated (`controller.e_max`).
+    Given {
+        /// `[ζ_1, ζ_2, ζ_3, ζ_4]`.
+        zeta: [f64; 4],
+        /// The region's radius (`None`: the user states none; the design then
+        /// checks no region condition).
+        e_max: Option<f64>,
     },
-    /// The law does not use ζ.
-    Unused,
+    /// Estimated at design time by sampling the region `‖e‖ ≤ e_max`, times `safety`.
+    Estimate {
+        /// The safety factor (`controller.zeta_safety`, default
+        /// [`defaults::ZETA_SAFETY`]).
+        safety: f64,
+        /// The region's radius (`controller.e_max`, required).
+        e_max: f64,
+    },
 }
 
-/// The resolved `[controller]`.
+impl ZetaPlan {
+    /// The radius of the operating region, if there is one.
+    pub fn e_max(&self) -> Option<f64> {
+        match self {
+            ZetaPlan::Given { e_max, .. } => *e_max,
+            ZetaPlan::Estimate { e_max, .. } => Some(*e_max),
+        }
+    }
+}
+
+/// The sliding variable `s = ė + Λe` and its feedback `−K_s s` (R3): every law
+/// but PD and computed torque.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sliding {
+    /// Λ diagonal, n (`controller.lambda`, required).
+    pub lambda: Vec<f64>,
+    /// K_s, n × n column-major, symmetric positive definite (`controller.k_s`, required).
+    pub k_s: Vec<f64>,
+}
+
+/// The linear feedback `−K_p e − K_d ė` of PD and computed torque.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feedback {
+    /// K_p, n × n (`controller.k_p`, required).
+    pub k_p: Vec<f64>,
+    /// K_d, n × n (`controller.k_d`, required).
+    pub k_d: Vec<f64>,
+}
+
+/// The adaptation law of the adaptive laws (Slotine–Li, DCAL, ARC, DCARC).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Adaptation {
+    /// Γ diagonal, p (`controller.gamma`, required; a known parameter's entry is
+    /// 0 in the core, whatever is given).
+    pub gamma: Vec<f64>,
+    /// θ̂(0), p (default: the nominal θ_0 clamped into the box).
+    pub theta_hat0: Vec<f64>,
+}
+
+/// The robust term τ_s2 of (R6) (DRC, ARC, DCARC).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robust {
+    /// ε_i, n (`controller.epsilon`, required).
+    pub epsilon: Vec<f64>,
+    /// Its form (`controller.robust`, default tanh).
+    pub form: RobustForm,
+    /// The parameters whose mismatch goes to `b_i` instead of (R8), indices
+    /// (`controller.bounded`, DRC and DCARC; default: the Coulomb ones; ARC
+    /// has none: its `h_i` bounds the whole mismatch).
+    pub bounded: Vec<usize>,
+}
+
+/// A law with exactly the gains it reads (`[controller] law = …` and its keys).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum ArmLawPlan {
+    /// PD (+ gravity): `τ = −K_p e − K_d ė [+ G(q; θ_0)]`.
+    Pd {
+        /// K_p, K_d.
+        feedback: Feedback,
+        /// Add `G(q; θ_0)` (`controller.gravity_compensation`, default true).
+        gravity_compensation: bool,
+    },
+    /// Computed torque with the nominal θ_0.
+    Ct {
+        /// K_p, K_d.
+        feedback: Feedback,
+    },
+    /// Passivity-based (non-adaptive Slotine–Li) with θ_0.
+    Passivity {
+        /// Λ, K_s.
+        sliding: Sliding,
+    },
+    /// Slotine–Li adaptive control (no projection).
+    SlotineLi {
+        /// Λ, K_s.
+        sliding: Sliding,
+        /// Γ, θ̂(0).
+        adaptation: Adaptation,
+    },
+    /// Sadegh–Horowitz desired compensation adaptive law (no projection).
+    Dcal {
+        /// Λ, K_s.
+        sliding: Sliding,
+        /// K_p of `−K_p e`, n × n (`controller.k_p`, required).
+        k_p: Vec<f64>,
+        /// k_a > 0 of `−k_a ‖e‖² s` (`controller.k_a`, required).
+        k_a: f64,
+        /// Γ, θ̂(0).
+        adaptation: Adaptation,
+        /// ζ of (R8) and its region.
+        zeta: ZetaPlan,
+    },
+    /// Deterministic robust control: DCARC with Γ = 0, θ̂ = θ_0.
+    Drc {
+        /// Λ, K_s.
+        sliding: Sliding,
+        /// τ_s2.
+        robust: Robust,
+        /// ζ of (R8) and its region.
+        zeta: ZetaPlan,
+        /// μ of (R9) (`None`: `λ_min(K_s) λ_Λ²/4`, the core's default).
+        mu: Option<f64>,
+    },
+    /// Adaptive robust control (R5).
+    Arc {
+        /// Λ, K_s.
+        sliding: Sliding,
+        /// Γ, θ̂(0).
+        adaptation: Adaptation,
+        /// τ_s2.
+        robust: Robust,
+    },
+    /// Desired compensation ARC (R7).
+    Dcarc {
+        /// Λ, K_s.
+        sliding: Sliding,
+        /// Γ, θ̂(0).
+        adaptation: Adaptation,
+        /// τ_s2.
+        robust: Robust,
+        /// ζ of (R8) and its region.
+        zeta: ZetaPlan,
+        /// μ of (R9) (`None`: `λ_min(K_s) λ_Λ²/4`, the core's default).
+        mu: Option<f64>,
+    },
+}
+
+impl ArmLawPlan {
+    /// The law as the scenario names it.
+    pub fn kind(&self) -> ArmLawKind {
+        match self {
+            ArmLawPlan::Pd { .. } => ArmLawKind::Pd,
+            ArmLawPlan::Ct { .. } => ArmLawKind::Ct,
+            ArmLawPlan::Passivity { .. } => ArmLawKind::Passivity,
+            ArmLawPlan::SlotineLi { .. } => ArmLawKind::Ac,
+            ArmLawPlan::Dcal { .. } => ArmLawKind::Dcal,
+            ArmLawPlan::Drc { .. } => ArmLawKind::Drc,
+            ArmLawPlan::Arc { .. } => ArmLawKind::Arc,
+            ArmLawPlan::Dcarc { .. } => ArmLawKind::Dcarc,
+        }
+    }
+
+    /// Λ and K_s (every law but PD and computed torque).
+    pub fn sliding(&self) -> Option<&Sliding> {
+        match self {
+            ArmLawPlan::Pd { .. } | ArmLawPlan::Ct { .. } => None,
+            ArmLawPlan::Passivity { sliding }
+            | ArmLawPlan::SlotineLi { sliding, .. }
+            | ArmLawPlan::Dcal { sliding, .. }
+            | ArmLawPlan::Drc { sliding, .. }
+            | ArmLawPlan::Arc { sliding, .. }
+            | ArmLawPlan::Dcarc { sliding, .. } => Some(sliding),
+        }
+    }
+
+    /// Γ and θ̂(0) (the adaptive laws).
+    pub fn adaptation(&self) -> Option<&Adaptation> {
+        match self {
+            ArmLawPlan::SlotineLi { adaptation, .. }
+            | ArmLawPlan::Dcal { adaptation, .. }
+            | ArmLawPlan::Arc { adaptation, .. }
+            | ArmLawPlan::Dcarc { adaptation, .. } => Some(adaptation),
+            _ => None,
+        }
+    }
+
+    /// τ_s2 of (R6) (DRC, ARC, DCARC).
+    pub fn robust(&self) -> Option<&Robust> {
+        match self {
+            ArmLawPlan::Drc { robust, .. }
+            | ArmLawPlan::Arc { robust, .. }
+            | ArmLawPlan::Dcarc { robust, .. } => Some(robust),
+            _ => None,
+        }
+    }
+
+    /// The ζ of (R8) and their region (DCAL, DRC, DCARC).
+    pub fn zeta(&self) -> Option<&ZetaPlan> {
+        match self {
+            ArmLawPlan::Dcal { zeta, .. }
+            | ArmLawPlan::Drc { zeta, .. }
+            | ArmLawPlan::Dcarc { zeta, .. } => Some(zeta),
+            _ => None,
+        }
+    }
+
+    /// μ of (R9) where the law has the nonlinear gain (DRC, DCARC; `None`: the
+    /// core's default).
+    pub fn mu(&self) -> Option<f64> {
+        match self {
+            ArmLawPlan::Drc { mu, .. } | ArmLawPlan::Dcarc { mu, .. } => *mu,
+            _ => None,
+        }
+    }
+
+    /// The parameters whose mismatch goes to `b_i` (empty without a robust term).
+    pub fn bounded(&self) -> &[usize] {
+        self.robust().map_or(&[], |r| r.bounded.as_slice())
+    }
+
+    /// What the mismatch bound (R8) of the law is about (DCAL, DRC, DCARC).
+    pub fn mismatch(&self) -> Option<Mismatch<'_>> {
+        Some(Mismatch {
+            lambda: &self.sliding()?.lambda,
+            zeta: self.zeta()?,
+            bounded: self.bounded(),
+        })
+    }
+
+    /// `true` for the laws that adapt θ̂.
+    pub fn adapts(&self) -> bool {
+        self.adaptation().is_some()
+    }
+}
+
+/// The mismatch `Ỹ_Lθ` of (R8) as a law sees it: its Λ (in `q̇_r = q̇_d − Λe`),
+/// the ζ that bound it and the parameters whose columns go to `b_i` instead.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mismatch<'a> {
+    /// Λ diagonal, n.
+    pub lambda: &'a [f64],
+    /// The ζ of (R8) and their region.
+    pub zeta: &'a ZetaPlan,
+    /// The bounded columns.
+    pub bounded: &'a [usize],
+}
+
+/// How the design samples the arm (`controller.design_samples`, `design_seed`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DesignSampling {
+    /// Random configurations (default [`defaults::DESIGN_SAMPLES`]).
+    pub samples: usize,
+    /// The seed (default 0).
+    pub seed: u64,
+}
+
+/// The resolved `[controller]`: the law with exactly its gains, and what every
+/// law has.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmControllerPlan {
-    /// Which law.
-    pub law: ArmLawKind,
-    /// Λ diagonal, n (empty for PD and CT).
-    pub lambda: Vec<f64>,
-    /// K_s, n × n column-major, symmetric (empty for PD and CT).
-    pub k_s: Vec<f64>,
-    /// K_p, n × n (PD, CT, DCAL; else empty).
-    pub k_p: Vec<f64>,
-    /// K_d, n × n (PD, CT; else empty).
-    pub k_d: Vec<f64>,
-    /// k_a (DCAL; else 0).
-    pub k_a: f64,
-    /// PD: add G(q; θ_0) (default true).
-    pub gravity_compensation: bool,
-    /// Γ diagonal, p (zeros for the laws that do not adapt).
-    pub gamma: Vec<f64>,
-    /// θ̂(0), p (default θ_0 clamped into the box).
-    pub theta_hat0: Vec<f64>,
-    /// ε_i, n (ARC, DCARC, DRC; else empty).
-    pub epsilon: Vec<f64>,
-    /// The form of τ_s2 (R6) (default tanh).
-    pub robust: RobustForm,
-    /// ζ of (R8).
-    pub zeta: ZetaPlan,
-    /// μ of (R9) (`None`: `λ_min(K_s) λ_Λ²/4`).
-    pub mu: Option<f64>,
-    /// e_max of (R8), if given.
-    pub e_max: Option<f64>,
-    /// Parameters whose mismatch goes to `b_i` (default: the Coulomb ones), indices.
-    pub bounded: Vec<usize>,
-    /// Y_d on-line or tabulated (sampled mode only).
+    /// The law and its gains.
+    pub law: ArmLawPlan,
+    /// Y_d on-line or tabulated (DCAL, DRC, DCARC in sampled mode; default on-line).
     pub y_d: PhiDSource,
     /// Torque limits per joint (default none).
     pub tau_max: Option<Vec<f64>>,
     /// Torque on a fault (default: hold the last valid one).
     pub fault_tau: Option<Vec<f64>>,
-    /// Design sampling: random configurations (default 2000).
-    pub design_samples: usize,
-    /// Design sampling: seed (default 0).
-    pub design_seed: u64,
+    /// The design's sampling.
+    pub design: DesignSampling,
 }
 
-/// Continuous time (the theorems' setting) or sampled data.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub enum ArmTiming {
-    /// The law inside the ODE right-hand side (exact sensing).
-    Continuous(Integrator),
-    /// Period T_s, zero-order hold, the law's step.
-    Sampled(ArmSampling),
-}
-
-/// The sampled-data loop of an arm.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ArmSampling {
-    /// T_s, s.
-    pub ts: f64,
-    /// RK4 sub-steps of the plant per sample (default 10).
-    pub substeps: usize,
-    /// Y_d on-line or from a table filled ahead (default on-line).
-    pub y_d: PhiDSource,
-    /// The joint sensors.
-    pub sensor: ArmSensor,
+impl ArmControllerPlan {
+    /// The law as the scenario names it.
+    pub fn kind(&self) -> ArmLawKind {
+        self.law.kind()
+    }
 }

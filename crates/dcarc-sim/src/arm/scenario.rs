@@ -383,12 +383,23 @@ impl ArmLawKind {
         matches!(self, ArmLawKind::Dcal | ArmLawKind::Drc | ArmLawKind::Dcarc)
     }
 
+    /// `true` for the laws that project θ̂ onto its box: ARC, DCARC.
+    pub fn projects(self) -> bool {
+        matches!(self, ArmLawKind::Arc | ArmLawKind::Dcarc)
+    }
+
     /// `true` for the laws that adapt θ̂.
     pub fn adapts(self) -> bool {
         matches!(
             self,
             ArmLawKind::Ac | ArmLawKind::Dcal | ArmLawKind::Arc | ArmLawKind::Dcarc
         )
+    }
+}
+
+impl crate::rules::NamedLaw for ArmLawKind {
+    fn name(self) -> &'static str {
+        ArmLawKind::name(self)
     }
 }
 
@@ -619,6 +630,39 @@ pub struct ArmControllerSpec {
     /// Design sampling: seed (default 0).
     #[serde(default)]
     pub design_seed: Option<u64>,
+}
+
+impl ArmControllerSpec {
+    /// `true` if the key `key` of `[controller]` is given: an optional key
+    /// present, a key with a default set to another value (what the law-keys
+    /// rules check, [`crate::rules::LawKeys`]); `false` for a key this table
+    /// does not have.
+    pub fn given(&self, key: &str) -> bool {
+        match key {
+            "law" => true,
+            "lambda" => self.lambda.is_some(),
+            "k_s" => self.k_s.is_some(),
+            "k_p" => self.k_p.is_some(),
+            "k_d" => self.k_d.is_some(),
+            "k_a" => self.k_a.is_some(),
+            "gravity_compensation" => self.gravity_compensation.is_some(),
+            "gamma" => self.gamma.is_some(),
+            "theta_hat0" => self.theta_hat0.is_some(),
+            "epsilon" => self.epsilon.is_some(),
+            "robust" => self.robust != RobustFormSpec::default(),
+            "zeta" => self.zeta.is_some(),
+            "zeta_safety" => self.zeta_safety.is_some(),
+            "mu" => self.mu.is_some(),
+            "e_max" => self.e_max.is_some(),
+            "bounded" => self.bounded.is_some(),
+            "y_d" => self.y_d != PhiDSource::default(),
+            "tau_max" => self.tau_max.is_some(),
+            "fault_tau" => self.fault_tau.is_some(),
+            "design_samples" => self.design_samples.is_some(),
+            "design_seed" => self.design_seed.is_some(),
+            _ => false,
+        }
+    }
 }
 
 /// How the controller gets joint velocities in sampled mode.

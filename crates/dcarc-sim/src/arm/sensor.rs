@@ -20,7 +20,7 @@
 //! (the axis starts from a known state, as the single-input differencing
 //! does).
 
-use crate::noise::{quantize, GaussianNoise};
+use crate::noise::{channel_noise, quantize, GaussianNoise};
 
 /// How the controller gets joint velocities (resolved `sensor.velocity`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,14 +101,8 @@ impl JointSensors {
     /// Sensors sampled every `ts` seconds.
     pub fn new(spec: &ArmSensor, ts: f64) -> Self {
         let n = spec.quantum.len();
-        let stream = |base: u64, i: usize, std: f64| {
-            GaussianNoise::new(
-                std,
-                spec.seed
-                    .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                    .wrapping_add(base + i as u64),
-            )
-        };
+        // Channels: q_i is i, q̇_i is 2^32 + i.
+        let stream = |base: u64, i: usize, std: f64| channel_noise(std, spec.seed, base + i as u64);
         let alpha = match spec.velocity {
             Velocity::Filter { cutoff_hz } => (-2.0 * std::f64::consts::PI * cutoff_hz * ts).exp(),
             _ => 0.0,
@@ -128,7 +122,7 @@ impl JointSensors {
     }
 
     /// Measures the true `(q, dq)` into `(q_m, dq_m)`; allocation-free.
-    pub fn measure(&mut self, q: &[f64], dq: &[f64], q_m: &mut [f64], dq_m: &mut [f64]) {
+    pub fn measure_joints(&mut self, q: &[f64], dq: &[f64], q_m: &mut [f64], dq_m: &mut [f64]) {
         let s = &self.spec;
         for i in 0..q.len() {
             let noisy = if s.noise_q[i] > 0.0 {
@@ -162,6 +156,15 @@ impl JointSensors {
     }
 }
 
+impl crate::sim::Sensor for JointSensors {
+    /// `x = [q | q̇]` in, `y = [q_m | q̇_m]` out.
+    fn measure(&mut self, x: &[f64], y: &mut [f64]) {
+        let n = x.len() / 2;
+        let (q_m, dq_m) = y.split_at_mut(n);
+        self.measure_joints(&x[..n], &x[n..], q_m, dq_m);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -186,10 +189,10 @@ mod tests {
         let mut s = JointSensors::new(&spec, 0.1);
         let (mut q, mut dq) = ([0.0; 2], [0.0; 2]);
         // k = 0: q = (0.37, 1.0) -> (0.25, 1.0); the true q̇ is used.
-        s.measure(&[0.37, 1.0], &[3.0, 4.0], &mut q, &mut dq);
+        s.measure_joints(&[0.37, 1.0], &[3.0, 4.0], &mut q, &mut dq);
         assert_eq!((q, dq), ([0.25, 1.0], [3.0, 4.0]));
         // k = 1: q = (0.63, 1.5) -> (0.75, 1.5); differences (0.75-0.25)/0.1, (1.5-1)/0.1.
-        s.measure(&[0.63, 1.5], &[0.0, 0.0], &mut q, &mut dq);
+        s.measure_joints(&[0.63, 1.5], &[0.0, 0.0], &mut q, &mut dq);
         assert_eq!(q, [0.75, 1.5]);
         assert!((dq[0] - 5.0).abs() < 1e-12 && (dq[1] - 5.0).abs() < 1e-12);
     }
@@ -204,10 +207,10 @@ mod tests {
         let a = (-2.0 * std::f64::consts::PI * 10.0 * ts).exp();
         let mut s = JointSensors::new(&spec, ts);
         let (mut q, mut dq) = ([0.0], [0.0]);
-        s.measure(&[0.0], &[0.0], &mut q, &mut dq);
+        s.measure_joints(&[0.0], &[0.0], &mut q, &mut dq);
         // A ramp of slope 2 from k = 1 on: v_k = 2 (1 − a^k).
         for k in 1..=50 {
-            s.measure(&[2.0 * ts * k as f64], &[2.0], &mut q, &mut dq);
+            s.measure_joints(&[2.0 * ts * k as f64], &[2.0], &mut q, &mut dq);
             let expect = 2.0 * (1.0 - a.powi(k));
             assert!((dq[0] - expect).abs() < 1e-9, "{k}: {} vs {expect}", dq[0]);
         }

@@ -8,17 +8,17 @@
 //! the parameter adds nothing to `h_i` in (R6).
 
 use super::design::{self, SampledDesign};
-use super::plan::{ArmModelKind, ArmPlan, ZetaPlan};
+use super::plan::{ArmLawPlan, ArmModelKind, ArmPlan};
 use super::reference::{ArmReference, JointTargets};
 use super::scenario::ArmLawKind;
 use crate::error::FieldError;
-use crate::scenario::ScenarioError;
+use crate::scenario::{param_key, ScenarioError};
 use dcarc::arm::{
     arm_design, ArmController, ArmDesignInputs, ArmDesignReport, ArmGains, ArmLaw, ArmSpec,
-    DArmController, InitialErrors, Provenance, ZetaSource,
+    DArmController, InitialErrors, Provenance,
 };
-use dcarc::nalgebra::{DMatrix, DVector};
-use dcarc::{AdaptationRate, DesignError, FaultInput, Param, ParamBox};
+use dcarc::nalgebra::{DMatrix, DVector, Dyn};
+use dcarc::{AdaptationRate, DesignError, FaultInput, ParamBox, RobustForm};
 
 /// A designed manipulator scenario: the plan, the core controller, the
 /// sampled estimates and the core's design report.
@@ -39,47 +39,67 @@ pub struct ArmSetup {
 }
 
 /// The core law of a scenario's law.
-pub fn core_law(law: ArmLawKind, gravity: bool) -> ArmLaw {
+pub fn core_law(law: &ArmLawPlan) -> ArmLaw {
     match law {
-        ArmLawKind::Pd if gravity => ArmLaw::PdGravity,
-        ArmLawKind::Pd => ArmLaw::Pd,
-        ArmLawKind::Ct => ArmLaw::ComputedTorque,
-        ArmLawKind::Passivity => ArmLaw::Passivity,
-        ArmLawKind::Ac => ArmLaw::SlotineLi,
-        ArmLawKind::Dcal => ArmLaw::Dcal,
-        ArmLawKind::Drc => ArmLaw::Drc,
-        ArmLawKind::Arc => ArmLaw::Arc,
-        ArmLawKind::Dcarc => ArmLaw::Dcarc,
+        ArmLawPlan::Pd {
+            gravity_compensation: true,
+            ..
+        } => ArmLaw::PdGravity,
+        ArmLawPlan::Pd { .. } => ArmLaw::Pd,
+        ArmLawPlan::Ct { .. } => ArmLaw::ComputedTorque,
+        ArmLawPlan::Passivity { .. } => ArmLaw::Passivity,
+        ArmLawPlan::SlotineLi { .. } => ArmLaw::SlotineLi,
+        ArmLawPlan::Dcal { .. } => ArmLaw::Dcal,
+        ArmLawPlan::Drc { .. } => ArmLaw::Drc,
+        ArmLawPlan::Arc { .. } => ArmLaw::Arc,
+        ArmLawPlan::Dcarc { .. } => ArmLaw::Dcarc,
     }
 }
 
-/// The scenario key of a core design parameter of the arm laws.
-pub fn param_key(p: Param) -> &'static str {
-    match p {
-        Param::ArmLambda => "controller.lambda",
-        Param::ArmKs => "controller.k_s",
-        Param::ArmKp => "controller.k_p",
-        Param::ArmKd => "controller.k_d",
-        Param::ArmKa => "controller.k_a",
-        Param::ArmEpsilon => "controller.epsilon",
-        Param::ArmDelta => "plant.delta",
-        Param::ArmB => "controller.bounded",
-        Param::ArmZeta => "controller.zeta",
-        Param::ArmMu => "controller.mu",
-        Param::ArmTheta0 => "plant.nominal",
-        Param::ArmTauLimits => "controller.tau_max",
-        Param::ArmInertiaBounds => "plant",
-        Param::ArmRegion => "controller.e_max",
-        Param::Gamma => "controller.gamma",
-        Param::ThetaHat0 => "controller.theta_hat0",
-        Param::ThetaMin => "plant.theta_min",
-        Param::ThetaMax => "plant.theta_max",
-        _ => "controller",
-    }
+/// The core's gains from the law's plan and the sampled design (`b_i`, ζ).
+/// The core's `ArmGains` holds every law's gains and validates them all; a
+/// law ignores those it does not read, which are set here to neutral values:
+/// Λ = 1, K_s = K_p = K_d = I, ε = 1, k_a = 0, μ = the core's default, and no
+/// robust term (`RobustForm::Off`) for the laws without one.
+fn gains(plan: &ArmPlan, sampled: &SampledDesign) -> ArmGains<f64, Dyn> {
+    let n = plan.joints();
+    let law = &plan.controller.law;
+    let vector = |v: Option<&[f64]>| {
+        v.map_or_else(|| DVector::from_element(n, 1.0), DVector::from_column_slice)
+    };
+    let matrix = |m: Option<&[f64]>| {
+        m.map_or_else(
+            || DMatrix::identity(n, n),
+            |m| DMatrix::from_column_slice(n, n, m),
+        )
+    };
+    let sliding = law.sliding();
+    let robust = law.robust();
+    let (k_p, k_d, k_a) = match law {
+        ArmLawPlan::Pd { feedback, .. } | ArmLawPlan::Ct { feedback } => {
+            (Some(&feedback.k_p[..]), Some(&feedback.k_d[..]), 0.0)
+        }
+        ArmLawPlan::Dcal { k_p, k_a, .. } => (Some(&k_p[..]), None, *k_a),
+        _ => (None, None, 0.0),
+    };
+    let mut gains = ArmGains::new(
+        vector(sliding.map(|s| &s.lambda[..])),
+        matrix(sliding.map(|s| &s.k_s[..])),
+        vector(robust.map(|r| &r.epsilon[..])),
+    );
+    gains.k_p = matrix(k_p);
+    gains.k_d = matrix(k_d);
+    gains.k_a = k_a;
+    gains.delta = DVector::from_column_slice(&plan.plant.delta);
+    gains.b = DVector::from_column_slice(&sampled.b);
+    gains.robust = robust.map_or(RobustForm::Off, |r| r.form);
+    gains.zeta = sampled.zeta;
+    gains.mu = law.mu();
+    gains
 }
 
 fn refused(e: DesignError) -> ScenarioError {
-    let key = e.param().map_or("controller", param_key);
+    let key = e.param().and_then(param_key).unwrap_or("controller");
     let value = match &e {
         DesignError::InvalidValue { value, .. } => value.to_string(),
         DesignError::Condition { lhs, .. } => lhs.to_string(),
@@ -119,44 +139,22 @@ impl ArmSetup {
         let pl = &plan.plant;
         let c = &plan.controller;
         let (n, p) = (plan.joints(), plan.num_params());
-        let law = core_law(c.law, c.gravity_compensation);
+        let law = core_law(&c.law);
         let theta_box = ParamBox::with_known(
             DVector::from_column_slice(&pl.theta_min),
             DVector::from_column_slice(&pl.theta_max),
         )
         .map_err(refused)?;
+        let gamma = c.law.adaptation().map(|a| a.gamma.as_slice());
         let gamma = AdaptationRate::new(DVector::from_iterator(
             p,
-            (0..p).map(|j| if pl.is_known(j) { 0.0 } else { c.gamma[j] }),
+            (0..p).map(|j| match gamma {
+                Some(g) if !pl.is_known(j) => g[j],
+                _ => 0.0,
+            }),
         ))
         .map_err(refused)?;
-        let ones = DVector::from_element(n, 1.0);
-        let lambda = if c.lambda.is_empty() {
-            ones.clone()
-        } else {
-            DVector::from_column_slice(&c.lambda)
-        };
-        let mat = |m: &[f64]| {
-            if m.is_empty() {
-                DMatrix::identity(n, n)
-            } else {
-                DMatrix::from_column_slice(n, n, m)
-            }
-        };
-        let epsilon = if c.epsilon.is_empty() {
-            ones.clone()
-        } else {
-            DVector::from_column_slice(&c.epsilon)
-        };
-        let mut gains = ArmGains::new(lambda, mat(&c.k_s), epsilon);
-        gains.k_p = mat(&c.k_p);
-        gains.k_d = mat(&c.k_d);
-        gains.k_a = c.k_a;
-        gains.delta = DVector::from_column_slice(&pl.delta);
-        gains.b = DVector::from_column_slice(&sampled.b);
-        gains.robust = c.robust;
-        gains.zeta = sampled.zeta;
-        gains.mu = c.mu;
+        let gains = gains(&plan, &sampled);
         // θ_0: the nominal values, with the known ones exact.
         let theta_0 = DVector::from_column_slice(&pl.nominal);
         let mut spec = ArmSpec::new(law, theta_box, theta_0, gamma, gains);
@@ -182,24 +180,19 @@ impl ArmSetup {
         let mut m = vec![0.0; n * n];
         let (vs0, _) = kinetic_s(&plan.model, &pl.theta, &pl.q0, &s0, &mut m, &mut ws);
         let e0_sq: f64 = e0.iter().map(|v| v * v).sum();
-        let zeta_source = match c.zeta {
-            ZetaPlan::Estimate { safety } => ZetaSource::Estimated {
-                safety_factor: safety,
-            },
-            _ => ZetaSource::Given,
-        };
+        let zeta_source = sampled.zeta_source();
         let inputs = ArmDesignInputs {
             k_m: sampled.k_m,
             k_big_m: sampled.k_big_m,
             inertia: Provenance::Estimated,
             zeta_source,
             initial: Some(InitialErrors { vs0, e0_sq }),
-            e_max: c.e_max,
+            e_max: c.law.zeta().and_then(|z| z.e_max()),
             s_max: None,
             revolute_only: sampled.revolute_only,
         };
         let report = arm_design(&controller, &inputs).map_err(refused)?;
-        let v0 = match c.law {
+        let v0 = match c.kind() {
             ArmLawKind::Arc => vs0,
             ArmLawKind::Dcarc | ArmLawKind::Drc => report.w_value(vs0, e0_sq),
             _ => f64::NAN,
@@ -216,12 +209,22 @@ impl ArmSetup {
 
     /// Plans and designs a manipulator scenario file (URDFs by [`super::urdf::load`]).
     pub fn from_file(path: &std::path::Path) -> Result<Self, ScenarioError> {
-        Self::from_plan(super::resolve::plan_from_file(path, super::urdf::load)?)
+        Self::from_plan(ArmPlan::from_file(path)?)
+    }
+
+    /// The ζ of (R8) the law uses (given or estimated at design time; `None`
+    /// for a law without them): the one place the run reads them.
+    pub fn zeta(&self) -> Option<&[f64; 4]> {
+        self.plan
+            .controller
+            .law
+            .zeta()
+            .map(|_| &self.controller.gains().zeta)
     }
 
     /// The theorem whose envelope the run checks: R-A (ARC) or R-C (DCARC, DRC).
     pub fn theorem(&self) -> Option<crate::sim::Theorem> {
-        match self.plan.controller.law {
+        match self.plan.controller.kind() {
             ArmLawKind::Arc => Some(crate::sim::Theorem::RA),
             ArmLawKind::Dcarc | ArmLawKind::Drc => Some(crate::sim::Theorem::RC),
             _ => None,
@@ -232,7 +235,7 @@ impl ArmSetup {
     /// `k_big_m` (the running maximum of `λ_max(M(q(τ)))` along the run).
     pub fn envelope(&self, v0: f64, t: f64, k_big_m: f64) -> f64 {
         let r = &self.report;
-        match self.plan.controller.law {
+        match self.plan.controller.kind() {
             ArmLawKind::Arc => {
                 dcarc::arm::design::envelope(r.lambda_a_for(k_big_m), r.epsilon, v0, t)
             }
@@ -245,7 +248,7 @@ impl ArmSetup {
 
     /// The predicted final bound on `‖e‖` (R-A or R-C; NaN for the other laws).
     pub fn predicted_final_e(&self) -> f64 {
-        match self.plan.controller.law {
+        match self.plan.controller.kind() {
             ArmLawKind::Arc => self.report.final_e_a,
             ArmLawKind::Dcarc | ArmLawKind::Drc => self.report.final_e_c,
             _ => f64::NAN,
@@ -256,7 +259,7 @@ impl ArmSetup {
     /// of V: `1e-6 (1 + ε/λ)`, as for single-input runs.
     pub fn envelope_tolerance(&self) -> f64 {
         let r = &self.report;
-        let v_final = match self.plan.controller.law {
+        let v_final = match self.plan.controller.kind() {
             ArmLawKind::Arc => r.epsilon / r.lambda_a,
             _ => r.final_w,
         };

@@ -8,9 +8,11 @@
 //! joint (the loader takes one scale for every joint).
 
 use super::chain::ChainArm;
-use super::plan::ArmModelKind;
+use super::plan::{ArmModelKind, ArmPlan};
 use super::resolve::{LoadedModel, UrdfRequest};
+use crate::scenario::{Document, ScenarioError};
 use dcarc_rbd::urdf::{Robot, UrdfErrorKind, UrdfOptions};
+use std::path::Path;
 use std::sync::Arc;
 
 /// Loads the URDF of `req`. `Err` is the rule broken; it starts with
@@ -57,4 +59,16 @@ pub fn load(req: &UrdfRequest<'_>) -> Result<LoadedModel, String> {
         limits,
         frames: robot.frames.into_iter().map(|f| f.name).collect(),
     })
+}
+
+impl ArmPlan {
+    /// Parses and resolves a manipulator document, its URDF read by [`load`].
+    pub fn from_document(doc: &Document) -> Result<Self, ScenarioError> {
+        Self::from_document_with(doc, load)
+    }
+
+    /// Reads, parses and resolves a manipulator scenario file.
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        Self::from_document(&Document::from_file(path)?)
+    }
 }

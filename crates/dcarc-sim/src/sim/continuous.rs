@@ -1,116 +1,30 @@
-//! The continuous-time loop: the law inside the ODE right-hand side.
+//! The continuous-time loop: the law inside the ODE right-hand side (the
+//! order of events is documented in the parent module).
 
-use super::{check_divergence, Observer, Run, SimError};
-use crate::integrate::{DormandPrince54, IntegrationError, OdeSystem, Rk4};
-use crate::plan::Integrator;
+use super::{check_divergence, Loop, Observer, SimError};
+use crate::integrate::{DormandPrince54, OdeSystem, Rk4};
+use crate::plan::{Horizon, Integrator};
 
-/// Integrates `[x | controller states]` from 0 to `t_end`, landing on every
-/// logging instant `t_j = j·output_interval`; returns the number of
-/// right-hand-side evaluations (with the error if the run stopped early).
-pub(super) fn run(
-    run: &mut Run<'_>,
-    integrator: &Integrator,
-    x: Vec<f64>,
-    obs: &mut dyn Observer,
-) -> Result<u64, (SimError, u64)> {
-    let h = &run.setup.plan.horizon;
-    let (t_end, out_dt, bound) = (h.t_end, h.log_interval(), h.divergence_bound);
-    let nz = run.nz;
-    let mut z = vec![0.0; nz + run.ctrl.cstate_len()];
-    z[..nz].copy_from_slice(&x);
-    run.ctrl.store(&mut z[nz..]);
-    let steps = ((t_end / out_dt).round() as u64).max(1);
-    // One integrator, chosen once (one per run: the size difference is irrelevant).
-    #[allow(clippy::large_enum_variant)]
-    enum Stepper {
-        Rk4(Rk4, f64),
-        DormandPrince(DormandPrince54),
-    }
-    let mut stepper = match integrator {
-        Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(z.len()), *step),
-        Integrator::DormandPrince(opts) => Stepper::DormandPrince(
-            DormandPrince54::new(z.len(), *opts)
-                .map_err(|e| (SimError::Integration(e.to_string()), 0))?,
-        ),
-    };
-    let mut t = 0.0;
-    let mut xs = vec![0.0; nz];
-    let mut drive = || -> Result<(), SimError> {
-        for j in 0..=steps {
-            let tj = if j == steps { t_end } else { j as f64 * out_dt };
-            if j > 0 {
-                match &mut stepper {
-                    Stepper::DormandPrince(dp) => {
-                        if let Err(e) = dp.integrate_to(run, &mut t, &mut z, tj) {
-                            return Err(integration_failed(run, dp, e, t, &z));
-                        }
-                    }
-                    Stepper::Rk4(rk4, step) => rk4.integrate_to(run, &mut t, &mut z, tj, *step),
-                }
-                t = tj;
-            }
-            check_divergence(t, &z[..nz], bound)?;
-            run.ctrl.load(&z[nz..]);
-            xs.copy_from_slice(&z[..nz]);
-            // The metrics saw t_j at the step that landed there (t = 0: here).
-            run.evaluate_and_record(t, &xs, j == 0, obs)?;
-        }
-        Ok(())
-    };
-    let result = drive();
-    let rhs = match &stepper {
-        Stepper::Rk4(rk4, _) => rk4.rhs_evals(),
-        Stepper::DormandPrince(dp) => dp.rhs_evals(),
-    };
-    result.map(|()| rhs).map_err(|e| (e, rhs))
+/// The ODE of a continuous run: `z = [x (plant) | c (controller states)]`.
+struct Closed<'r, L> {
+    run: &'r mut L,
+    /// Length of the plant state.
+    np: usize,
+    /// The point of the last right-hand-side evaluation `(t, z)`: when an
+    /// accepted step ends there (Dormand–Prince's FSAL stage, no projection),
+    /// the law's output already is the law at that point.
+    last_rhs: (f64, Vec<f64>),
 }
 
-/// The run's error for a failed Dormand–Prince call, naming the fastest
-/// term at the state where the integrator stopped (docs/theory.md §6).
-fn integration_failed(
-    run: &mut Run<'_>,
-    dp: &DormandPrince54,
-    e: IntegrationError,
-    t: f64,
-    z: &[f64],
-) -> SimError {
-    let mut fastest = || {
-        let mut dz = vec![0.0; z.len()];
-        run.rhs(t, z, &mut dz);
-        let plan = &run.setup.plan;
-        let (pl, h) = (&plan.plant, &plan.horizon);
-        let terms = crate::budget::fast_terms(pl, &plan.reference, h.t_end, Some(&dz[..pl.order]));
-        crate::budget::suspicious_term(terms, h.log_interval()).map(Box::new)
-    };
-    let rhs_evals = dp.rhs_evals();
-    match e {
-        IntegrationError::StepTooSmall { t, h } => SimError::StepCollapsed {
-            t,
-            h,
-            h_min: dp.options().h_min,
-            rhs_evals,
-            fastest: fastest(),
-        },
-        IntegrationError::TooManySteps { t } => SimError::Budget {
-            t,
-            max_steps: dp.options().max_steps,
-            rhs_evals,
-            fastest: fastest(),
-        },
-        e => SimError::Integration(e.to_string()),
-    }
-}
-
-impl OdeSystem for Run<'_> {
+impl<L: Loop> OdeSystem for Closed<'_, L> {
     fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
-        let n = self.nz;
-        self.ctrl.load(&z[n..]);
-        self.reference(t);
-        self.ctrl.evaluate(t, &z[..n], &self.y_d, &mut self.terms);
-        self.evals += 1;
-        let w = self.drive();
-        self.plant.state_derivative(t, &z[..n], w, &mut dz[..n]);
-        self.ctrl.cstate_dot(&mut dz[n..]);
+        let np = self.np;
+        let run = &mut *self.run;
+        run.load(&z[np..]);
+        run.reference(t);
+        run.evaluate(t, &z[..np]);
+        run.plant(t, &z[..np], &mut dz[..np]);
+        run.rates(&mut dz[np..]);
         self.last_rhs.0 = t;
         self.last_rhs.1.clear();
         self.last_rhs.1.extend_from_slice(z);
@@ -118,32 +32,106 @@ impl OdeSystem for Run<'_> {
 
     /// Clamps θ̂ into its box after an accepted step (an RK stage can
     /// overshoot the discontinuous projection by O(h)), then evaluates the
-    /// law at the accepted state for the metrics, the envelope check and
-    /// the vouched constants.
+    /// law at the accepted state for the metrics, the envelope check and the
+    /// vouched constants.
     fn post_step(&mut self, t: f64, z: &mut [f64]) -> bool {
-        let n = self.nz;
-        let p = self.ctrl.theta_hat().len();
-        let clamped = match self.ctrl.projection_box().filter(|_| p > 0) {
-            Some(theta_box) if !theta_box.contains(&z[n..n + p]) => {
-                theta_box.clamp_in_place(&mut z[n..n + p]);
-                true
-            }
-            _ => false,
-        };
-        self.ctrl.load(&z[n..]);
-        let mut xs = std::mem::take(&mut self.xs_buf);
-        xs.clear();
-        xs.extend_from_slice(&z[..n]);
+        let np = self.np;
+        let run = &mut *self.run;
+        let clamped = run.clamp(&mut z[np..]);
+        run.load(&z[np..]);
         // Dormand–Prince's last stage is the law at the accepted point
-        // (unless the projection moved it): reuse its terms.
-        let v = if self.last_rhs.0 == t && self.last_rhs.1 == z {
-            self.observe_state(t, &xs)
-        } else {
-            self.evaluate_at(t, &xs)
-        };
-        let e1_dot = self.e1_dot(t, &xs);
-        self.measure(t, &xs, v, Some(e1_dot));
-        self.xs_buf = xs;
+        // (unless the projection moved it): reuse its output.
+        if !(self.last_rhs.0 == t && self.last_rhs.1 == z) {
+            run.reference(t);
+            run.evaluate(t, &z[..np]);
+        }
+        run.accepted(t, &z[..np]);
         clamped
     }
+}
+
+/// One integrator, chosen once (one per run: the size difference is irrelevant).
+#[allow(clippy::large_enum_variant)]
+enum Stepper {
+    Rk4(Rk4, f64),
+    DormandPrince(DormandPrince54),
+}
+
+impl Stepper {
+    fn rhs_evals(&self) -> u64 {
+        match self {
+            Stepper::Rk4(rk4, _) => rk4.rhs_evals(),
+            Stepper::DormandPrince(dp) => dp.rhs_evals(),
+        }
+    }
+}
+
+/// Integrates `[x | c]` from 0 to `t_end`, landing on every logging instant
+/// `t_j = j·output_interval` and on the kind's events between them; returns
+/// the number of right-hand-side evaluations (with the error if the run
+/// stopped early).
+pub(super) fn run<L: Loop>(
+    run: &mut L,
+    integrator: &Integrator,
+    h: &Horizon,
+    obs: &mut dyn Observer<L::Quantity>,
+) -> Result<u64, (SimError, u64)> {
+    let (t_end, out_dt, bound) = (h.t_end, h.log_interval(), h.divergence_bound);
+    let np = run.plant_len();
+    let mut z = vec![0.0; np + run.controller_len()];
+    run.initial_plant(&mut z[..np]);
+    run.initial_controller(&mut z[np..]);
+    let steps = ((t_end / out_dt).round() as u64).max(1);
+    let mut stepper = match integrator {
+        Integrator::Rk4 { step } => Stepper::Rk4(Rk4::new(z.len()), *step),
+        Integrator::DormandPrince(opts) => Stepper::DormandPrince(
+            DormandPrince54::new(z.len(), *opts)
+                .map_err(|e| (SimError::Integration(e.to_string()), 0))?,
+        ),
+    };
+    let mut sys = Closed {
+        run,
+        np,
+        last_rhs: (f64::NAN, Vec::new()),
+    };
+    let mut t = 0.0;
+    let mut drive = || -> Result<(), SimError> {
+        for j in 0..=steps {
+            let tj = if j == steps { t_end } else { j as f64 * out_dt };
+            if j > 0 {
+                // Land on the kind's event when it falls inside this interval.
+                let mut targets = [tj, tj];
+                if let Some(te) = sys.run.event_in(t, tj) {
+                    targets[0] = te;
+                }
+                for target in targets {
+                    if target <= t {
+                        continue;
+                    }
+                    sys.run.segment(t);
+                    match &mut stepper {
+                        Stepper::DormandPrince(dp) => {
+                            if let Err(e) = dp.integrate_to(&mut sys, &mut t, &mut z, target) {
+                                let (t, z) = (t, &z);
+                                return Err(SimError::of_integration(e, dp, || {
+                                    sys.run.fastest(t, z)
+                                }));
+                            }
+                        }
+                        Stepper::Rk4(rk4, step) => {
+                            rk4.integrate_to(&mut sys, &mut t, &mut z, target, *step)
+                        }
+                    }
+                    t = target;
+                }
+            }
+            check_divergence(t, &z[..np], bound)?;
+            sys.run.load(&z[np..]);
+            sys.run.log_point(j == 0, t, &z[..np], obs)?;
+        }
+        Ok(())
+    };
+    let result = drive();
+    let rhs = stepper.rhs_evals();
+    result.map(|()| rhs).map_err(|e| (e, rhs))
 }

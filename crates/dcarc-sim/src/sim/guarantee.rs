@@ -2,10 +2,8 @@
 //! run is covered by its hypotheses, and only then whether its bound held
 //! (docs/theory.md §9).
 
-use super::setup::Setup;
 use super::vouch::VouchedCheck;
 use crate::metrics::Metrics;
-use crate::plan::{ControllerPlan, LawKind, Structure, Timing};
 use serde::{Serialize, Serializer};
 use std::fmt;
 
@@ -71,23 +69,6 @@ impl Theorem {
             Theorem::Four => "V_st",
             Theorem::RA => "V_s",
             Theorem::RC => "W",
-        }
-    }
-
-    /// The theorem that speaks of `setup`'s law and structure, if any: ARC
-    /// first order → 1; DCARC and DRC first order → 2; the normal form
-    /// (n ≥ 2, or a compensator) → 3; backstepping → 4; PID and the plain
-    /// adaptive laws (no robust term, no projection) → none.
-    pub fn of(setup: &Setup) -> Option<Theorem> {
-        match &setup.plan.controller {
-            ControllerPlan::Backstepping(_) => Some(Theorem::Four),
-            ControllerPlan::Law(l) => match (l.law, &l.structure) {
-                (LawKind::Arc, Structure::FirstOrder { .. }) => Some(Theorem::One),
-                (LawKind::Dcarc | LawKind::Drc, Structure::FirstOrder { .. }) => Some(Theorem::Two),
-                (LawKind::Arc | LawKind::Dcarc | LawKind::Drc, _) => Some(Theorem::Three),
-                _ => None,
-            },
-            _ => None,
         }
     }
 }
@@ -188,58 +169,6 @@ pub(crate) fn period(ts: f64) -> String {
 }
 
 impl Guarantee {
-    /// The record of a run of `setup` that produced `metrics`, with the
-    /// vouched checks, the time the operating region was left (if it was)
-    /// and how it ended.
-    pub fn assess(
-        setup: &Setup,
-        metrics: &Metrics,
-        vouched: &[VouchedCheck],
-        region_left_at: Option<f64>,
-        ending: Ending,
-    ) -> Self {
-        let theorem = Theorem::of(setup).ok_or_else(|| {
-            format!(
-                "law = \"{}\" has no guarantee in this theory (no robust term with a \
-                 parameter box)",
-                setup.plan.controller.kind().name()
-            )
-        });
-        let failed_conditions = setup
-            .conditions()
-            .into_iter()
-            .filter(|c| !c.holds)
-            .map(|c| (c.name, c.lhs, c.rhs))
-            .collect();
-        let sampled = match &setup.plan.timing {
-            Timing::Sampled(s) => Some(s.ts),
-            _ => None,
-        };
-        let other = region_left_at
-            .map(|t| {
-                format!(
-                    "operating region of delta_phi (23) left at t = {} s: delta_phi no longer bounds \
-                     the regressor mismatch",
-                    time(t)
-                )
-            })
-            .into_iter()
-            .collect();
-        Self::from_facts(Facts {
-            theorem,
-            failed_conditions,
-            sampled,
-            sensing: Vec::new(),
-            metrics,
-            left_box: !metrics.theta_hat_in_box && setup.projects(),
-            other,
-            vouched,
-            ending,
-            tolerance: setup.envelope_tolerance(),
-            predicted_final: setup.predicted_final_e1(),
-        })
-    }
-
     /// The record from what the run knows: one reason per broken
     /// hypothesis, in a fixed order (design conditions, sampling, sensing,
     /// saturation, faults, the box, the other hypotheses, the vouched

@@ -1,217 +1,96 @@
-//! What a run reports: the terms of a step, logged rows and their observers.
+//! What a run reports, whatever the plant kind: its columns, its logged rows and
+//! the observers that receive them — an in-memory [`Recording`], a thinned
+//! [`Decimated`] one for plots, a [`Tee`] of two, the CLI's CSV stream. Written
+//! once: a kind names its quantities (a type implementing [`Quantity`], with
+//! the name of each column) and fills each row; everything else is here.
+//!
+//! Column 0 of every run is the time `t`. The step status is stored as its code
+//! ([`status_code`]: 0 ok, 1 saturated, 2 fault) and written as a word
+//! ([`status_word`]).
 
 use crate::plan::Horizon;
 use dcarc::Status;
+use std::fmt::Debug;
 
-/// The terms of one controller step, whatever the controller.
+/// One quantity of a plant kind's rows: a column of `trajectory.csv`, of a
+/// [`Recording`] and of the plots (the single-input `siso::Quantity`, the
+/// manipulator's `arm::ArmQuantity`).
+pub trait Quantity: Copy + PartialEq + Debug + Send + Sync + 'static {
+    /// `true` for the step-status column (stored as [`status_code`], written as
+    /// [`status_word`]).
+    fn is_status(self) -> bool;
+}
+
+/// The columns of a run's rows, in order: each quantity with its name
+/// (`trajectory.csv`'s header). Column 0 is the time.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Terms {
-    /// Applied input u.
-    pub u: f64,
-    /// Unsaturated law output.
-    pub alpha: f64,
-    /// Model compensation α_f / u_f (PID: 0).
-    pub alpha_f: f64,
-    /// Linear feedback α_s1 / u_s1 (PID: P + I + D).
-    pub alpha_s1: f64,
-    /// Nonlinear robust feedback α_s2 / u_s2 (PID: 0).
-    pub alpha_s2: f64,
-    /// ξ as the controller computed it (PID: −e).
-    pub xi: f64,
-    /// Robust gain h.
-    pub h: f64,
-    /// Effective k_s1.
-    pub k_s1: f64,
-    /// δ_φ used.
-    pub delta_phi: f64,
-    /// Step outcome.
-    pub status: Status,
-    /// Adaptation function τ (empty for PID).
-    pub tau: Vec<f64>,
-    /// The regressor the law used: `φ_d` (DCARC family) or `φ(x)` at the
-    /// measured state (ARC, AC); empty for PID.
-    pub phi: Vec<f64>,
-    /// Backstepping only: `φ_ud = φ_u(x_d, u_d)` (empty otherwise).
-    pub phi_ud: Vec<f64>,
-    /// Backstepping only: `ϕ_u = φ_ud − (∂α_s/∂ξ)φ_d` of (48) (empty otherwise).
-    pub varphi_u: Vec<f64>,
-    /// Backstepping (§5) only: `v` and its terms, `z_u`. Then `u` is the
-    /// plant's input state and `alpha`, `alpha_f`, `alpha_s1`, `alpha_s2`
-    /// are the α layer's (the desired u).
-    pub backstepping: Option<BacksteppingTerms>,
+pub struct Columns<Q> {
+    quantities: Vec<Q>,
+    names: Vec<String>,
 }
 
-/// The input-layer terms of the backstepping law (46).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct BacksteppingTerms {
-    /// The new input v (what the plant receives).
-    pub v: f64,
-    /// `v_f = ∂α_f/∂t − φ_udᵀθ̂`.
-    pub v_f: f64,
-    /// `v_s1` of (46).
-    pub v_s1: f64,
-    /// `v_s2` of (52).
-    pub v_s2: f64,
-    /// `v_s3` of (54) (sampled: of the clamped update).
-    pub v_s3: f64,
-    /// `z_u = u − α`.
-    pub z_u: f64,
-    /// The robust gain `h_u` of (52).
-    pub h_u: f64,
-    /// `∂α_s/∂ξ`.
-    pub d_alpha_s_dxi: f64,
-}
+impl<Q: Quantity> Columns<Q> {
+    /// The columns `quantities` with their `names` (one each).
+    pub fn new(quantities: Vec<Q>, names: Vec<String>) -> Self {
+        assert_eq!(quantities.len(), names.len(), "one name per column");
+        Self { quantities, names }
+    }
 
-impl Terms {
-    /// `true` unless the step faulted.
-    pub fn is_ok(&self) -> bool {
-        !matches!(self.status, Status::Fault(_))
+    /// The quantities, in column order.
+    pub fn quantities(&self) -> &[Q] {
+        &self.quantities
+    }
+
+    /// The column names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Number of columns.
+    pub fn len(&self) -> usize {
+        self.quantities.len()
+    }
+
+    /// `true` without columns.
+    pub fn is_empty(&self) -> bool {
+        self.quantities.is_empty()
+    }
+
+    /// The column of `q`, if the run has it.
+    pub fn position(&self, q: Q) -> Option<usize> {
+        self.quantities.iter().position(|&c| c == q)
     }
 }
 
-/// One logged row of a run.
-#[derive(Debug)]
-pub struct Row<'a> {
-    /// Time t.
-    pub t: f64,
-    /// `[y_d, ẏ_d, …, y_d^(n)]`.
-    pub y_d: &'a [f64],
-    /// True plant state x(t).
-    pub x: &'a [f64],
-    /// What the controller measured (equals `x` in continuous mode).
-    pub y_meas: &'a [f64],
-    /// θ̂ used at this step (empty for PID).
-    pub theta_hat: &'a [f64],
-    /// The controller's output (u and every term).
-    pub terms: &'a Terms,
-    /// Lyapunov function value `V(t)` (½z² for n = 1) from the true state; NaN without a guarantee.
-    pub v: f64,
-    /// Its Theorem 1–3 envelope.
-    pub v_envelope: f64,
+/// One logged row: the value of every column of `columns`.
+#[derive(Debug, Clone, Copy)]
+pub struct Row<'a, Q> {
+    /// The run's columns.
+    pub columns: &'a Columns<Q>,
+    /// One value per column (the status as its code).
+    pub values: &'a [f64],
 }
 
-/// Receives logged rows (an in-memory recording, a CSV stream, …).
-pub trait Observer {
-    /// Called once per logged row, in time order.
-    fn record(&mut self, row: &Row<'_>) -> Result<(), String>;
-}
+impl<Q: Quantity> Row<'_, Q> {
+    /// The time of the row (column 0).
+    pub fn t(&self) -> f64 {
+        self.values[0]
+    }
 
-/// Discards everything (metrics only).
-#[derive(Debug, Default)]
-pub struct NullObserver;
-
-impl Observer for NullObserver {
-    fn record(&mut self, _row: &Row<'_>) -> Result<(), String> {
-        Ok(())
+    /// The value of `q` in this row (NaN if the run has no such column).
+    pub fn value(&self, q: Q) -> f64 {
+        self.columns
+            .position(q)
+            .map_or(f64::NAN, |i| self.values[i])
     }
 }
 
-/// One quantity of a logged row: a column of `trajectory.csv`, of a
-/// [`Recording`] and of the plots, named and read in one place.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum Quantity {
-    /// Time t, s.
-    T,
-    /// The reference y_d.
-    YD,
-    /// The output y = x_1 (true).
-    Y,
-    /// The tracking error e_1 = x_1 − y_d (true).
-    E,
-    /// The applied input u (backstepping: the plant's input state).
-    U,
-    /// Model compensation α_f (u_f).
-    UF,
-    /// Linear robust feedback α_s1 (u_s1).
-    US1,
-    /// Nonlinear robust feedback α_s2 (u_s2).
-    US2,
-    /// ξ as the controller computed it.
-    Xi,
-    /// The robust gain h.
-    H,
-    /// The effective k_s1.
-    KS1,
-    /// δ_φ used.
-    DeltaPhi,
-    /// True state entry x_{i+1}.
-    X(usize),
-    /// Measured state entry x_{i+1}.
-    XMeas(usize),
-    /// Estimate θ̂_{i+1}.
-    ThetaHat(usize),
-    /// Adaptation function τ_{i+1}.
-    Tau(usize),
-    /// The Lyapunov function V from the true state (NaN without a guarantee).
-    V,
-    /// Its Theorem 1–4 part A envelope.
-    VEnvelope,
-    /// The step status: 0 ok, 1 saturated, 2 fault (the CSV writes the word).
-    Status,
-    /// Backstepping: the new input v.
-    VIn,
-    /// Backstepping: v_f.
-    VF,
-    /// Backstepping: v_s1.
-    VS1,
-    /// Backstepping: v_s2.
-    VS2,
-    /// Backstepping: v_s3.
-    VS3,
-    /// Backstepping: z_u = u − α.
-    ZU,
-}
-
-impl Quantity {
-    /// The columns of a run with `n` states and `p` parameters, in the order
-    /// of `trajectory.csv`.
-    pub fn columns(n: usize, p: usize, backstepping: bool) -> Vec<Quantity> {
-        use Quantity::*;
-        let mut c = vec![T, YD, Y, E, U, UF, US1, US2, Xi, H, KS1, DeltaPhi];
-        c.extend((0..n).map(X));
-        c.extend((0..n).map(XMeas));
-        c.extend((0..p).map(ThetaHat));
-        c.extend((0..p).map(Tau));
-        c.extend([V, VEnvelope, Status]);
-        if backstepping {
-            c.extend([VIn, VF, VS1, VS2, VS3, ZU]);
-        }
-        c
-    }
-
-    /// The column name (`x1`, `theta_hat2`, … count from 1). The new input
-    /// of backstepping is `v_in`: `v` is the Lyapunov function.
-    pub fn name(self) -> String {
-        use Quantity::*;
-        let name = match self {
-            X(i) => return format!("x{}", i + 1),
-            XMeas(i) => return format!("x{}_meas", i + 1),
-            ThetaHat(i) => return format!("theta_hat{}", i + 1),
-            Tau(i) => return format!("tau{}", i + 1),
-            T => "t",
-            YD => "y_d",
-            Y => "y",
-            E => "e",
-            U => "u",
-            UF => "u_f",
-            US1 => "u_s1",
-            US2 => "u_s2",
-            Xi => "xi",
-            H => "h",
-            KS1 => "k_s1",
-            DeltaPhi => "delta_phi",
-            V => "v",
-            VEnvelope => "v_envelope",
-            Status => "status",
-            VIn => "v_in",
-            VF => "v_f",
-            VS1 => "v_s1",
-            VS2 => "v_s2",
-            VS3 => "v_s3",
-            ZU => "z_u",
-        };
-        name.to_string()
+/// The code a row stores for a step status: 0 ok, 1 saturated, 2 fault.
+pub fn status_code(s: Status) -> f64 {
+    match s {
+        Status::Ok => 0.0,
+        Status::Saturated => 1.0,
+        _ => 2.0,
     }
 }
 
@@ -226,80 +105,81 @@ pub fn status_name(s: Status) -> &'static str {
     }
 }
 
-impl Row<'_> {
-    /// The columns this row has ([`Quantity::columns`]).
-    pub fn columns(&self) -> Vec<Quantity> {
-        Quantity::columns(
-            self.x.len(),
-            self.theta_hat.len(),
-            self.terms.backstepping.is_some(),
-        )
+/// The word of a stored status code ([`status_code`]).
+pub fn status_word(code: f64) -> &'static str {
+    match code {
+        0.0 => "ok",
+        1.0 => "saturated",
+        2.0 => "fault",
+        _ => "other",
+    }
+}
+
+/// Receives logged rows (an in-memory recording, a CSV stream, …).
+pub trait Observer<Q> {
+    /// Called once per logged row, in time order.
+    fn record(&mut self, row: &Row<'_, Q>) -> Result<(), String>;
+
+    /// `false` when every row is discarded, so that the run need not build them.
+    fn wants_rows(&self) -> bool {
+        true
+    }
+}
+
+/// Discards everything (metrics only).
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NullObserver;
+
+impl<Q> Observer<Q> for NullObserver {
+    fn record(&mut self, _row: &Row<'_, Q>) -> Result<(), String> {
+        Ok(())
     }
 
-    /// The value of `q` in this row (NaN for a backstepping quantity of
-    /// another law or an index out of range).
-    pub fn value(&self, q: Quantity) -> f64 {
-        use Quantity::*;
-        let o = self.terms;
-        let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(f64::NAN);
-        let bs = |f: fn(&BacksteppingTerms) -> f64| o.backstepping.as_ref().map_or(f64::NAN, f);
-        match q {
-            T => self.t,
-            YD => self.y_d[0],
-            Y => self.x[0],
-            E => self.x[0] - self.y_d[0],
-            U => o.u,
-            UF => o.alpha_f,
-            US1 => o.alpha_s1,
-            US2 => o.alpha_s2,
-            Xi => o.xi,
-            H => o.h,
-            KS1 => o.k_s1,
-            DeltaPhi => o.delta_phi,
-            X(i) => at(self.x, i),
-            XMeas(i) => at(self.y_meas, i),
-            ThetaHat(i) => at(self.theta_hat, i),
-            Tau(i) => at(&o.tau, i),
-            V => self.v,
-            VEnvelope => self.v_envelope,
-            Status => match o.status {
-                dcarc::Status::Ok => 0.0,
-                dcarc::Status::Saturated => 1.0,
-                _ => 2.0,
-            },
-            VIn => bs(|b| b.v),
-            VF => bs(|b| b.v_f),
-            VS1 => bs(|b| b.v_s1),
-            VS2 => bs(|b| b.v_s2),
-            VS3 => bs(|b| b.v_s3),
-            ZU => bs(|b| b.z_u),
+    fn wants_rows(&self) -> bool {
+        false
+    }
+}
+
+/// Sends every row to two observers, the first first.
+pub struct Tee<'a, Q>(pub &'a mut dyn Observer<Q>, pub &'a mut dyn Observer<Q>);
+
+impl<Q> Observer<Q> for Tee<'_, Q> {
+    fn record(&mut self, r: &Row<'_, Q>) -> Result<(), String> {
+        self.0.record(r)?;
+        self.1.record(r)
+    }
+
+    fn wants_rows(&self) -> bool {
+        self.0.wants_rows() || self.1.wants_rows()
+    }
+}
+
+/// An in-memory recording: one column per quantity of the rows it was given
+/// (the columns of the first row).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording<Q> {
+    columns: Option<Columns<Q>>,
+    data: Vec<Vec<f64>>,
+}
+
+impl<Q> Default for Recording<Q> {
+    fn default() -> Self {
+        Self {
+            columns: None,
+            data: Vec::new(),
         }
     }
 }
 
-/// An in-memory recording: one column per [`Quantity`] of the rows it was
-/// given (the columns of the first row).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Recording {
-    columns: Vec<Quantity>,
-    data: Vec<Vec<f64>>,
-}
+impl<Q: Quantity> Recording<Q> {
+    /// The quantities recorded, in column order (empty before the first row).
+    pub fn columns(&self) -> &[Q] {
+        self.columns.as_ref().map_or(&[], Columns::quantities)
+    }
 
-macro_rules! columns {
-    ($($(#[doc = $doc:literal])* $name:ident => $q:ident,)*) => {
-        $(
-            $(#[doc = $doc])*
-            pub fn $name(&self) -> &[f64] {
-                self.column(Quantity::$q)
-            }
-        )*
-    };
-}
-
-impl Recording {
-    /// The quantities recorded, in column order.
-    pub fn columns(&self) -> &[Quantity] {
-        &self.columns
+    /// The column names, in order (empty before the first row).
+    pub fn names(&self) -> &[String] {
+        self.columns.as_ref().map_or(&[], Columns::names)
     }
 
     /// Number of rows.
@@ -313,114 +193,93 @@ impl Recording {
     }
 
     /// The column of `q`, if recorded.
-    pub fn get(&self, q: Quantity) -> Option<&[f64]> {
-        let i = self.columns.iter().position(|&c| c == q)?;
+    pub fn get(&self, q: Q) -> Option<&[f64]> {
+        let i = self.columns.as_ref()?.position(q)?;
         Some(&self.data[i])
     }
 
     /// The column of `q` (empty if not recorded).
-    pub fn column(&self, q: Quantity) -> &[f64] {
+    pub fn column(&self, q: Q) -> &[f64] {
         self.get(q).unwrap_or(&[])
     }
 
-    /// Number of parameters `p` recorded (0 for PID).
-    pub fn num_params(&self) -> usize {
-        self.columns
-            .iter()
-            .filter(|q| matches!(q, Quantity::ThetaHat(_)))
-            .count()
+    /// The column called `name`, if recorded.
+    pub fn by_name(&self, name: &str) -> Option<&[f64]> {
+        let i = self.names().iter().position(|n| n == name)?;
+        Some(&self.data[i])
     }
 
-    /// θ̂_{i+1} over time.
-    pub fn theta_hat(&self, i: usize) -> &[f64] {
-        self.column(Quantity::ThetaHat(i))
+    /// The time column.
+    pub fn t(&self) -> &[f64] {
+        self.data.first().map_or(&[], Vec::as_slice)
     }
 
-    /// θ̂_1, θ̂_2, … over time.
-    pub fn theta_hats(&self) -> impl Iterator<Item = &[f64]> {
-        (0..self.num_params()).map(|i| self.theta_hat(i))
-    }
-
-    columns! {
-        /// Time.
-        t => T,
-        /// Reference y_d.
-        y_d => YD,
-        /// Output y = x_1.
-        y => Y,
-        /// Tracking error e_1 = x_1 − y_d (true).
-        e => E,
-        /// Applied input u.
-        u => U,
-        /// α_f (u_f).
-        alpha_f => UF,
-        /// α_s1 (u_s1).
-        alpha_s1 => US1,
-        /// α_s2 (u_s2).
-        alpha_s2 => US2,
-        /// ξ as the controller computed it.
-        xi => Xi,
-        /// Robust gain h.
-        h => H,
-        /// Effective k_s1.
-        k_s1 => KS1,
-        /// Lyapunov function V.
-        v => V,
-        /// Its envelope.
-        v_envelope => VEnvelope,
-        /// Backstepping: the new input v (empty otherwise).
-        v_in => VIn,
-        /// Backstepping: v_f.
-        v_f => VF,
-        /// Backstepping: v_s1.
-        v_s1 => VS1,
-        /// Backstepping: v_s2.
-        v_s2 => VS2,
-        /// Backstepping: v_s3.
-        v_s3 => VS3,
-        /// Backstepping: z_u = u − α.
-        z_u => ZU,
+    /// Every column, in order.
+    pub fn data(&self) -> &[Vec<f64>] {
+        &self.data
     }
 }
 
-impl Observer for Recording {
-    fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
-        if self.columns.is_empty() {
-            self.columns = r.columns();
-            self.data = vec![Vec::new(); self.columns.len()];
+impl<Q: Quantity> Observer<Q> for Recording<Q> {
+    fn record(&mut self, r: &Row<'_, Q>) -> Result<(), String> {
+        if self.columns.is_none() {
+            self.columns = Some(r.columns.clone());
+            self.data = vec![Vec::new(); r.columns.len()];
         }
-        for (q, col) in self.columns.iter().zip(&mut self.data) {
-            col.push(r.value(*q));
+        for (col, &v) in self.data.iter_mut().zip(r.values) {
+            col.push(v);
         }
         Ok(())
     }
 }
 
-/// Keeps every `stride`-th logged row in a [`Recording`] (for plots of long
-/// runs, whose full data goes to a stream).
-#[derive(Debug, Clone, Default)]
-pub struct Decimated {
+/// Keeps every `stride`-th logged row in a [`Recording`] (plots of long runs,
+/// whose full data goes to a stream), and optionally every row of a window.
+#[derive(Debug, Clone)]
+pub struct Decimated<Q> {
     /// The rows kept.
-    pub rec: Recording,
+    pub rec: Recording<Q>,
     stride: u64,
     seen: u64,
+    /// Rows with `t` in this window are all kept.
+    window: Option<(f64, f64)>,
 }
 
-impl Decimated {
-    /// Keeps about `max_rows` of the rows a run over `horizon` will log.
-    pub fn for_horizon(horizon: &Horizon, max_rows: u64) -> Self {
-        let rows = horizon.rows();
+impl<Q> Default for Decimated<Q> {
+    fn default() -> Self {
         Self {
             rec: Recording::default(),
-            stride: (rows / max_rows.max(1)).max(1),
+            stride: 1,
             seen: 0,
+            window: None,
         }
     }
 }
 
-impl Observer for Decimated {
-    fn record(&mut self, r: &Row<'_>) -> Result<(), String> {
-        let keep = self.seen.is_multiple_of(self.stride);
+impl<Q: Quantity> Decimated<Q> {
+    /// Keeps about `max_rows` of the rows a run over `horizon` will log.
+    pub fn for_horizon(horizon: &Horizon, max_rows: u64) -> Self {
+        Self {
+            rec: Recording::default(),
+            stride: (horizon.rows() / max_rows.max(1)).max(1),
+            seen: 0,
+            window: None,
+        }
+    }
+
+    /// Also keeps every row with `window.0 <= t <= window.1` (a zoom on the
+    /// steady state, where thinning would hide the per-sample noise).
+    pub fn keep_window(mut self, window: (f64, f64)) -> Self {
+        self.window = Some(window);
+        self
+    }
+}
+
+impl<Q: Quantity> Observer<Q> for Decimated<Q> {
+    fn record(&mut self, r: &Row<'_, Q>) -> Result<(), String> {
+        let t = r.t();
+        let keep = self.seen.is_multiple_of(self.stride)
+            || self.window.is_some_and(|(a, b)| t >= a && t <= b);
         self.seen += 1;
         if keep {
             self.rec.record(r)?;

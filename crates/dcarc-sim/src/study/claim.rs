@@ -80,7 +80,11 @@ pub fn evaluate_claim(study: &Study, results: &[JobResult], timing: &Timings) ->
         !g.is_empty() && g.iter().all(|r| r.completed())
     };
     // The error the criteria name: |e| for one axis, ‖e‖ over the joints of an arm.
-    let en = if study.manipulator { "‖e‖" } else { "|e|" };
+    let en = if study.manipulator() {
+        "‖e‖"
+    } else {
+        "|e|"
+    };
     let v = match claim.kind {
         ClaimKind::Computation => {
             let get = |name: &str| {

@@ -31,169 +31,14 @@
 //! worker threads. The only non-deterministic figure, the on-line time per
 //! controller step, is kept out of the results and measured separately.
 
-use crate::arm::observe::{ArmDecimated, NullArmObserver};
-use crate::arm::plan::ArmPlan;
-use crate::arm::resolve::law_reads;
-use crate::arm::scenario::ArmLawKind;
-use crate::arm::{simulate_arm, ArmRecording, ArmRunSummary, ArmScenario, ArmSetup};
+pub use crate::any::AnyRecording as StudyRecording;
+use crate::any::{law_reads, AnyRecording, Plan, Setup};
 use crate::error::FieldError;
-use crate::plan::Plan;
-use crate::scenario::{parse_toml, FileKind, ScenarioError};
-use crate::sim::{simulate, Decimated, NullObserver, Recording, RunStatus, RunSummary, Setup};
+use crate::kind::Designed;
+use crate::scenario::{parse_toml, Document, FileKind, PlantKind, ScenarioError};
+use crate::sim::{NullObserver, RunStatus};
 use rayon::prelude::*;
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-fn one() -> u32 {
-    1
-}
-
-/// A named set of overrides.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Variant {
-    /// Name in tables and plots.
-    pub name: String,
-    /// Overrides: dotted scenario paths (`"simulation.t_end"`) or study
-    /// parameters (`gamma_scale`, `noise_scale`, `quantum_scale`,
-    /// `disturbance_off`) with their values; in `[[controllers]]`, keys of
-    /// `[controller]` (default: none).
-    #[serde(default)]
-    #[schemars(with = "serde_json::Map<String, serde_json::Value>")]
-    pub set: toml::Table,
-}
-
-/// A sweep axis.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Axis {
-    /// A study parameter or dotted scenario path.
-    pub name: String,
-    /// Grid values.
-    pub values: Vec<f64>,
-}
-
-/// The grid of `dcarc sweep`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct SweepSpec {
-    /// The metric the heat maps show (a column of results.csv; default `rms_e_final`).
-    #[serde(default = "default_metric")]
-    pub metric: Metric,
-    /// One or two axes (two give heat maps).
-    pub axes: Vec<Axis>,
-}
-
-fn default_metric() -> Metric {
-    Metric::RmsEFinal
-}
-
-/// Which of the paper's claims a study tests (docs/theory.md §7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum ClaimKind {
-    /// (1) on-line computation per step: DCARC with tabulated φ_d vs ARC.
-    Computation,
-    /// (2) separation: final accuracy follows the predicted bound across Γ.
-    Separation,
-    /// (3) noise: steady-state error of DCARC vs ARC as noise grows.
-    Noise,
-    /// (4) fast adaptation: range of Γ multipliers tolerated, transient speed.
-    FastAdaptation,
-}
-
-/// The claim a study evaluates.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ClaimSpec {
-    /// Which claim.
-    pub kind: ClaimKind,
-    /// Name of the DCARC controller in `[[controllers]]` (default "DCARC").
-    #[serde(default)]
-    pub dcarc: Option<String>,
-    /// Name of the ARC controller (default "ARC").
-    #[serde(default)]
-    pub arc: Option<String>,
-    /// Fast adaptation: a run is tolerated when its final-window max |e|
-    /// is at most this (required for `fast_adaptation`).
-    #[serde(default)]
-    pub tolerance: Option<f64>,
-    /// Noise: the metrics compared at every condition; the condition counts for
-    /// the claim when DCARC's mean is below ARC's in every one of them (default
-    /// `["rms_e_final"]`; an arm study adds `"torque_noise_final"`).
-    #[serde(default)]
-    pub metrics: Option<Vec<Metric>>,
-    /// Fast adaptation: a run is also tolerated only if at most this fraction of
-    /// its evaluation points saturated the torque (`saturated_fraction`; default:
-    /// not checked).
-    #[serde(default)]
-    pub saturation_max: Option<f64>,
-    /// Fast adaptation: a run is also tolerated only if its estimates do not
-    /// chatter at the box edges: `edge_rate_final` at most this many arrivals per
-    /// parameter per second (a law without projection passes; default: not checked).
-    #[serde(default)]
-    pub edge_rate_max: Option<f64>,
-    /// Fast adaptation: the settling metric compared (default `settling_time`; an
-    /// arm study with a payload pick-up uses `settling_after_change`).
-    #[serde(default)]
-    pub settling: Option<Metric>,
-    /// Fast adaptation: where the settling is compared — `"fastest"` over the
-    /// tolerated conditions (default), or `"largest"`: at each law's largest
-    /// tolerated condition in file order (list the Γ multipliers ascending).
-    #[serde(default)]
-    pub settle_at: SettleAt,
-}
-
-/// Where a fast-adaptation claim compares the settling time.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum SettleAt {
-    /// The fastest settling over the tolerated conditions.
-    #[default]
-    Fastest,
-    /// The settling at the largest tolerated condition (the last in file order).
-    Largest,
-}
-
-/// A dcarc study file: a base scenario, controllers × conditions × seeds,
-/// an optional sweep grid and claim (every key: docs/scenarios.md).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct StudySpec {
-    /// Name.
-    pub name: String,
-    /// Free text.
-    #[serde(default)]
-    pub description: String,
-    /// Base scenario, relative to the study file.
-    pub base: String,
-    /// Monte Carlo repetitions, 1 ≤ seeds ≤ 10000 (default 1).
-    #[serde(default = "one")]
-    pub seeds: u32,
-    /// Overrides applied to every run, before those of the condition
-    /// (same keys as a condition's `set`; default: none).
-    #[serde(default)]
-    #[schemars(with = "serde_json::Map<String, serde_json::Value>")]
-    pub set: toml::Table,
-    /// Controllers.
-    pub controllers: Vec<Variant>,
-    /// Conditions (default: one, "nominal", with no override).
-    #[serde(default)]
-    pub conditions: Vec<Variant>,
-    /// Grid for `dcarc sweep`.
-    #[serde(default)]
-    pub sweep: Option<SweepSpec>,
-    /// The claim evaluated.
-    #[serde(default)]
-    pub claim: Option<ClaimSpec>,
-    /// Changes made to the study after its first run, each in words with the date, what
-    /// changed and the verdict before it (criteria are fixed before the numbers are seen;
-    /// a change is recorded here and printed in the report; default: none).
-    #[serde(default)]
-    pub changes: Vec<String>,
-}
 
 /// A loaded study: the spec and its base scenario document.
 #[derive(Debug, Clone)]
@@ -204,72 +49,14 @@ pub struct Study {
     pub base: toml::Table,
     /// Where the study file lives.
     pub path: PathBuf,
-    /// The base is a manipulator scenario (`[plant] kind = "manipulator"`).
-    pub manipulator: bool,
+    /// The base's plant kind (its `[plant] kind`, read once with the base).
+    pub kind: PlantKind,
 }
 
-/// The resolved scenario of one run of a study: single-input or manipulator.
-#[derive(Debug, Clone)]
-pub enum StudyPlan {
-    /// A single-input scenario.
-    Siso(Box<Plan>),
-    /// A manipulator scenario.
-    Arm(Box<ArmPlan>),
-}
-
-impl StudyPlan {
-    /// The single-input plan (`None` for a manipulator).
-    pub fn siso(&self) -> Option<&Plan> {
-        match self {
-            StudyPlan::Siso(p) => Some(p),
-            StudyPlan::Arm(_) => None,
-        }
-    }
-
-    /// The manipulator plan (`None` for a single-input scenario).
-    pub fn arm(&self) -> Option<&ArmPlan> {
-        match self {
-            StudyPlan::Arm(p) => Some(p),
-            StudyPlan::Siso(_) => None,
-        }
-    }
-}
-
-/// A designed run of a study, ready to simulate.
-#[derive(Debug)]
-pub enum StudySetup {
-    /// A single-input scenario.
-    Siso(Box<Setup>),
-    /// A manipulator scenario.
-    Arm(Box<ArmSetup>),
-}
-
-impl StudySetup {
-    /// Designs the controller of a resolved run.
-    pub fn from_plan(plan: StudyPlan) -> Result<Self, ScenarioError> {
-        Ok(match plan {
-            StudyPlan::Siso(p) => StudySetup::Siso(Box::new(Setup::from_plan(*p)?)),
-            StudyPlan::Arm(p) => StudySetup::Arm(Box::new(ArmSetup::from_plan(*p)?)),
-        })
-    }
-}
-
-/// The thinned recording of one run (for the overlay plots).
-#[derive(Debug, Clone)]
-pub enum StudyRecording {
-    /// A single-input run.
-    Siso(Recording),
-    /// A manipulator run: every logged row of the steady-state zoom window
-    /// ([`zoom_window`]), about 4000 rows elsewhere.
-    Arm(ArmRecording),
-}
-
-/// The steady-state window the arm overlay plots zoom into: the last 0.1 s of the
-/// run (at most the final window), where every logged row is kept so that the
-/// torque noise is visible sample by sample.
+/// The steady-state window the arm overlay plots zoom into
+/// ([`Horizon::zoom_window`](crate::plan::Horizon::zoom_window)).
 pub fn zoom_window(h: &crate::plan::Horizon) -> (f64, f64) {
-    let len = h.final_window.min(0.1);
-    (h.t_end - len, h.t_end)
+    h.zoom_window()
 }
 
 /// One simulation of a study.
@@ -283,218 +70,6 @@ pub struct Job {
     pub condition: usize,
     /// Repetition.
     pub seed: u32,
-}
-
-/// Defines the metric columns of results.csv once: the fields of
-/// [`JobResult`], the [`Metric`] names and the accessor come from one list.
-macro_rules! job_result {
-    (($run:ident, $setup:ident | $arun:ident, $asetup:ident) => $($(#[doc = $doc:literal])* $field:ident: $ty:ty => $variant:ident = $from:expr; $afrom:expr,)*) => {
-        /// The result of one job, as a row of results.csv.
-        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-        pub struct JobResult {
-            /// Job index.
-            pub index: usize,
-            /// Controller name.
-            pub controller: String,
-            /// Condition name.
-            pub condition: String,
-            /// Repetition.
-            pub seed: u32,
-            /// Sweep parameter values (`name=value;…`), empty for compare.
-            pub params: String,
-            /// How the run ended.
-            pub status: RunStatus,
-            $($(#[doc = $doc])* pub $field: $ty,)*
-        }
-
-        /// A numeric metric column of results.csv (and of summary.csv's
-        /// `metric` column, and of a sweep's heat maps).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-        #[serde(rename_all = "snake_case")]
-        #[non_exhaustive]
-        pub enum Metric {
-            $($(#[doc = $doc])* $variant,)*
-        }
-
-        impl JobResult {
-            /// A row without results: every metric NaN (counts 0).
-            fn missing(
-                index: usize,
-                controller: String,
-                condition: String,
-                seed: u32,
-                params: String,
-                status: RunStatus,
-            ) -> Self {
-                JobResult {
-                    index,
-                    controller,
-                    condition,
-                    seed,
-                    params,
-                    status,
-                    $($field: Missing::missing(),)*
-                }
-            }
-
-            /// The metrics of a completed run, into a row that has the job's names.
-            fn complete(mut self, $run: &RunSummary, $setup: &Setup) -> Self {
-                self.status = RunStatus::Completed;
-                $(self.$field = $from;)*
-                self
-            }
-
-            /// The metrics of a completed manipulator run (`e` is `‖e‖`, `u` is `‖τ‖`).
-            fn complete_arm(mut self, $arun: &ArmRunSummary, $asetup: &ArmSetup) -> Self {
-                self.status = RunStatus::Completed;
-                $(self.$field = $afrom;)*
-                self
-            }
-        }
-
-        impl Metric {
-            /// Every metric, in the column order of results.csv.
-            pub const ALL: &'static [Metric] = &[$(Metric::$variant,)*];
-
-            /// The column name.
-            pub fn name(self) -> &'static str {
-                match self {
-                    $(Metric::$variant => stringify!($field),)*
-                }
-            }
-
-            /// What the column measures, in words (its documentation above; for the
-            /// glossaries of the reports).
-            pub fn description(self) -> &'static str {
-                match self {
-                    $(Metric::$variant => concat!($($doc),*).trim(),)*
-                }
-            }
-
-            /// The value in a result row.
-            pub fn of(self, r: &JobResult) -> f64 {
-                match self {
-                    $(Metric::$variant => r.$field as f64,)*
-                }
-            }
-        }
-    };
-}
-
-/// The value of a metric that was not measured.
-trait Missing {
-    fn missing() -> Self;
-}
-
-impl Missing for f64 {
-    fn missing() -> Self {
-        f64::NAN
-    }
-}
-
-impl Missing for u64 {
-    fn missing() -> Self {
-        0
-    }
-}
-
-job_result! {
-    (run, setup | arm, arm_setup) =>
-    /// RMS |e_1| over the run (manipulators: RMS ‖e‖).
-    rms_e: f64 => RmsE = run.metrics.rms_e; arm.overall.rms_e,
-    /// Max |e_1| over the run (manipulators: max ‖e‖).
-    max_e: f64 => MaxE = run.metrics.max_e; arm.overall.max_e,
-    /// RMS |e_1| over the final window (manipulators: ‖e‖).
-    rms_e_final: f64 => RmsEFinal = run.metrics.rms_e_final; arm.overall.rms_e_final,
-    /// Max |e_1| over the final window (manipulators: ‖e‖).
-    max_e_final: f64 => MaxEFinal = run.metrics.max_e_final; arm.overall.max_e_final,
-    /// Max |u| (manipulators: max ‖τ‖).
-    max_u: f64 => MaxU = run.metrics.max_u; arm.overall.max_u,
-    /// RMS u (manipulators: RMS ‖τ‖).
-    rms_u: f64 => RmsU = run.metrics.rms_u; arm.overall.rms_u,
-    /// Chattering: the total variation of u (manipulators: of ‖τ‖) per second.
-    chattering: f64 => Chattering = run.metrics.chattering; arm.overall.chattering,
-    /// Steady-state torque noise: of a manipulator's applied τ, `√Σ_i σ_i²` over the final
-    /// window, with σ_i = `√(mean (Δ²τ_i)²/6)` the white part of τ_i (NaN for single-input runs).
-    torque_noise_final: f64 => TorqueNoiseFinal = f64::NAN; arm.torque_noise_final,
-    /// Steady-state torque noise of the model term (`Yθ̂`, `Y_dθ̂`) alone (manipulators; NaN
-    /// otherwise): what the regressor carries of the measurement noise.
-    noise_model_final: f64 => NoiseModelFinal = f64::NAN; arm.term_noise_final.model,
-    /// Steady-state torque noise of `−K_s s` alone (manipulators).
-    noise_ks_final: f64 => NoiseKsFinal = f64::NAN; arm.term_noise_final.k_s,
-    /// Steady-state torque noise of the nonlinear-gain term `−k_n(e) s` (R9) alone (manipulators).
-    noise_kn_final: f64 => NoiseKnFinal = f64::NAN; arm.term_noise_final.k_n,
-    /// Steady-state torque noise of the robust term τ_s2 (R6) alone (manipulators).
-    noise_robust_final: f64 => NoiseRobustFinal = f64::NAN; arm.term_noise_final.robust,
-    /// Steady-state torque noise of PD's (and DCAL's) `K_p e`, `K_d ė` terms alone (manipulators).
-    noise_pd_final: f64 => NoisePdFinal = f64::NAN; arm.term_noise_final.pd,
-    /// The mean nonlinear gain k_n(e) of (R9) over the final window (manipulators; 0 for a law
-    /// without it).
-    k_n_final: f64 => KNFinal = f64::NAN; arm.k_n_final,
-    /// Settling time, s (manipulators: of ‖e‖ against the norm of the joints' bands).
-    settling_time: f64 => SettlingTime = run.metrics.settling_time; arm.overall.settling_time,
-    /// Settling after the payload change, s: the last time after it that some |e_i| was outside
-    /// its band, minus the change time (NaN without a change; manipulators only).
-    settling_after_change: f64 => SettlingAfterChange = f64::NAN; arm.settling_after_change,
-    /// Box-edge chattering of the estimates: arrivals of a free θ̂_j on an edge of its box over
-    /// the final window, per free parameter per second (NaN without projection or for
-    /// single-input runs).
-    edge_rate_final: f64 => EdgeRateFinal = f64::NAN; arm.edge_rate_final,
-    /// Largest V − envelope (NaN without a guarantee).
-    envelope_max_excess: f64 => EnvelopeMaxExcess = run.metrics.envelope_max_excess; arm.overall.envelope_max_excess,
-    /// `‖(θ̂_final − θ)/θ_M‖_∞` (NaN for PID and laws without adaptation).
-    theta_error_final: f64 => ThetaErrorFinal = run.theta_error_final; arm.theta_error_final,
-    /// Predicted final |e_1| bound (manipulators: ‖e‖; NaN without a guarantee).
-    predicted_final_e1: f64 => PredictedFinalE1 = if setup.has_guarantee() {
-        setup.predicted_final_e1()
-    } else {
-        f64::NAN
-    }; if arm_setup.theorem().is_some() {
-        arm_setup.predicted_final_e()
-    } else {
-        f64::NAN
-    },
-    /// Faulted steps.
-    faults: u64 => Faults = run.metrics.faults; arm.overall.faults,
-    /// Saturated steps.
-    saturated: u64 => Saturated = run.metrics.saturated; arm.overall.saturated,
-    /// Saturated steps as a fraction of all evaluation points.
-    saturated_fraction: f64 => SaturatedFraction = fraction(run.metrics.saturated, run.metrics.points); fraction(arm.overall.saturated, arm.overall.points),
-    /// 1 if the run is covered by its theorem's hypotheses, else 0.
-    covered: u64 => Covered = u64::from(run.guarantee.covered); u64::from(arm.guarantee.covered),
-    /// 1 if covered and the envelope held, 0 if covered and broken, NaN where not covered.
-    guarantee_held: f64 => GuaranteeHeld = held(run.guarantee.held); held(arm.guarantee.held),
-    /// Number of vouched constants that did not hold along the run.
-    vouched_failed: u64 => VouchedFailed = run.vouched.iter().filter(|c| !c.held).count() as u64; arm.vouched.iter().filter(|c| !c.held).count() as u64,
-}
-
-fn fraction(k: u64, n: u64) -> f64 {
-    if n == 0 {
-        f64::NAN
-    } else {
-        k as f64 / n as f64
-    }
-}
-
-fn held(h: Option<bool>) -> f64 {
-    match h {
-        Some(true) => 1.0,
-        Some(false) => 0.0,
-        None => f64::NAN,
-    }
-}
-
-impl std::fmt::Display for Metric {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl JobResult {
-    /// `true` if the run completed.
-    pub fn completed(&self) -> bool {
-        self.status == RunStatus::Completed
-    }
 }
 
 fn field(path: &str, value: impl std::fmt::Display, rule: impl Into<String>) -> ScenarioError {
@@ -514,15 +89,11 @@ impl Study {
                 _ => e,
             })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&spec.base);
-        let base_text = std::fs::read_to_string(&base_path).map_err(|e| {
-            ScenarioError::Io(format!(
-                "base = {:?}: {}: {e}",
-                spec.base,
-                base_path.display()
-            ))
+        let base = Document::from_file(&base_path).map_err(|e| match e {
+            ScenarioError::Io(why) => ScenarioError::Io(format!("base = {:?}: {why}", spec.base)),
+            e => e,
         })?;
-        let base: toml::Table = parse_toml(&base_text)?;
-        Self::new(spec, base, path.to_path_buf())
+        Self::new(spec, base.table, path.to_path_buf())
     }
 
     /// Validates a study against its base scenario (every variant must build).
@@ -619,16 +190,12 @@ impl Study {
                 ));
             }
         }
-        let manipulator = base
-            .get("plant")
-            .and_then(|p| p.get("kind"))
-            .and_then(|k| k.as_str())
-            == Some("manipulator");
+        let kind = Document::kind_of(&base)?;
         let study = Self {
             spec,
             base,
             path,
-            manipulator,
+            kind,
         };
         // Every controller × condition must give a valid scenario.
         for ci in 0..study.spec.controllers.len() {
@@ -655,6 +222,11 @@ impl Study {
         Ok(study)
     }
 
+    /// `true` for a manipulator base.
+    pub fn manipulator(&self) -> bool {
+        self.kind == PlantKind::Manipulator
+    }
+
     /// The directory the base scenario's relative paths (a URDF) start from.
     pub fn base_dir(&self) -> PathBuf {
         let file = self
@@ -668,12 +240,7 @@ impl Study {
 
     /// The resolved scenario of controller `ci` under the overrides `cond`
     /// and repetition `seed` (parsed and resolved once, here).
-    pub fn plan(
-        &self,
-        ci: usize,
-        cond: &toml::Table,
-        seed: u32,
-    ) -> Result<StudyPlan, ScenarioError> {
+    pub fn plan(&self, ci: usize, cond: &toml::Table, seed: u32) -> Result<Plan, ScenarioError> {
         let mut doc = self.base.clone();
         let ctrl = &self.spec.controllers[ci];
         {
@@ -686,45 +253,25 @@ impl Study {
             for (k, v) in &ctrl.set {
                 set_path(ct, k, v.clone());
             }
-            if self.manipulator {
-                // A compared law does not inherit the base's keys it does not read
-                // (PD has no Γ, ε or ζ); keys the controller sets itself stay, so
-                // that a wrong one is still refused.
-                if let Some(law) = ct
-                    .get("law")
-                    .and_then(|v| v.clone().try_into::<ArmLawKind>().ok())
-                {
-                    ct.retain(|k, _| ctrl.set.contains_key(k) || law_reads(law, k));
-                }
-            } else if ct.get("law").and_then(|v| v.as_str()) == Some("pid") {
-                // A law without Γ/k/ε (PID) must not inherit them from the base.
-                for k in [
-                    "k",
-                    "epsilon",
-                    "gamma",
-                    "k_s1",
-                    "delta_phi",
-                    "delta_phi_value",
-                    "phi_d",
-                    "theta_hat0",
-                ] {
-                    if !ctrl.set.contains_key(k) {
-                        ct.remove(k);
-                    }
-                }
+            // A compared law does not inherit the base's keys it does not read
+            // (PID has no Γ, k or ε; PD no Γ, ε or ζ); keys the controller sets
+            // itself stay, so that a wrong one is still refused.
+            if let Some(law) = ct.get("law").cloned() {
+                ct.retain(|k, _| ctrl.set.contains_key(k) || law_reads(self.kind, &law, k));
             }
         }
         // δ as the base scenario tells it (parsed only: the document is
         // resolved once, below, after the study's parameters are applied).
-        let original_delta = if self.manipulator {
-            None
-        } else {
-            parse_toml::<crate::Scenario>(&toml::to_string(&doc).unwrap_or_default())
-                .ok()
-                .map(|s| s.delta())
+        let original_delta = match self.kind {
+            PlantKind::NormalForm => {
+                parse_toml::<crate::siso::Scenario>(&toml::to_string(&doc).unwrap_or_default())
+                    .ok()
+                    .map(|s| s.delta())
+            }
+            _ => None,
         };
         for (k, v) in self.spec.set.iter().chain(cond) {
-            apply_parameter(&mut doc, k, v, original_delta, self.manipulator)?;
+            apply_parameter(&mut doc, k, v, original_delta, self.kind)?;
         }
         if seed > 0 {
             bump_seeds(&mut doc, seed);
@@ -733,16 +280,9 @@ impl Study {
         doc.insert("name".into(), toml::Value::String(name));
         let text =
             toml::to_string(&doc).map_err(|e| field("study", "(document)", e.to_string()))?;
-        // Not `Plan::from_toml_str`: a snippet of this generated text would
-        // point at no line of the user's files.
-        if self.manipulator {
-            let s: ArmScenario = parse_toml(&text)?;
-            let plan = s.resolve(&self.base_dir(), crate::arm::urdf::load)?;
-            Ok(StudyPlan::Arm(Box::new(plan)))
-        } else {
-            let plan = parse_toml::<crate::Scenario>(&text)?.resolve()?;
-            Ok(StudyPlan::Siso(Box::new(plan)))
-        }
+        // A generated document: its errors carry no snippet, which would point
+        // at no line of the user's files.
+        Plan::from_document(&Document::generated(text, &self.base_dir(), self.kind))
     }
 
     /// The jobs of `dcarc compare`: controllers × conditions × seeds.
@@ -875,8 +415,9 @@ fn apply_parameter(
     key: &str,
     v: &toml::Value,
     original_delta: Option<f64>,
-    manipulator: bool,
+    kind: PlantKind,
 ) -> Result<(), ScenarioError> {
+    let manipulator = kind == PlantKind::Manipulator;
     let num = || number(v).ok_or_else(|| field(key, v, "must be a number"));
     let only = |arm: bool| -> Result<(), ScenarioError> {
         if arm == manipulator {
@@ -1014,45 +555,43 @@ pub fn run_job(
     };
     let setup = match study
         .plan(job.controller, &cond_set, job.seed)
-        .and_then(StudySetup::from_plan)
+        .and_then(Setup::from_plan)
     {
         Ok(s) => s,
         Err(e) => return (fail(RunStatus::Failed(e.to_string())), None),
     };
-    match setup {
-        StudySetup::Siso(setup) => {
-            let mut thin = Decimated::for_horizon(&setup.plan.horizon, 4000);
-            let res = if record {
-                simulate(&setup, &mut thin)
-            } else {
-                simulate(&setup, &mut NullObserver)
-            };
-            let rec = record.then_some(StudyRecording::Siso(thin.rec));
-            match res {
-                Ok(s) => (fail(RunStatus::Completed).complete(&s, &setup), rec),
-                Err(e) => (fail(RunStatus::from(&e)), rec),
-            }
-        }
-        StudySetup::Arm(setup) => {
-            let h = &setup.plan.horizon;
-            let mut thin = ArmDecimated::new(h.rows(), 4000).keep_window(zoom_window(h));
-            let res = if record {
-                simulate_arm(&setup, &mut thin)
-            } else {
-                simulate_arm(&setup, &mut NullArmObserver)
-            };
-            let rec = record.then_some(StudyRecording::Arm(thin.rec));
-            match res {
-                Ok(f) => match f.stopped {
-                    None => (
-                        fail(RunStatus::Completed).complete_arm(&f.summary, &setup),
-                        rec,
-                    ),
-                    Some(e) => (fail(RunStatus::from(&e)), rec),
-                },
-                Err(e) => (fail(RunStatus::from(&e)), rec),
-            }
-        }
+    let row = fail(RunStatus::Completed);
+    match &setup {
+        Setup::Siso(s) => run_designed(&**s, row, record, AnyRecording::Siso),
+        Setup::Arm(s) => run_designed(&**s, row, record, AnyRecording::Arm),
+    }
+}
+
+/// Runs a designed job of any kind: the row of its metrics (or of how it
+/// failed) and, with `record`, the kind's thinned recording.
+fn run_designed<S: Designed>(
+    setup: &S,
+    row: JobResult,
+    record: bool,
+    wrap: fn(crate::sim::Recording<S::Quantity>) -> AnyRecording,
+) -> (JobResult, Option<AnyRecording>) {
+    let mut thin = setup.study_recorder();
+    let res = if record {
+        setup.simulate(&mut thin, None)
+    } else {
+        setup.simulate(&mut NullObserver, None)
+    };
+    let rec = record.then(|| wrap(thin.rec));
+    let failed = |row: JobResult, e: &crate::sim::SimError| JobResult {
+        status: RunStatus::from(e),
+        ..row
+    };
+    match res {
+        Ok(f) => match &f.stopped {
+            None => (row.complete(&f.summary, setup.predicted_final_error()), rec),
+            Some(e) => (failed(row, e), rec),
+        },
+        Err(e) => (failed(row, &e), rec),
     }
 }
 
@@ -1075,84 +614,13 @@ pub fn run_jobs(
         .collect()
 }
 
-/// Mean and sample standard deviation of the measured values (NaN, "not measured", is
-/// skipped; NaN if none). An infinite value is a measurement ("never settled"): the mean
-/// is then that infinity (NaN for both signs) and the spread NaN.
-pub fn mean_std(v: impl Iterator<Item = f64>) -> (f64, f64, usize) {
-    let xs: Vec<f64> = v.filter(|x| !x.is_nan()).collect();
-    let n = xs.len();
-    if n == 0 {
-        return (f64::NAN, f64::NAN, 0);
-    }
-    if xs.iter().any(|x| x.is_infinite()) {
-        return (xs.iter().sum::<f64>(), f64::NAN, n);
-    }
-    let m = xs.iter().sum::<f64>() / n as f64;
-    let s = if n > 1 {
-        (xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64).sqrt()
-    } else {
-        0.0
-    };
-    (m, s, n)
-}
-
-/// One line of summary.csv: a metric's mean and spread for a controller × condition.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SummaryRow {
-    /// Controller.
-    pub controller: String,
-    /// Condition.
-    pub condition: String,
-    /// Repetitions that completed / all.
-    pub completed: String,
-    /// The metric.
-    pub metric: Metric,
-    /// Mean over completed repetitions.
-    pub mean: f64,
-    /// Sample standard deviation.
-    pub std: f64,
-}
-
-/// Aggregates results per controller × condition (in first-appearance order).
-pub fn summarize(results: &[JobResult]) -> Vec<SummaryRow> {
-    let mut keys: Vec<(String, String)> = Vec::new();
-    for r in results {
-        let k = (r.controller.clone(), r.condition.clone());
-        if !keys.contains(&k) {
-            keys.push(k);
-        }
-    }
-    let mut out = Vec::new();
-    for (c, k) in keys {
-        let group: Vec<&JobResult> = results
-            .iter()
-            .filter(|r| r.controller == c && r.condition == k)
-            .collect();
-        let done = group.iter().filter(|r| r.completed()).count();
-        for &m in Metric::ALL {
-            let (mean, std, _) = mean_std(group.iter().filter(|r| r.completed()).map(|r| m.of(r)));
-            out.push(SummaryRow {
-                controller: c.clone(),
-                condition: k.clone(),
-                completed: format!("{done}/{}", group.len()),
-                metric: m,
-                mean,
-                std,
-            });
-        }
-    }
-    out
-}
-
-/// Looks up the mean of `metric` for a controller × condition.
-pub fn summary_mean(rows: &[SummaryRow], controller: &str, condition: &str, metric: Metric) -> f64 {
-    rows.iter()
-        .find(|r| r.controller == controller && r.condition == condition && r.metric == metric)
-        .map_or(f64::NAN, |r| r.mean)
-}
-
 mod claim;
+mod result;
+mod spec;
 mod timing;
+
+pub use result::{mean_std, summarize, summary_mean, JobResult, Metric, SummaryRow};
+pub use spec::{Axis, ClaimKind, ClaimSpec, SettleAt, StudySpec, SweepSpec, Variant};
 
 pub use claim::{broken_rule, evaluate_claim, tolerated, tolerated_run, Outcome, Verdict};
 pub use timing::{

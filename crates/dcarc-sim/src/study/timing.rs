@@ -3,7 +3,8 @@
 
 use crate::plan::Timing;
 use crate::scenario::PhiDSource;
-use crate::sim::{Setup, SimError};
+use crate::sim::SimError;
+use crate::siso::{LoopController, Setup};
 use serde::Serialize;
 
 /// On-line time of one controller call over the batches of
@@ -102,7 +103,7 @@ pub fn time_controller_step(
         samples
     }
     let samples = match &setup.controller {
-        crate::sim::LoopController::Law(ctrl) => {
+        LoopController::Law(ctrl) => {
             let p = ctrl.num_params();
             let use_table = matches!(
                 &setup.plan.timing,
@@ -122,7 +123,7 @@ pub fn time_controller_step(
             let row = |k: usize| use_table.then(|| &table[k * p..(k + 1) * p]);
             time(ctrl, state, sampled, batches, steps, m, input, row)
         }
-        crate::sim::LoopController::Pid(pid) => {
+        LoopController::Pid(pid) => {
             let state = pid.initial_state(xs[0]);
             time(pid, state, sampled, batches, steps, m, input, |_| None)
         }
@@ -157,12 +158,11 @@ pub fn time_arm_step(
     steps: usize,
     batches: usize,
 ) -> Result<StepTime, SimError> {
-    use crate::arm::plan::ArmTiming;
     use crate::arm::reference::JointTargets;
     let plan = &setup.plan;
     let (n, p) = (plan.joints(), plan.num_params());
     let (sampled, use_table) = match &plan.timing {
-        ArmTiming::Sampled(s) => (Some(s.ts), s.y_d == PhiDSource::Table),
+        Timing::Sampled(s) => (Some(s.ts), s.phi_d == PhiDSource::Table),
         _ => (None, false),
     };
     let dt = sampled.unwrap_or(plan.horizon.output_interval);
@@ -200,8 +200,8 @@ pub fn time_arm_step(
     let theta_hat0 = plan
         .controller
         .law
-        .adapts()
-        .then_some(plan.controller.theta_hat0.as_slice());
+        .adaptation()
+        .map(|a| a.theta_hat0.as_slice());
     let mut state = ctrl
         .initial_state(theta_hat0)
         .map_err(|e| SimError::InitialState(e.to_string()))?;
@@ -247,18 +247,14 @@ fn quartiles(mut samples: Vec<f64>) -> StepTime {
 /// slow spell of a shared machine falls on all of them alike. Each batch is one call of
 /// [`time_controller_step`] or [`time_arm_step`] with `steps` calls.
 pub fn time_interleaved(
-    setups: &[super::StudySetup],
+    setups: &[crate::any::Setup],
     steps: usize,
     batches: usize,
 ) -> Result<Vec<StepTime>, String> {
     let mut samples = vec![Vec::with_capacity(batches); setups.len()];
     for _ in 0..batches {
         for (s, out) in setups.iter().zip(samples.iter_mut()) {
-            let t = match s {
-                super::StudySetup::Siso(s) => time_controller_step(s, steps, 1),
-                super::StudySetup::Arm(s) => time_arm_step(s, steps, 1),
-            }
-            .map_err(|e| e.to_string())?;
+            let t = time_any(s, steps, 1).map_err(|e| e.to_string())?;
             out.push(t.median_ns);
         }
     }
@@ -276,11 +272,15 @@ pub fn time_study_controller(
     let cond = &study.spec.conditions[0].set;
     let setup = study
         .plan(ci, cond, 0)
-        .and_then(super::StudySetup::from_plan)
+        .and_then(crate::any::Setup::from_plan)
         .map_err(|e| e.to_string())?;
-    match setup {
-        super::StudySetup::Siso(s) => time_controller_step(&s, steps, batches),
-        super::StudySetup::Arm(s) => time_arm_step(&s, steps, batches),
+    time_any(&setup, steps, batches).map_err(|e| e.to_string())
+}
+
+/// The step time of a designed controller of any kind.
+fn time_any(s: &crate::any::Setup, steps: usize, batches: usize) -> Result<StepTime, SimError> {
+    match s {
+        crate::any::Setup::Siso(s) => time_controller_step(s, steps, batches),
+        crate::any::Setup::Arm(s) => time_arm_step(s, steps, batches),
     }
-    .map_err(|e| e.to_string())
 }

@@ -6,7 +6,7 @@
 //! loader proptest (`tests/loader_fuzz.rs`), which include this file by path.
 
 use dcarc_sim::scenario::{IntegratorKind, Mode};
-use dcarc_sim::Scenario;
+use dcarc_sim::siso::Scenario;
 
 /// Longest simulated time of a budgeted case, s.
 pub const T_END_MAX: f64 = 0.05;

@@ -17,7 +17,7 @@
 use dcarc::nalgebra::DVector;
 use dcarc::{AdaptationRate, DeltaPhi, Gains, ParamBox, RegressorSource, StepInput};
 use dcarc_sim::noise::{quantize, GaussianNoise};
-use dcarc_sim::regressor::{Catalogue, TermSpec};
+use dcarc_sim::siso::regressor::{Catalogue, TermSpec};
 
 /// Sample period, s.
 pub const TS: f64 = 1e-3;

@@ -1,16 +1,16 @@
 //! `[controller]`: the rules of every law and its resolution into a
 //! law-tagged [`ControllerPlan`].
 
-use super::{
-    design_field_error, CompensatorSpec, ControllerSpec, DeltaPhiSpec, HBoundSpec, LawKind,
-    PartialsSpec, PhiDSource, PlantSpec, RobustFormSpec,
-};
 use crate::error::FieldError;
-use crate::plan::{
-    BacksteppingPlan, CompensatorPlan, ControllerPlan, DeltaPhiPlan, InputPlan, LawPlan,
-    NormalFormPlan, PidPlan, PlantPlan, Structure,
-};
+use crate::plan::PhiDSource;
 use crate::rules::*;
+use crate::rules::{LawKey, LawKeys, Readers};
+use crate::scenario::{design_field_error, RobustFormSpec};
+use crate::siso::plan::{
+    BacksteppingPlan, CompensatorPlan, ControllerPlan, DeltaPhiPlan, InputPlan, LawKind, LawPlan,
+    NormalFormPlan, PartialsSpec, PidPlan, PlantPlan, Structure,
+};
+use crate::siso::scenario::{CompensatorSpec, ControllerSpec, DeltaPhiSpec, HBoundSpec, PlantSpec};
 use dcarc::pid::PidGains;
 use dcarc::{DeltaPhi, Gains, HBound, RegressorSource, RobustForm};
 
@@ -57,73 +57,55 @@ pub(super) fn resolve_controller(
     Ok((ControllerPlan::Backstepping(plan), Some(input)))
 }
 
-/// Which laws read a `[controller]` key.
-#[derive(Debug, Clone, Copy)]
-enum Readers {
-    /// Every law but this one.
-    AllBut(LawKind),
-    /// This law only.
-    Only(LawKind),
-}
-
 /// The `[controller]` keys that not every law reads, and the laws that read
 /// them: the one place these rules live. Such a key given to a law that does
-/// not read it is refused, naming the key and the law.
-const LAW_SPECIFIC_KEYS: &[(&str, Readers)] = {
+/// not read it is refused, naming the key and the law; a study drops a base's
+/// such keys for a compared law that does not read them.
+pub(crate) const LAW_KEYS: LawKeys<LawKind> = {
     use LawKind::{DcarcBackstepping as Bs, Pid};
-    use Readers::{AllBut, Only};
-    &[
-        ("k", AllBut(Pid)),
-        ("epsilon", AllBut(Pid)),
-        ("gamma", AllBut(Pid)),
-        ("pid", Only(Pid)),
-        ("epsilon_u", Only(Bs)),
-        ("k_su", Only(Bs)),
-        ("d_1", Only(Bs)),
-        ("d_2", Only(Bs)),
-        ("d_3", Only(Bs)),
-        ("robust_u", Only(Bs)),
-        ("h_u_bound", Only(Bs)),
-        ("h_u_given", Only(Bs)),
-        ("delta_phi_u3", Only(Bs)),
-        ("delta_phi_u4", Only(Bs)),
-        ("alpha_s_xi_bound", Only(Bs)),
-        ("partials", Only(Bs)),
-    ]
+    const ARC_FAMILY: Readers<LawKind> = Readers::AllBut(&[Pid]);
+    const BACKSTEPPING: Readers<LawKind> = Readers::Only(&[Bs]);
+    const fn key(key: &'static str, readers: Readers<LawKind>) -> LawKey<LawKind> {
+        LawKey {
+            key,
+            readers,
+            required_by: &[],
+        }
+    }
+    LawKeys(&[
+        key("k", ARC_FAMILY),
+        key("epsilon", ARC_FAMILY),
+        key("gamma", ARC_FAMILY),
+        key("k_s1", ARC_FAMILY),
+        key("delta_phi", ARC_FAMILY),
+        key("delta_phi_value", ARC_FAMILY),
+        key("phi_d", ARC_FAMILY),
+        key("theta_hat0", ARC_FAMILY),
+        key("pid", Readers::Only(&[Pid])),
+        key("epsilon_u", BACKSTEPPING),
+        key("k_su", BACKSTEPPING),
+        key("d_1", BACKSTEPPING),
+        key("d_2", BACKSTEPPING),
+        key("d_3", BACKSTEPPING),
+        key("robust_u", BACKSTEPPING),
+        key("h_u_bound", BACKSTEPPING),
+        key("h_u_given", BACKSTEPPING),
+        key("delta_phi_u3", BACKSTEPPING),
+        key("delta_phi_u4", BACKSTEPPING),
+        key("alpha_s_xi_bound", BACKSTEPPING),
+        key("partials", BACKSTEPPING),
+    ])
 };
 
-/// The law's name as the file spells it, quoted: `"pid"`.
-fn law_name(law: LawKind) -> String {
-    toml::Value::try_from(law)
-        .ok()
-        .and_then(|v| v.as_str().map(|s| format!("{s:?}")))
-        .unwrap_or_else(|| format!("{law:?}"))
+/// `true` if `law` reads the `[controller]` key `key` ([`LAW_KEYS`]; every
+/// key outside the table).
+pub fn law_reads(law: LawKind, key: &str) -> bool {
+    LAW_KEYS.reads(law, key)
 }
 
-/// Refuses the keys of [`LAW_SPECIFIC_KEYS`] that `c.law` does not read.
+/// Refuses the keys of [`LAW_KEYS`] that `c.law` does not read.
 fn check_law_specific_keys(c: &ControllerSpec) -> Result<(), FieldError> {
-    // The keys written in the file: every field serializes, `None` as null.
-    let fields = serde_json::to_value(c).unwrap_or_default();
-    for &(key, readers) in LAW_SPECIFIC_KEYS {
-        if fields.get(key).is_none_or(serde_json::Value::is_null) {
-            continue;
-        }
-        let rule = match readers {
-            Readers::AllBut(law) if law == c.law => {
-                format!("not used by law = {}: remove it", law_name(law))
-            }
-            Readers::Only(law) if law != c.law => {
-                format!("only used by law = {}: remove it", law_name(law))
-            }
-            _ => continue,
-        };
-        return Err(FieldError::new(
-            format!("controller.{key}"),
-            "(given)",
-            rule,
-        ));
-    }
-    Ok(())
+    LAW_KEYS.refuse_unread(c.law, |k| c.given(k))
 }
 
 /// A key that goes with one choice of another (`h_given` with
@@ -157,7 +139,7 @@ fn need(c: &ControllerSpec, field: &str) -> FieldError {
     FieldError::new(
         format!("controller.{field}"),
         "(missing)",
-        format!("required for law = {:?}", c.law).to_lowercase(),
+        format!("required for law = {:?}", c.law.name()),
     )
 }
 

@@ -1,10 +1,10 @@
 //! `[plant]` and `[reference]`: the rules of A1 and of a usable reference.
 
-use super::{ControllerSpec, LawKind, PlantSpec, MAX_ORDER};
 use crate::error::FieldError;
-use crate::plan::PlantPlan;
 use crate::reference::ReferenceSpec;
 use crate::rules::*;
+use crate::siso::plan::{LawKind, PlantPlan};
+use crate::siso::scenario::{ControllerSpec, PlantSpec, MAX_ORDER};
 
 /// Checks `[plant]` (without `[plant.input]`, which the backstepping law's
 /// rules check) and returns it resolved.

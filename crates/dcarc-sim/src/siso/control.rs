@@ -10,7 +10,7 @@ use super::setup::{
     BacksteppingController, DynBacksteppingOutput, DynBacksteppingState, DynController, DynOutput,
     DynState, LoopController, Setup,
 };
-use super::SimError;
+use crate::sim::SimError;
 use dcarc::backstepping::BacksteppingInput;
 use dcarc::nalgebra::Dyn;
 use dcarc::pid::{Pid, PidOutput, PidState};

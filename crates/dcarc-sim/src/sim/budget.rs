@@ -11,16 +11,15 @@
 //! up, or with [`SimError::StepCollapsed`](crate::sim::SimError::StepCollapsed)
 //! when its step falls to `simulation.h_min` (default `1e-12 · t_end`).
 //!
-//! The functions here find the scenario's fast terms — the explicit
-//! frequencies of the disturbances and the reference, and the regressor terms
-//! `sin(ω x_j)`, `cos(ω x_j)`, `tanh(x_j/c)` whose rate in time is
-//! `ω |ẋ_j|` (or `|ẋ_j|/c`) — so that an error can name the term to look at,
-//! and so that resolution can refuse a frequency that no budget resolves.
+//! A plant kind lists its scenario's fast terms ([`FastTerm`]: the explicit
+//! frequencies of the disturbances and the reference, found by the functions
+//! here, and its own, such as a single-input regressor's `sin(ω x_j)`), so
+//! that an error can name the term to look at ([`suspicious_term`]) and so
+//! that resolution can refuse a frequency that no budget resolves
+//! ([`unresolvable`]).
 
 use crate::noise::DisturbanceSpec;
-use crate::plan::PlantPlan;
 use crate::reference::ReferenceSpec;
-use crate::regressor::{TermSpec, Var};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -45,12 +44,12 @@ pub struct FastTerm {
     /// the larger of the state's speed (when known) and the reference's.
     pub rate: f64,
     /// The key to change and its value.
-    field: Option<(String, f64)>,
+    pub field: Option<(String, f64)>,
     /// Periods over the run (explicit frequencies: `f·t_end`; a regressor
     /// `sin`/`cos`: `ω·TV(x_d,j)/(2π)` along the reference; 0 if unknown).
-    periods: f64,
+    pub periods: f64,
     /// The periods are counted along the reference (a regressor term).
-    along_reference: bool,
+    pub along_reference: bool,
 }
 
 impl fmt::Display for FastTerm {
@@ -65,7 +64,11 @@ impl fmt::Display for FastTerm {
 
 /// The reference's `x_d,j = y_d^(j−1)` over the run: the largest speed
 /// `max_t |y_d^(j)|` and the total variation `Σ |Δ x_d,j|` on the grid, j = 1 … n.
-fn reference_motion(reference: &ReferenceSpec, n: usize, t_end: f64) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn reference_motion(
+    reference: &ReferenceSpec,
+    n: usize,
+    t_end: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let r = reference.build();
     let mut yd = vec![0.0; n + 1];
     let mut prev = vec![0.0; n];
@@ -83,7 +86,13 @@ fn reference_motion(reference: &ReferenceSpec, n: usize, t_end: f64) -> (Vec<f64
     (speed, tv)
 }
 
-fn push_disturbance(out: &mut Vec<FastTerm>, path: &str, d: &DisturbanceSpec, t_end: f64) {
+/// The disturbance `d` at `path` as a fast term, if it has a frequency.
+pub(crate) fn push_disturbance(
+    out: &mut Vec<FastTerm>,
+    path: &str,
+    d: &DisturbanceSpec,
+    t_end: f64,
+) {
     let (key, value, rate, what) = match *d {
         DisturbanceSpec::Sinusoid { frequency_hz, .. } => (
             "frequency_hz",
@@ -116,99 +125,9 @@ fn push_disturbance(out: &mut Vec<FastTerm>, path: &str, d: &DisturbanceSpec, t_
     });
 }
 
-/// A regressor term's rate `ω |ẋ_j|` (sin, cos) or `|ẋ_j|/c` (tanh), and
-/// its count of periods along the reference `ω TV_j / (2π)` (sin, cos only),
-/// summed over the factors of a product (whose periods are not counted).
-fn term_rate(term: &TermSpec, speed: &dyn Fn(usize) -> f64, tv: &[f64]) -> (f64, f64, String) {
-    match term {
-        TermSpec::Sin {
-            x: Var::State(j),
-            omega,
-        }
-        | TermSpec::Cos {
-            x: Var::State(j),
-            omega,
-        } => {
-            let kind = if matches!(term, TermSpec::Sin { .. }) {
-                "sin"
-            } else {
-                "cos"
-            };
-            let w = omega.abs();
-            (
-                w * speed(*j),
-                w * tv.get(j - 1).copied().unwrap_or(0.0) / (2.0 * PI),
-                format!("{kind} of x{j}, omega = {omega:e}"),
-            )
-        }
-        TermSpec::Tanh {
-            x: Var::State(j),
-            c,
-        } => (speed(*j) / c, 0.0, format!("tanh of x{j}, c = {c:e}")),
-        TermSpec::Product { factors } => {
-            let (mut rate, mut what) = (0.0, String::new());
-            for f in factors {
-                let (r, _, w) = term_rate(f, speed, tv);
-                if r > 0.0 {
-                    if !what.is_empty() {
-                        what.push_str(" × ");
-                    }
-                    what.push_str(&w);
-                }
-                rate += r;
-            }
-            (rate, 0.0, format!("product: {what}"))
-        }
-        _ => (0.0, 0.0, String::new()),
-    }
-}
-
-/// Every term of the plant and the reference that varies in time, with its
-/// rate. `x_dot` is the plant state's derivative at some point of the run
-/// (e.g. where the integrator stopped), or `None` at resolution.
-pub fn fast_terms(
-    plant: &PlantPlan,
-    reference: &ReferenceSpec,
-    t_end: f64,
-    x_dot: Option<&[f64]>,
-) -> Vec<FastTerm> {
-    let n = plant.order;
-    let (speed, tv) = reference_motion(reference, n, t_end);
-    let speed_of = |j: usize| {
-        let s = speed.get(j - 1).copied().unwrap_or(0.0);
-        let x =
-            x_dot
-                .and_then(|d| d.get(j - 1))
-                .map_or(0.0, |v| if v.is_finite() { v.abs() } else { 0.0 });
-        s.max(x)
-    };
-    let mut out = Vec::new();
-    for (i, term) in plant.regressor.iter().enumerate() {
-        let (rate, periods, what) = term_rate(term, &speed_of, &tv);
-        let omega = match term {
-            TermSpec::Sin { omega, .. } | TermSpec::Cos { omega, .. } => Some(*omega),
-            _ => None,
-        };
-        if rate > 0.0 || periods > 0.0 {
-            out.push(FastTerm {
-                path: format!("plant.regressor[{i}]"),
-                what,
-                rate,
-                field: omega.map(|w| (format!("plant.regressor[{i}].omega"), w)),
-                periods,
-                along_reference: true,
-            });
-        }
-    }
-    push_disturbance(&mut out, "plant.disturbance", &plant.disturbance, t_end);
-    if let Some(input) = &plant.input {
-        push_disturbance(
-            &mut out,
-            "plant.input.disturbance",
-            &input.disturbance,
-            t_end,
-        );
-    }
+/// The reference's explicit frequencies as fast terms (`sinusoids`; a
+/// `filtered_square` is named, not counted in periods).
+pub(crate) fn push_reference(out: &mut Vec<FastTerm>, reference: &ReferenceSpec, t_end: f64) {
     match reference {
         ReferenceSpec::Sinusoids { terms, .. } => {
             for (i, s) in terms.iter().enumerate() {
@@ -235,7 +154,6 @@ pub fn fast_terms(
         }),
         _ => {}
     }
-    out
 }
 
 /// The fastest term, if it is suspicious: its period `2π/rate` is shorter

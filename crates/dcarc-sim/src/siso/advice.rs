@@ -1,9 +1,10 @@
-//! Warnings about valid but doubtful settings: a run that will go ahead,
-//! but whose result a user would want to read with a caveat.
+//! Warnings about a single-input scenario's valid but doubtful settings: a
+//! run that will go ahead, but whose result a user would want to read with a
+//! caveat.
 
 use super::setup::Setup;
 use crate::plan::Timing;
-use serde::Serialize;
+use crate::sim::Warning;
 
 /// `k_s1·T_s` beyond this draws a warning: the discrete error dynamics
 /// `e_{k+1} ≈ (1 − k_s1 T_s) e_k` of the sampled law are then far from the
@@ -13,15 +14,6 @@ pub const MAX_GAIN_PERIOD: f64 = 0.2;
 /// A decay `λ_V t_end` below this draws a warning: the envelope has not
 /// come near its final value by the end of the run.
 pub const MIN_DECAYS: f64 = 3.0;
-
-/// One warning, with the scenario key it is about.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Warning {
-    /// The scenario key (TOML path) to look at.
-    pub field: String,
-    /// What is doubtful and why.
-    pub message: String,
-}
 
 fn warn(field: &str, message: String) -> Warning {
     Warning {

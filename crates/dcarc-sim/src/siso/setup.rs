@@ -3,11 +3,14 @@
 //! This is the only place the simulator calls the core's design functions;
 //! a refused design names the scenario key it is about.
 
+use super::plan::{
+    BacksteppingPlan, ControllerPlan, DeltaPhiPlan, LawPlan, PartialsSpec, Plan, Structure,
+};
 use super::plant::Plant;
-use crate::plan::{BacksteppingPlan, ControllerPlan, DeltaPhiPlan, LawPlan, Plan, Structure};
+use super::regressor::{Catalogue, InputCatalogue};
+use super::scenario::Scenario;
 use crate::reference::Reference;
-use crate::regressor::{Catalogue, InputCatalogue};
-use crate::scenario::{design_field_error, PartialsSpec, Scenario, ScenarioError};
+use crate::scenario::{design_field_error, ScenarioError};
 use dcarc::autodiff::{backstepping_ad, AutoDiff};
 use dcarc::backstepping::{
     backstepping, Backstepping, BacksteppingInput, BacksteppingOutput, BacksteppingReport,

@@ -1,8 +1,7 @@
-//! The true plant of a run and the plant-only ODE of a sample interval.
+//! The true plant of a single-input run.
 
-use crate::integrate::OdeSystem;
+use super::regressor::{Catalogue, TermSpec};
 use crate::noise::Disturbance;
-use crate::regressor::{Catalogue, TermSpec};
 
 /// The true plant `x⁽ⁿ⁾ = φ(x)ᵀθ + Δ(x,t) + u` in normal form (22),
 /// optionally with first-order input dynamics (43).
@@ -119,18 +118,5 @@ impl Plant {
         let n = x.len();
         dx[..n - 1].copy_from_slice(&x[1..n]);
         dx[n - 1] = self.highest_derivative(t, x, u);
-    }
-}
-
-/// Plant-only ODE under a held input (sampled mode).
-pub(super) struct HeldPlant<'a> {
-    pub(super) plant: &'a mut Plant,
-    pub(super) u: f64,
-}
-
-impl OdeSystem for HeldPlant<'_> {
-    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
-        // `u` is the held input of the plant: u, or v with input dynamics.
-        self.plant.state_derivative(t, x, self.u, dx);
     }
 }
