@@ -21,7 +21,7 @@
 //! `report.conditions.first_failure()` if it wants to).
 
 use crate::arm::law::{ArmController, ArmDims, ArmLaw};
-use crate::arm::ArmModel;
+use crate::arm::model::ArmModel;
 use crate::design::{lyapunov_envelope, Conditions};
 use crate::error::{DesignError, Param};
 use crate::lyapunov::symmetric_extreme_eigenvalues;
@@ -326,6 +326,84 @@ pub fn arm_design<T: Real, M: ArmModel<T>, J: Dim, P: Dim>(
 where
     DefaultAllocator: ArmDims<J, P>,
 {
+    check_inputs(inputs)?;
+    let law = ctrl.law();
+    let n = ctrl.joints();
+    let mut conds = Conditions::default();
+    let k = gain_constants(ctrl);
+    let (k_m, k_big_m) = (inputs.k_m, inputs.k_big_m);
+
+    if law.uses_k_s() {
+        conds.check_ge(
+            Param::ArmKs,
+            "K_s symmetric positive definite: lambda_min(K_s) > 0",
+            k.lks_min,
+            0.0,
+            true,
+        );
+    }
+
+    // R-A.
+    let lambda_a = 2.0 * k.lks_min / k_big_m;
+    let final_s_sq_a = 2.0 * k.epsilon / (lambda_a * k_m);
+    let final_e_a = libm::sqrt(final_s_sq_a) / k.lambda_lambda;
+
+    // R-C and (R10).
+    let rc = theorem_rc(&k, inputs);
+    let (region, region_lhs, region_rhs) = if law.nonlinear_gain() {
+        region_condition(&k, &rc, inputs, &mut conds)
+    } else {
+        (Region::NotApplicable, f64::NAN, f64::NAN)
+    };
+
+    // DCAL.
+    let dcal = if law == ArmLaw::Dcal {
+        Some(dcal_conditions(ctrl, &k, &mut conds))
+    } else {
+        None
+    };
+
+    let (bound_theorem, asymptotic_theorem, asymptotic_note) = theorems(ctrl, k.b_total);
+
+    Ok(ArmDesignReport {
+        law,
+        joints: n,
+        params: ctrl.num_params(),
+        bound_theorem,
+        asymptotic_theorem,
+        asymptotic_note,
+        lambda_min_k_s: k.lks_min,
+        lambda_max_k_s: k.lks_max,
+        lambda_lambda: k.lambda_lambda,
+        epsilon: k.epsilon,
+        k_m,
+        k_big_m,
+        inertia: inputs.inertia,
+        zeta: k.zeta,
+        zeta_source: inputs.zeta_source,
+        mu: k.mu,
+        b_total: k.b_total,
+        lambda_a,
+        final_s_sq_a,
+        final_e_a,
+        beta: rc.beta,
+        c_s: rc.c_s,
+        lambda_w: rc.lambda_w,
+        final_w: rc.final_w,
+        final_e_sq_c: rc.final_e_sq_c,
+        final_e_c: rc.final_e_c,
+        w0: rc.w0,
+        region,
+        region_lhs,
+        region_rhs,
+        dcal,
+        conditions: conds,
+    })
+}
+
+/// The inputs' checks: `0 < k_m ≤ k_M` (P1), a safety factor `≥ 1` for
+/// estimated ζ, positive `e_max`/`s_max`, finite non-negative initial errors.
+fn check_inputs(inputs: &ArmDesignInputs) -> Result<(), DesignError> {
     positive(Param::ArmInertiaBounds, "k_m", inputs.k_m)?;
     positive(Param::ArmInertiaBounds, "k_M", inputs.k_big_m)?;
     if inputs.k_big_m < inputs.k_m {
@@ -373,11 +451,36 @@ where
             });
         }
     }
+    Ok(())
+}
+
+/// The controller's constants the bounds are made of, in `f64`.
+struct GainConstants {
+    /// `λ_min(K_s)` (0 for the laws without `K_s`).
+    lks_min: f64,
+    /// `λ_max(K_s)` (0 for the laws without `K_s`).
+    lks_max: f64,
+    /// `λ_Λ = λ_min(Λ)`.
+    lambda_lambda: f64,
+    /// `ε = Σ ε_i` (robust laws; 0 otherwise).
+    epsilon: f64,
+    /// `Σ b_i` (DCARC, DRC; 0 otherwise).
+    b_total: f64,
+    /// ζ_1 … ζ_4.
+    zeta: [f64; 4],
+    /// μ of (R9).
+    mu: f64,
+}
+
+/// [`GainConstants`] of `ctrl`.
+fn gain_constants<T: Real, M: ArmModel<T>, J: Dim, P: Dim>(
+    ctrl: &ArmController<T, M, J, P>,
+) -> GainConstants
+where
+    DefaultAllocator: ArmDims<J, P>,
+{
     let law = ctrl.law();
     let g = ctrl.gains();
-    let n = ctrl.joints();
-    let mut conds = Conditions::default();
-
     let (lks_min, lks_max) = if law.uses_k_s() {
         let (a, b) = symmetric_extreme_eigenvalues(&g.k_s);
         (to_f64(a), to_f64(b))
@@ -405,25 +508,39 @@ where
         to_f64(g.zeta[2]),
         to_f64(g.zeta[3]),
     ];
-    let mu = to_f64(ctrl.mu());
-    let (k_m, k_big_m) = (inputs.k_m, inputs.k_big_m);
-
-    if law.uses_k_s() {
-        conds.check_ge(
-            Param::ArmKs,
-            "K_s symmetric positive definite: lambda_min(K_s) > 0",
-            lks_min,
-            0.0,
-            true,
-        );
+    GainConstants {
+        lks_min,
+        lks_max,
+        lambda_lambda,
+        epsilon,
+        b_total,
+        zeta,
+        mu: to_f64(ctrl.mu()),
     }
+}
 
-    // R-A.
-    let lambda_a = 2.0 * lks_min / k_big_m;
-    let final_s_sq_a = 2.0 * epsilon / (lambda_a * k_m);
-    let final_e_a = libm::sqrt(final_s_sq_a) / lambda_lambda;
+/// Theorem R-C's constants of (R10) and bounds.
+struct TheoremRc {
+    /// `β = 4μ/λ_Λ`.
+    beta: f64,
+    /// `c_s = λ_min(K_s) − 2μ/λ_Λ²`.
+    c_s: f64,
+    /// `λ_W = min(2c_s/k_M, λ_Λ/2)`.
+    lambda_w: f64,
+    /// `W(∞) ≤ ε/λ_W`.
+    final_w: f64,
+    /// `‖e(∞)‖² ≤ 2ε/(βλ_W)`.
+    final_e_sq_c: f64,
+    /// `‖e(∞)‖ ≤ √(2ε/(βλ_W))`.
+    final_e_c: f64,
+    /// `W(0) = V_s(0) + (β/2)‖e(0)‖²`, when the initial errors were given.
+    w0: Option<f64>,
+}
 
-    // R-C and (R10).
+/// [`TheoremRc`] from the gains' constants and `k_M`, `W(0)` of the inputs.
+fn theorem_rc(k: &GainConstants, inputs: &ArmDesignInputs) -> TheoremRc {
+    let (lks_min, mu, lambda_lambda, epsilon) = (k.lks_min, k.mu, k.lambda_lambda, k.epsilon);
+    let k_big_m = inputs.k_big_m;
     let beta = 4.0 * mu / lambda_lambda;
     let c_s = lks_min - 2.0 * mu / (lambda_lambda * lambda_lambda);
     let lambda_w = (2.0 * c_s / k_big_m).min(lambda_lambda / 2.0);
@@ -431,102 +548,145 @@ where
     let final_e_sq_c = 2.0 * epsilon / (beta * lambda_w);
     let final_e_c = libm::sqrt(final_e_sq_c);
     let w0 = inputs.initial.map(|i| i.vs0 + 0.5 * beta * i.e0_sq);
-    let mut region = Region::NotApplicable;
+    TheoremRc {
+        beta,
+        c_s,
+        lambda_w,
+        final_w,
+        final_e_sq_c,
+        final_e_c,
+        w0,
+    }
+}
+
+/// R-C's conditions (DCARC, DRC), recorded in `conds`: (R10)
+/// `λ_min(K_s) > 2μ/λ_Λ²`, and the region condition
+/// `2 max(W(0), ε/λ_W)/β < e_max²` (with `… /k_m < s_max²` when `s_max` is
+/// given) unless (R8) holds globally. Returns the region's state and the two
+/// sides of its `e_max` condition (NaN when not computed).
+fn region_condition(
+    k: &GainConstants,
+    rc: &TheoremRc,
+    inputs: &ArmDesignInputs,
+    conds: &mut Conditions,
+) -> (Region, f64, f64) {
+    let (lks_min, mu, lambda_lambda) = (k.lks_min, k.mu, k.lambda_lambda);
+    let (beta, final_w, w0) = (rc.beta, rc.final_w, rc.w0);
+    let k_m = inputs.k_m;
     let mut region_lhs = f64::NAN;
     let mut region_rhs = f64::NAN;
-    if law.nonlinear_gain() {
-        conds.check_ge(
-            Param::ArmKs,
-            "(R10) lambda_min(K_s) > 2 mu / lambda_Lambda^2",
-            lks_min,
-            2.0 * mu / (lambda_lambda * lambda_lambda),
-            true,
-        );
-        let wmax = w0.map(|w| w.max(final_w));
-        if let (Some(wmax), Some(e_max)) = (wmax, inputs.e_max) {
-            region_lhs = 2.0 * wmax / beta;
-            region_rhs = e_max * e_max;
-        }
-        // (R8) holds globally for revolute-only arms only for ζ that bound the mismatch
-        // everywhere: ζ the user gives without an e_max. Estimated ζ were fitted on
-        // ‖e‖ ≤ e_max (their ζ_3, ζ_4 often come out near 0), so the region condition applies.
-        region = if inputs.revolute_only
-            && matches!(inputs.zeta_source, ZetaSource::Given)
-            && inputs.e_max.is_none()
-        {
-            Region::Global
-        } else {
-            match (wmax, inputs.e_max) {
-                (Some(wmax), Some(e_max)) => {
-                    let mut ok = conds.check_lt(
-                        Param::ArmRegion,
-                        "(R-C) region: 2 max(W(0), eps/lambda_W)/beta < e_max^2",
-                        2.0 * wmax / beta,
-                        e_max * e_max,
-                    );
-                    if let Some(s_max) = inputs.s_max {
-                        ok &= conds.check_lt(
-                            Param::ArmRegion,
-                            "(R-C) region: 2 max(W(0), eps/lambda_W)/k_m < s_max^2",
-                            2.0 * wmax / k_m,
-                            s_max * s_max,
-                        );
-                    }
-                    if ok {
-                        Region::Holds
-                    } else {
-                        Region::Fails
-                    }
-                }
-                _ => Region::NotChecked,
-            }
-        };
+    conds.check_ge(
+        Param::ArmKs,
+        "(R10) lambda_min(K_s) > 2 mu / lambda_Lambda^2",
+        lks_min,
+        2.0 * mu / (lambda_lambda * lambda_lambda),
+        true,
+    );
+    let wmax = w0.map(|w| w.max(final_w));
+    if let (Some(wmax), Some(e_max)) = (wmax, inputs.e_max) {
+        region_lhs = 2.0 * wmax / beta;
+        region_rhs = e_max * e_max;
     }
-
-    // DCAL.
-    let dcal = if law == ArmLaw::Dcal {
-        let k_a = to_f64(g.k_a);
-        let mut kpl = g.k_p.clone();
-        for j in 0..n {
-            for i in 0..n {
-                kpl[(i, j)] *= g.lambda[j];
-            }
-        }
-        let (lkpl, _) = symmetric_extreme_eigenvalues(&kpl);
-        let a = lks_min - zeta[1] - zeta[2] * zeta[2] / (2.0 * k_a);
-        let b = to_f64(lkpl) - zeta[3] * zeta[3] / (2.0 * k_a);
-        let ha = conds.check_ge(
-            Param::ArmKs,
-            "DCAL a = lambda_min(K_s) - zeta_2 - zeta_3^2/(2 k_a) > 0",
-            a,
-            0.0,
-            true,
-        );
-        let hb = conds.check_ge(
-            Param::ArmKp,
-            "DCAL b = lambda_min(K_p Lambda) - zeta_4^2/(2 k_a) > 0",
-            b,
-            0.0,
-            true,
-        );
-        let hab = conds.check_ge(
-            Param::ArmKs,
-            "DCAL 4ab > zeta_1^2",
-            4.0 * a * b,
-            zeta[0] * zeta[0],
-            true,
-        );
-        Some(DcalConditions {
-            a,
-            b,
-            four_ab: 4.0 * a * b,
-            zeta1_sq: zeta[0] * zeta[0],
-            holds: ha && hb && hab,
-        })
+    // (R8) holds globally for revolute-only arms only for ζ that bound the mismatch
+    // everywhere: ζ the user gives without an e_max. Estimated ζ were fitted on
+    // ‖e‖ ≤ e_max (their ζ_3, ζ_4 often come out near 0), so the region condition applies.
+    let region = if inputs.revolute_only
+        && matches!(inputs.zeta_source, ZetaSource::Given)
+        && inputs.e_max.is_none()
+    {
+        Region::Global
     } else {
-        None
+        match (wmax, inputs.e_max) {
+            (Some(wmax), Some(e_max)) => {
+                let mut ok = conds.check_lt(
+                    Param::ArmRegion,
+                    "(R-C) region: 2 max(W(0), eps/lambda_W)/beta < e_max^2",
+                    2.0 * wmax / beta,
+                    e_max * e_max,
+                );
+                if let Some(s_max) = inputs.s_max {
+                    ok &= conds.check_lt(
+                        Param::ArmRegion,
+                        "(R-C) region: 2 max(W(0), eps/lambda_W)/k_m < s_max^2",
+                        2.0 * wmax / k_m,
+                        s_max * s_max,
+                    );
+                }
+                if ok {
+                    Region::Holds
+                } else {
+                    Region::Fails
+                }
+            }
+            _ => Region::NotChecked,
+        }
     };
+    (region, region_lhs, region_rhs)
+}
 
+/// DCAL's gain conditions `a > 0`, `b > 0`, `4ab > ζ_1²`, recorded in `conds`.
+fn dcal_conditions<T: Real, M: ArmModel<T>, J: Dim, P: Dim>(
+    ctrl: &ArmController<T, M, J, P>,
+    k: &GainConstants,
+    conds: &mut Conditions,
+) -> DcalConditions
+where
+    DefaultAllocator: ArmDims<J, P>,
+{
+    let g = ctrl.gains();
+    let n = ctrl.joints();
+    let (lks_min, zeta) = (k.lks_min, k.zeta);
+    let k_a = to_f64(g.k_a);
+    let mut kpl = g.k_p.clone();
+    for j in 0..n {
+        for i in 0..n {
+            kpl[(i, j)] *= g.lambda[j];
+        }
+    }
+    let (lkpl, _) = symmetric_extreme_eigenvalues(&kpl);
+    let a = lks_min - zeta[1] - zeta[2] * zeta[2] / (2.0 * k_a);
+    let b = to_f64(lkpl) - zeta[3] * zeta[3] / (2.0 * k_a);
+    let ha = conds.check_ge(
+        Param::ArmKs,
+        "DCAL a = lambda_min(K_s) - zeta_2 - zeta_3^2/(2 k_a) > 0",
+        a,
+        0.0,
+        true,
+    );
+    let hb = conds.check_ge(
+        Param::ArmKp,
+        "DCAL b = lambda_min(K_p Lambda) - zeta_4^2/(2 k_a) > 0",
+        b,
+        0.0,
+        true,
+    );
+    let hab = conds.check_ge(
+        Param::ArmKs,
+        "DCAL 4ab > zeta_1^2",
+        4.0 * a * b,
+        zeta[0] * zeta[0],
+        true,
+    );
+    DcalConditions {
+        a,
+        b,
+        four_ab: 4.0 * a * b,
+        zeta1_sq: zeta[0] * zeta[0],
+        holds: ha && hb && hab,
+    }
+}
+
+/// Which theorems apply to `ctrl`: the bound theorem (R-A, R-C), the
+/// asymptotic one (R-B, R-D), and why none does when it does not.
+fn theorems<T: Real, M: ArmModel<T>, J: Dim, P: Dim>(
+    ctrl: &ArmController<T, M, J, P>,
+    b_total: f64,
+) -> (Option<&'static str>, Option<&'static str>, &'static str)
+where
+    DefaultAllocator: ArmDims<J, P>,
+{
+    let law = ctrl.law();
+    let g = ctrl.gains();
     let gamma_free_positive = {
         let bx = ctrl.theta_box();
         let gd = ctrl.gamma().diagonal();
@@ -534,7 +694,7 @@ where
     };
     // τ_s2 = 0 breaks (R6), on which R-A and R-C (and through them R-B, R-D) rest.
     let robust_off = law.robust() && g.robust == RobustForm::Off;
-    let (bound_theorem, asymptotic_theorem, asymptotic_note) = match law {
+    match law {
         _ if robust_off => (
             None,
             None,
@@ -567,40 +727,5 @@ where
             None,
             "no theorem of R-A..R-D covers this law (a baseline of the comparison)",
         ),
-    };
-
-    Ok(ArmDesignReport {
-        law,
-        joints: n,
-        params: ctrl.num_params(),
-        bound_theorem,
-        asymptotic_theorem,
-        asymptotic_note,
-        lambda_min_k_s: lks_min,
-        lambda_max_k_s: lks_max,
-        lambda_lambda,
-        epsilon,
-        k_m,
-        k_big_m,
-        inertia: inputs.inertia,
-        zeta,
-        zeta_source: inputs.zeta_source,
-        mu,
-        b_total,
-        lambda_a,
-        final_s_sq_a,
-        final_e_a,
-        beta,
-        c_s,
-        lambda_w,
-        final_w,
-        final_e_sq_c,
-        final_e_c,
-        w0,
-        region,
-        region_lhs,
-        region_rhs,
-        dcal,
-        conditions: conds,
-    })
+    }
 }

@@ -8,7 +8,7 @@
 //! by the same [`ArmModel::regressor`] call the on-line law makes, so a law
 //! reading the table computes bit for bit what it computes on-line.
 
-use crate::arm::ArmModel;
+use crate::arm::model::ArmModel;
 use crate::scalar::{c, Real};
 
 /// A read-only table of `Y_d` at uniformly spaced sample instants.
