@@ -1207,3 +1207,44 @@ where
         v
     }
 }
+
+/// The backstepping law's step shape: [`BacksteppingInput`] in, `v` (one
+/// entry) applied.
+impl<T: Real, M: InputModel<T>, N: Dim, P: Dim, NC: Dim, D> crate::step::SampledControl<T>
+    for Backstepping<T, M, N, P, NC, D>
+where
+    DefaultAllocator: LawDims<N, P, NC>,
+    D: AlphaSPartials<T, M, N, P, NC>,
+{
+    type State = BacksteppingState<T, P, NC>;
+    type Input<'a> = BacksteppingInput<'a, T>;
+    type Output = BacksteppingOutput<T, N, P, NC>;
+
+    fn new_output(&self) -> Self::Output {
+        Backstepping::new_output(self)
+    }
+
+    fn evaluate(
+        &self,
+        state: &Self::State,
+        input: &BacksteppingInput<'_, T>,
+        out: &mut Self::Output,
+    ) {
+        Backstepping::evaluate(self, state, input, out)
+    }
+
+    fn step(
+        &self,
+        state: &mut Self::State,
+        input: &BacksteppingInput<'_, T>,
+        ts: T,
+        out: &mut Self::Output,
+    ) -> Status {
+        Backstepping::step(self, state, input, ts, out);
+        out.status
+    }
+
+    fn applied<'o>(&self, out: &'o Self::Output) -> &'o [T] {
+        core::slice::from_ref(&out.v)
+    }
+}

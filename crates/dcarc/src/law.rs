@@ -43,6 +43,7 @@ use crate::model::Model;
 use crate::param::{AdaptationRate, ParamBox};
 use crate::robust::{h_value_with, robust_term_scaled, HBound, RobustForm};
 use crate::scalar::{to_f64, Real};
+pub use crate::step::{Fault, FaultInput, Status, StepInput};
 #[cfg(feature = "std")]
 use nalgebra::Dyn;
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
@@ -99,68 +100,6 @@ pub enum DeltaPhi<T> {
     /// Options 1 (user function) and 3 (closed-form catalogue bound), from
     /// [`Model::delta_phi`].
     Model,
-}
-
-/// What `u` the controller outputs when a step reports a fault.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
-pub enum FaultInput<T> {
-    /// Hold the last valid `u` (zero before the first valid step).
-    HoldLast,
-    /// Output a configured safe value.
-    Value(T),
-}
-
-impl<T: Real> FaultInput<T> {
-    /// The input to apply on a faulted step: the last valid one, or the
-    /// configured value clipped to the actuator limits (so that a safe value
-    /// configured outside `[u_min, u_max]` never reaches the actuator).
-    ///
-    /// ```
-    /// use dcarc::FaultInput;
-    /// assert_eq!(FaultInput::Value(5.0).output(1.0, Some((-2.0, 2.0))), 2.0);
-    /// assert_eq!(FaultInput::<f64>::HoldLast.output(1.0, Some((-2.0, 2.0))), 1.0);
-    /// ```
-    #[inline]
-    pub fn output(self, last: T, limits: Option<(T, T)>) -> T {
-        match (self, limits) {
-            (FaultInput::HoldLast, _) => last,
-            (FaultInput::Value(v), Some((lo, hi))) => v.max(lo).min(hi),
-            (FaultInput::Value(v), None) => v,
-        }
-    }
-}
-
-/// A fault detected by a step. The state is left untouched.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Fault {
-    /// A measured state entry is NaN or infinite.
-    NonFiniteMeasurement,
-    /// A reference value or derivative is NaN or infinite.
-    NonFiniteReference,
-    /// The regressor (on-line or tabulated) returned NaN or infinity.
-    NonFiniteRegressor,
-    /// A slice passed to the step has the wrong length.
-    BadInputLength,
-    /// [`DeltaPhi::Model`] was chosen but the model returned no bound.
-    MissingDeltaPhi,
-    /// The computed control or an update is NaN or infinite (overflow).
-    NonFiniteOutput,
-}
-
-/// Outcome of one step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Status {
-    /// Normal step.
-    Ok,
-    /// `u` was clipped to the actuator limits. Adaptation still runs (the
-    /// projection keeps θ̂ in its box either way); the compensator state
-    /// `x_c` is frozen (anti-windup by conditional integration).
-    Saturated,
-    /// A fault: `u` is the [`FaultInput`] value and the state was not updated.
-    Fault(Fault),
 }
 
 /// Gains and options of the law (everything but the plant structure).
@@ -363,21 +302,6 @@ where
     pub last_u: T,
     /// Number of faulted steps so far.
     pub faults: u64,
-}
-
-/// What one step reads: time, measured state, reference and optionally a
-/// tabulated `φ_d(t)`.
-#[derive(Debug, Clone, Copy)]
-pub struct StepInput<'a, T> {
-    /// Time `t`.
-    pub t: T,
-    /// Measured state `x = [x_1 … x_n]`.
-    pub x: &'a [T],
-    /// Reference and derivatives `[y_d, ẏ_d, …, y_d^(n)]` (at least n + 1 entries).
-    pub y_d: &'a [T],
-    /// `φ_d(t)` read from an off-line table (Remark 2 (i)); `None` ⇒ the law
-    /// evaluates `φ(x_d(t))` on-line. Ignored by ARC.
-    pub phi_d: Option<&'a [T]>,
 }
 
 /// The result of one step: `u` with every term, as the `pid` crate does.
@@ -984,12 +908,14 @@ where
     }
 }
 
+/// The law's step shape: [`StepInput`] in, `u` (one entry) applied.
 impl<T: Real, M: Model<T>, N: Dim, P: Dim, NC: Dim> crate::step::SampledControl<T>
     for Controller<T, M, N, P, NC>
 where
     DefaultAllocator: LawDims<N, P, NC>,
 {
     type State = ControllerState<T, P, NC>;
+    type Input<'a> = StepInput<'a, T>;
     type Output = StepOutput<T, N, P, NC>;
 
     fn new_output(&self) -> Self::Output {
@@ -1007,7 +933,12 @@ where
         input: &StepInput<'_, T>,
         ts: T,
         out: &mut Self::Output,
-    ) -> T {
-        Controller::step(self, state, input, ts, out)
+    ) -> Status {
+        Controller::step(self, state, input, ts, out);
+        out.status
+    }
+
+    fn applied<'o>(&self, out: &'o Self::Output) -> &'o [T] {
+        core::slice::from_ref(&out.u)
     }
 }

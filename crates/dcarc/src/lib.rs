@@ -82,7 +82,9 @@
 //! - `autodiff` (feature `std`): exact partials of α_s and `φ̇_d` by
 //!   forward-mode automatic differentiation (num-dual).
 //! - [`table`]: off-line tables of `φ_d(t)` (Remark 2 (i)).
-//! - [`step`]: the one step shape the laws and the PID share ([`SampledControl`]).
+//! - [`step`]: the one step shape all four controllers share ([`SampledControl`]:
+//!   state, input, output; the law, then the discrete update), with what a step
+//!   reads ([`StepInput`]) and reports ([`Status`], [`Fault`], [`FaultInput`]).
 //! - [`pid`]: the PID baseline of the comparative study (docs/theory.md §7).
 //! - [`lyapunov`]: the Lyapunov equation (30) and the Hurwitz test, `no_std`.
 //! - [`alias`]: `S…`/`D…` names for fixed and dynamic sizes
@@ -143,11 +145,10 @@ pub use design::{
 };
 pub use error::{DesignError, Param};
 pub use law::{
-    Compensator, Controller, ControllerState, DeltaPhi, Fault, FaultInput, Gains, LawDims,
-    RegressorSource, Status, StepInput, StepOutput,
+    Compensator, Controller, ControllerState, DeltaPhi, Gains, LawDims, RegressorSource, StepOutput,
 };
 pub use model::Model;
 pub use param::{AdaptationRate, ParamBox};
 pub use robust::{HBound, HForm, RobustForm};
 pub use scalar::Real;
-pub use step::SampledControl;
+pub use step::{Fault, FaultInput, SampledControl, Status, StepInput};

@@ -34,8 +34,8 @@
 //! when `k_d = 0`.
 
 use crate::error::{DesignError, Param};
-use crate::law::{Fault, FaultInput, Status, StepInput};
 use crate::scalar::{c, to_f64, Real};
+use crate::step::{Fault, FaultInput, SampledControl, Status, StepInput};
 
 /// PID gains and options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -310,8 +310,10 @@ impl<T: Real> Pid<T> {
     }
 }
 
-impl<T: Real> crate::step::SampledControl<T> for Pid<T> {
+/// The PID's step shape: [`StepInput`] in (`x[0]` = y, `y_d[0]`), `u` (one entry) applied.
+impl<T: Real> SampledControl<T> for Pid<T> {
     type State = PidState<T>;
+    type Input<'a> = StepInput<'a, T>;
     type Output = PidOutput<T>;
 
     fn new_output(&self) -> Self::Output {
@@ -328,7 +330,12 @@ impl<T: Real> crate::step::SampledControl<T> for Pid<T> {
         input: &StepInput<'_, T>,
         ts: T,
         out: &mut Self::Output,
-    ) -> T {
-        Pid::step(self, state, input, ts, out)
+    ) -> Status {
+        Pid::step(self, state, input, ts, out);
+        out.status
+    }
+
+    fn applied<'o>(&self, out: &'o Self::Output) -> &'o [T] {
+        core::slice::from_ref(&out.u)
     }
 }

@@ -117,7 +117,7 @@ pub(crate) fn start(
 /// What the loops need of a core controller beyond its step shape
 /// ([`SampledControl`]): its run's terms, and which of its states the
 /// continuous mode integrates with the plant.
-trait Kind: SampledControl<f64> {
+trait Kind: for<'a> SampledControl<f64, Input<'a> = StepInput<'a, f64>> {
     /// The output's `u` and terms, as the run reports them.
     fn terms(out: &Self::Output, tm: &mut Terms);
     /// The controller states integrated in continuous mode.

@@ -73,7 +73,7 @@ pub fn time_controller_step(
     /// Times `batches` batches of `steps` calls of one controller (monomorphised:
     /// no indirect call per step); `row(k)` is the φ_d table row of input `k`.
     #[allow(clippy::too_many_arguments)]
-    fn time<'a, C: dcarc::SampledControl<f64>>(
+    fn time<'a, C: for<'b> dcarc::SampledControl<f64, Input<'b> = StepInput<'b, f64>>>(
         ctrl: &C,
         mut state: C::State,
         sampled: Option<f64>,

@@ -49,10 +49,10 @@
 
 use crate::arm::ArmModel;
 use crate::error::{DesignError, Param};
-use crate::law::{Fault, FaultInput, Status};
 use crate::param::{AdaptationRate, ParamBox};
 use crate::robust::{robust_scale, robust_term_scaled, RobustForm};
 use crate::scalar::{c, to_f64, Real};
+use crate::step::{Fault, FaultInput, Status};
 use nalgebra::{allocator::Allocator, DefaultAllocator, Dim, OMatrix, OVector, U1};
 
 /// The allocator bounds the manipulator laws need (J joints, P parameters), in one name.
@@ -1245,5 +1245,41 @@ where
         } else {
             Status::Ok
         };
+    }
+}
+
+/// The manipulator laws' step shape: [`ArmInput`] in, the torque `τ` (one
+/// entry per joint) applied.
+impl<T: Real, M: ArmModel<T>, J: Dim, P: Dim> crate::step::SampledControl<T>
+    for ArmController<T, M, J, P>
+where
+    DefaultAllocator: ArmDims<J, P>,
+{
+    type State = ArmState<T, J, P>;
+    type Input<'a> = ArmInput<'a, T>;
+    type Output = ArmOutput<T, J, P>;
+
+    fn new_output(&self) -> Self::Output {
+        ArmController::new_output(self)
+    }
+
+    fn evaluate(&self, state: &Self::State, input: &ArmInput<'_, T>, out: &mut Self::Output) {
+        ArmController::evaluate(self, state, input, out)
+    }
+
+    #[inline]
+    fn step(
+        &self,
+        state: &mut Self::State,
+        input: &ArmInput<'_, T>,
+        ts: T,
+        out: &mut Self::Output,
+    ) -> Status {
+        ArmController::step(self, state, input, ts, out);
+        out.status
+    }
+
+    fn applied<'o>(&self, out: &'o Self::Output) -> &'o [T] {
+        out.tau.as_slice()
     }
 }
