@@ -118,11 +118,14 @@ mod io;
 mod partials;
 
 pub use controller::{Backstepping, BacksteppingState};
+// For the AD partials of `crate::autodiff` (feature `std`).
+#[cfg(feature = "std")]
 pub(crate) use design::design_with;
 pub use design::{
     backstepping, lyapunov_value_st, BacksteppingDesign, BacksteppingReport, BacksteppingSpec,
 };
 pub use input_model::InputModel;
 pub use io::{BacksteppingInput, BacksteppingOutput};
+#[cfg(feature = "std")]
 pub(crate) use partials::{alpha_s_at_xe, e_n_from_xe};
 pub use partials::{AlphaSGradient, AlphaSPartials, AlphaSPoint, ClosedForm, PartialsMethod};
