@@ -1,5 +1,5 @@
 //! JSON Schemas of scenario and study files, generated from the file types
-//! themselves ([`Scenario`](crate::Scenario), [`StudySpec`](crate::study::StudySpec))
+//! themselves ([`Scenario`](crate::siso::Scenario), [`StudySpec`](crate::study::StudySpec))
 //! by `schemars`, so that the schema cannot disagree with the parser.
 //!
 //! The schemas follow JSON Schema draft 7 (what TOML language servers such
@@ -9,7 +9,7 @@
 //! a `const` `kind`, `rename_all = "snake_case"` the spelled names,
 //! `#[serde(default)]` a field that is not `required` plus its `default`
 //! value; doc comments become descriptions. The one custom deserializer, a
-//! term's variable `x` ([`Var`](crate::regressor::Var)), has its schema written by hand.
+//! term's variable `x` ([`Var`](crate::siso::regressor::Var)), has its schema written by hand.
 //!
 //! Three differences between serde's JSON and TOML are then removed, so that
 //! the schema describes the TOML a user writes: TOML has no `null`, so an

@@ -71,7 +71,7 @@ pub struct ArmScenario {
 /// The one value of `[plant] kind` that makes a scenario a manipulator scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum PlantKind {
+pub enum ManipulatorKind {
     /// An n-joint serial arm (R1).
     Manipulator,
 }
@@ -81,7 +81,7 @@ pub enum PlantKind {
 #[serde(deny_unknown_fields)]
 pub struct ArmPlantSpec {
     /// `"manipulator"` (required; without it the file is a single-input scenario).
-    pub kind: PlantKind,
+    pub kind: ManipulatorKind,
     /// The robot's URDF, relative to the scenario file (exactly one of `urdf` and `joint`).
     #[serde(default)]
     pub urdf: Option<String>,

@@ -65,6 +65,10 @@ pub struct Scenario {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlantSpec {
+    /// The plant kind: `"normal_form"`, the default (`"manipulator"` makes the
+    /// file a manipulator scenario, with its own keys).
+    #[serde(default)]
+    pub kind: Option<NormalFormKind>,
     /// Order n, 1 ≤ n ≤ 6 (n = 1: eq. (1); the state is x_1 … x_n, y = x_1).
     pub order: usize,
     /// Regressor terms φ_i(x) from the catalogue, one per parameter (p ≥ 1);
@@ -90,6 +94,15 @@ pub struct PlantSpec {
     /// Units of time, output and input, for plot labels only (default: none shown).
     #[serde(default)]
     pub units: Option<UnitsSpec>,
+}
+
+/// The value of `[plant] kind` of a single-input scenario (the default when
+/// the key is absent).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalFormKind {
+    /// A single-input plant in normal form, (1)/(22).
+    NormalForm,
 }
 
 /// Units of the plant's signals, used only to label plots and reports (`y [m]`); the
