@@ -52,6 +52,28 @@ pub(super) fn padded_range(data: Option<(f64, f64)>, pad_lo: f64, pad_hi: f64) -
     (lo - span * pad_lo, hi + span * pad_hi)
 }
 
+/// The y range of a panel from its drawable values (axis space).
+pub(super) fn y_range(values: &mut [f64], log: bool) -> (f64, f64) {
+    if values.is_empty() {
+        return if log { (-1.0, 1.0) } else { (0.0, 1.0) };
+    }
+    if !log {
+        return padded_range(min_max(values.iter().copied()), 0.05, 0.05);
+    }
+    values.sort_by(f64::total_cmp);
+    let hi = values[values.len() - 1];
+    let q = values[values.len() / 50];
+    let lo = values[0].max(q - 0.25).max(hi - 6.0);
+    let (lo, hi) = if hi - lo < 0.3 {
+        let c = (hi + lo) / 2.0;
+        (c - 0.15, c + 0.15)
+    } else {
+        (lo, hi)
+    };
+    let pad = (hi - lo) * 0.04;
+    (lo - pad, hi + pad)
+}
+
 /// A tick with its label.
 #[derive(Debug, Clone)]
 pub(super) struct Tick {

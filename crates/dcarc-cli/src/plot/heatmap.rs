@@ -7,6 +7,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axes::{
     axis_ticks, cell_ticks, fmt_compact, min_max, padded_range, styled_mesh, to_axis, usable,
+    TickAxis, Ticks,
 };
 use super::sealed::Draw;
 use super::style::{font, text_width, titled, Frame, Sizes};
@@ -113,6 +114,79 @@ impl HeatMap {
     }
 }
 
+/// The colour of a cell without a drawable value.
+const MISSING: RGBColor = RGBColor(200, 200, 200);
+
+/// The colour scale of a heat map: the range of its drawable values (axis space: log10 with a
+/// logarithmic scale), mapped onto viridis.
+#[derive(Debug, Clone, Copy)]
+struct ColourScale {
+    /// Logarithmic scale.
+    log: bool,
+    /// Lower end (axis space).
+    lo: f64,
+    /// Upper end (axis space).
+    hi: f64,
+}
+
+impl ColourScale {
+    /// The scale over the drawable values of `map`.
+    fn of(map: &HeatMap) -> Self {
+        let log = map.log_color;
+        let c_range = min_max(map.values.iter().flatten().filter_map(|&v| to_axis(v, log)));
+        let (lo, hi) = match c_range {
+            Some((lo, hi)) if hi > lo => (lo, hi),
+            other => padded_range(other, 0.0, 0.0),
+        };
+        ColourScale { log, lo, hi }
+    }
+
+    /// `v` in axis space, if drawable.
+    fn scaled(&self, v: f64) -> Option<f64> {
+        to_axis(v, self.log)
+    }
+
+    /// Where axis value `a` lies on the scale (0 at the low end, 1 at the high end).
+    fn unit(&self, a: f64) -> f64 {
+        (a - self.lo) / (self.hi - self.lo)
+    }
+
+    /// The colour of a cell of value `v` (grey if not drawable).
+    fn colour(&self, v: f64) -> RGBColor {
+        self.scaled(v).map_or(MISSING, |a| viridis(self.unit(a)))
+    }
+}
+
+/// How the image is shared between the heat map and its colour bar, in pixels, and the ticks
+/// of the three axes.
+struct Geometry {
+    /// Width of the colour bar itself.
+    cbar_w: i32,
+    /// Width of the colour bar with its tick labels and margins.
+    cbar_area_w: i32,
+    /// Width of the heat map's part of the image.
+    main_w: i32,
+    /// Height of the x-label area.
+    x_area: i32,
+    /// Margin above the plot areas.
+    top_margin: i32,
+    /// Width of the y-label area.
+    y_area: i32,
+    /// Width of the cells' area.
+    plot_w: f64,
+    /// Height of the cells' area.
+    plot_h: f64,
+    /// Ticks of the colour bar.
+    c_ticks: Ticks,
+    /// Labelled columns.
+    x_labels: Ticks,
+    /// Labelled rows.
+    y_labels: Ticks,
+}
+
+/// A heat map's chart: cells `[ix, ix + 1) × [iy, iy + 1)`.
+type CellChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<TickAxis, TickAxis>>;
+
 impl Plot for HeatMap {}
 
 impl Draw for HeatMap {
@@ -121,26 +195,46 @@ impl Draw for HeatMap {
         DB::ErrorType: 'static,
     {
         self.validate()?;
-        let log = self.log_color;
         let nx = self.x.len();
         let ny = self.y.len();
         let area = titled(root, &self.title, sz)?;
         let (aw, ah) = area.dim_in_pixel();
 
         // Colour scale over the drawable values.
-        let scaled = |v: f64| to_axis(v, log);
-        let c_range = min_max(self.values.iter().flatten().filter_map(|&v| scaled(v)));
-        let (c_lo, c_hi) = match c_range {
-            Some((lo, hi)) if hi > lo => (lo, hi),
-            other => padded_range(other, 0.0, 0.0),
-        };
-        let unit = |a: f64| (a - c_lo) / (c_hi - c_lo);
+        let scale = ColourScale::of(self);
+        let g = self.geometry(aw, ah, &scale, sz)?;
 
+        let (main, bar) = area.split_horizontally(g.main_w);
+        let frame = Frame {
+            top: g.top_margin,
+            right: sz.px(10.0),
+            x_area: g.x_area,
+            y_area: g.y_area,
+        };
+        let mut chart = frame.builder(&main, sz).build_cartesian_2d(
+            g.x_labels.axis(0.0, nx as f64),
+            g.y_labels.axis(0.0, ny as f64),
+        )?;
+        styled_mesh(&mut chart, sz)
+            .disable_mesh()
+            .x_desc(self.x_label.as_str())
+            .y_desc(self.y_label.as_str())
+            .draw()?;
+        self.draw_cells(&mut chart, &scale)?;
+        self.draw_values(&chart, &scale, g.plot_w, g.plot_h, sz)?;
+        draw_colour_bar(&bar, &scale, g.c_ticks, &frame, g.cbar_w, g.cbar_area_w, sz)
+    }
+}
+
+impl HeatMap {
+    /// The share of the image (`aw` × `ah` below the title) of the cells, the labels and the
+    /// colour bar; an error if the image is too small for them.
+    fn geometry(&self, aw: u32, ah: u32, scale: &ColourScale, sz: &Sizes) -> Result<Geometry> {
         let cbar_w = sz.px(24.0);
         let c_ticks = axis_ticks(
-            c_lo,
-            c_hi,
-            log,
+            scale.lo,
+            scale.hi,
+            scale.log,
             ((f64::from(ah) / (60.0 * sz.s)) as usize).clamp(2, 8),
         );
         let cbar_area_w =
@@ -167,27 +261,34 @@ impl Draw for HeatMap {
             value_labels(&self.x),
             ((plot_w / (widest_x + 12.0 * sz.s)) as usize).max(1),
         );
-
-        let (main, bar) = area.split_horizontally(main_w);
-        let frame = Frame {
-            top: top_margin,
-            right: sz.px(10.0),
+        Ok(Geometry {
+            cbar_w,
+            cbar_area_w,
+            main_w,
             x_area,
+            top_margin,
             y_area,
-        };
-        let mut chart = frame
-            .builder(&main, sz)
-            .build_cartesian_2d(x_labels.axis(0.0, nx as f64), y_labels.axis(0.0, ny as f64))?;
-        styled_mesh(&mut chart, sz)
-            .disable_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .draw()?;
+            plot_w,
+            plot_h,
+            c_ticks,
+            x_labels,
+            y_labels,
+        })
+    }
 
-        let missing = RGBColor(200, 200, 200);
+    /// The cells in their colours, with white borders while there are at most 10 000.
+    fn draw_cells<DB: DrawingBackend>(
+        &self,
+        chart: &mut CellChart<'_, DB>,
+        scale: &ColourScale,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (nx, ny) = (self.x.len(), self.y.len());
         let cells = self.values.iter().enumerate().flat_map(|(iy, row)| {
             row.iter().enumerate().map(move |(ix, &v)| {
-                let c = scaled(v).map_or(missing, |a| viridis(unit(a)));
+                let c = scale.colour(v);
                 Rectangle::new(
                     [(ix as f64, iy as f64), (ix as f64 + 1.0, iy as f64 + 1.0)],
                     c.filled(),
@@ -206,10 +307,24 @@ impl Draw for HeatMap {
             });
             chart.draw_series(borders)?;
         }
+        Ok(())
+    }
 
-        // Values in the cells, when they fit.
-        let cell_w = plot_w / nx as f64;
-        let cell_h = plot_h / ny as f64;
+    /// The values in the cells (`plot_w` × `plot_h` pixels in all), when they fit: black or
+    /// white, whichever reads better on the cell.
+    fn draw_values<DB: DrawingBackend>(
+        &self,
+        chart: &CellChart<'_, DB>,
+        scale: &ColourScale,
+        plot_w: f64,
+        plot_h: f64,
+        sz: &Sizes,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let cell_w = plot_w / self.x.len() as f64;
+        let cell_h = plot_h / self.y.len() as f64;
         let texts: Vec<(usize, usize, String)> = self
             .values
             .iter()
@@ -235,7 +350,7 @@ impl Draw for HeatMap {
         if cell_font >= 7.0 {
             for (ix, iy, s) in &texts {
                 let v = self.values[*iy][*ix];
-                let bg = scaled(v).map_or(missing, |a| viridis(unit(a)));
+                let bg = scale.colour(v);
                 let tc = text_color_on(bg);
                 chart.plotting_area().draw(&Text::new(
                     s.as_str(),
@@ -246,32 +361,48 @@ impl Draw for HeatMap {
                 ))?;
             }
         }
-
-        // Colour bar, aligned with the plot area.
-        let mut cbar = ChartBuilder::on(&bar)
-            .margin_top(top_margin)
-            .margin_left(sz.px(10.0))
-            .x_label_area_size(x_area)
-            .y_label_area_size(0)
-            .right_y_label_area_size(cbar_area_w - cbar_w - sz.px(10.0))
-            .build_cartesian_2d(0.0..1.0, c_ticks.axis(c_lo, c_hi))?;
-        styled_mesh(&mut cbar, sz)
-            .disable_mesh()
-            .disable_x_axis()
-            .draw()?;
-        let steps = 256;
-        cbar.draw_series((0..steps).map(|i| {
-            let a0 = c_lo + (c_hi - c_lo) * i as f64 / steps as f64;
-            let a1 = c_lo + (c_hi - c_lo) * (i + 1) as f64 / steps as f64;
-            Rectangle::new(
-                [(0.0, a0), (1.0, a1)],
-                viridis((i as f64 + 0.5) / steps as f64).filled(),
-            )
-        }))?;
-        cbar.draw_series(std::iter::once(Rectangle::new(
-            [(0.0, c_lo), (1.0, c_hi)],
-            BLACK.mix(0.6).stroke_width(1),
-        )))?;
         Ok(())
     }
+}
+
+/// The colour bar on `bar`, aligned with the plot area of `frame`: 256 steps of the scale,
+/// framed, with the ticks `c_ticks`.
+fn draw_colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
+    scale: &ColourScale,
+    c_ticks: Ticks,
+    frame: &Frame,
+    cbar_w: i32,
+    cbar_area_w: i32,
+    sz: &Sizes,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (c_lo, c_hi) = (scale.lo, scale.hi);
+    let mut cbar = ChartBuilder::on(bar)
+        .margin_top(frame.top)
+        .margin_left(sz.px(10.0))
+        .x_label_area_size(frame.x_area)
+        .y_label_area_size(0)
+        .right_y_label_area_size(cbar_area_w - cbar_w - sz.px(10.0))
+        .build_cartesian_2d(0.0..1.0, c_ticks.axis(c_lo, c_hi))?;
+    styled_mesh(&mut cbar, sz)
+        .disable_mesh()
+        .disable_x_axis()
+        .draw()?;
+    let steps = 256;
+    cbar.draw_series((0..steps).map(|i| {
+        let a0 = c_lo + (c_hi - c_lo) * i as f64 / steps as f64;
+        let a1 = c_lo + (c_hi - c_lo) * (i + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, a0), (1.0, a1)],
+            viridis((i as f64 + 0.5) / steps as f64).filled(),
+        )
+    }))?;
+    cbar.draw_series(std::iter::once(Rectangle::new(
+        [(0.0, c_lo), (1.0, c_hi)],
+        BLACK.mix(0.6).stroke_width(1),
+    )))?;
+    Ok(())
 }

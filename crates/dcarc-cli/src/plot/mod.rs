@@ -18,9 +18,11 @@
 //!   extension, ...) gives an error, never a panic.
 //!
 //! The pieces: `figure` (panels of series), `bar` (bar charts), `heatmap` (heat maps and their
-//! colour map), built on `axes` (ranges, ticks, tick labels), `legend` (legend box and
-//! placement), `strokes` (series preparation, decimation, dashes, sharp turns) and `style`
-//! (sizes, font, palette, chart frame).
+//! colour map), built on `axes` (ranges, ticks, tick labels), `layout` (text boxes, the layout
+//! and its check), `plan` (a planned chart's strokes and marks, the axis-to-pixel map),
+//! `labels` (title, y description and tick labels), `legend` (legend box and placement),
+//! `draw` (drawing a layout), `strokes` (series preparation, decimation, dashes, sharp turns)
+//! and `style` (sizes, font, palette, chart frame).
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
@@ -31,9 +33,13 @@ use plotters::prelude::*;
 
 mod axes;
 mod bar;
+mod draw;
 mod figure;
 mod heatmap;
+mod labels;
 mod layout;
+mod legend;
+mod plan;
 mod strokes;
 mod style;
 #[cfg(test)]
