@@ -391,26 +391,46 @@ const MAX_ESTIMATES: usize = 10;
 /// draw a theorem's bound say so.
 pub fn figure(setup: &ArmSetup, r: &ArmRecording, g: &Guarantee) -> Figure {
     let plan = &setup.plan;
-    let pl = &plan.plant;
-    let n = plan.joints();
-    let t = r.t();
-    let col = |q: ArmQuantity| r.column(q).to_vec();
     let sampled = match &plan.timing {
         ArmTiming::Sampled(s) => Some(s.ts),
         _ => None,
-    };
-    let unit = |i: usize| match pl.joint_types[i] {
-        dcarc_sim::arm::model::JointType::Prismatic => "m",
-        _ => "rad",
     };
     let not_covered = if g.theorem.is_some() && !g.covered {
         " (not covered: no verdict)"
     } else {
         ""
     };
-    let mut panels = Vec::new();
-    for i in 0..n {
-        panels.push(Panel {
+    let mut panels = position_panels(setup, r);
+    panels.push(error_panel(setup, r, not_covered));
+    panels.extend(lyapunov_panel(setup, r, not_covered));
+    panels.extend(torque_panels(setup, r, sampled.is_some()));
+    panels.extend(estimate_panel(setup, r));
+    Figure {
+        title: format!(
+            "{} — {}, {}",
+            plan.name,
+            plan.controller.law.name().to_uppercase(),
+            match sampled {
+                Some(ts) => format!("sampled at T_s = {ts} s"),
+                None => "continuous time".into(),
+            }
+        ),
+        x_label: "time t [s]".into(),
+        panels,
+    }
+}
+
+/// Per joint, the position `q_i` against its reference `q_d,i`.
+fn position_panels(setup: &ArmSetup, r: &ArmRecording) -> Vec<Panel> {
+    let pl = &setup.plan.plant;
+    let t = r.t();
+    let col = |q: ArmQuantity| r.column(q).to_vec();
+    let unit = |i: usize| match pl.joint_types[i] {
+        dcarc_sim::arm::model::JointType::Prismatic => "m",
+        _ => "rad",
+    };
+    (0..setup.plan.joints())
+        .map(|i| Panel {
             title: format!(
                 "Joint {} ({}): position and reference",
                 i + 1,
@@ -434,14 +454,22 @@ pub fn figure(setup: &ArmSetup, r: &ArmRecording, g: &Guarantee) -> Figure {
                 ),
             ],
             log_y: false,
-        });
-    }
-    let mut err: Vec<Series> = (0..n)
+        })
+        .collect()
+}
+
+/// The joints' errors `|e_i|` (log), with the theorem's predicted final bound on ‖e‖.
+fn error_panel(setup: &ArmSetup, r: &ArmRecording, not_covered: &str) -> Panel {
+    let t = r.t();
+    let mut err: Vec<Series> = (0..setup.plan.joints())
         .map(|i| {
             series(
                 &format!("|e{}|", i + 1),
                 t,
-                col(ArmQuantity::E(i)).iter().map(|v| v.abs()).collect(),
+                r.column(ArmQuantity::E(i))
+                    .iter()
+                    .map(|v| v.abs())
+                    .collect(),
                 LineStyle::Solid,
                 i,
             )
@@ -457,36 +485,51 @@ pub fn figure(setup: &ArmSetup, r: &ArmRecording, g: &Guarantee) -> Figure {
             7,
         ));
     }
-    panels.push(Panel {
+    Panel {
         title: format!("Tracking errors{not_covered}"),
         y_label: "|e_i| (log)".into(),
         series: err,
         log_y: true,
-    });
-    if let Some(th) = setup.theorem() {
-        let name = th.quantity();
-        panels.push(Panel {
-            title: format!("{name} and its {th} envelope at the running k̄_M(t){not_covered}"),
-            y_label: format!("{name} (log)"),
-            series: vec![
-                series(name, t, col(ArmQuantity::V), LineStyle::Solid, 0),
-                series(
-                    "envelope",
-                    t,
-                    col(ArmQuantity::VEnvelope),
-                    LineStyle::Dashed,
-                    1,
-                ),
-            ],
-            log_y: true,
-        });
     }
-    let style = if sampled.is_some() {
+}
+
+/// The Lyapunov function (log) against its envelope at the running `k̄_M(t)`, for a law
+/// with a theorem.
+fn lyapunov_panel(setup: &ArmSetup, r: &ArmRecording, not_covered: &str) -> Option<Panel> {
+    let th = setup.theorem()?;
+    let t = r.t();
+    let col = |q: ArmQuantity| r.column(q).to_vec();
+    let name = th.quantity();
+    Some(Panel {
+        title: format!("{name} and its {th} envelope at the running k̄_M(t){not_covered}"),
+        y_label: format!("{name} (log)"),
+        series: vec![
+            series(name, t, col(ArmQuantity::V), LineStyle::Solid, 0),
+            series(
+                "envelope",
+                t,
+                col(ArmQuantity::VEnvelope),
+                LineStyle::Dashed,
+                1,
+            ),
+        ],
+        log_y: true,
+    })
+}
+
+/// Per joint, the torque `τ_i` (a staircase when `sampled`) and the law's terms that are
+/// not zero throughout.
+fn torque_panels(setup: &ArmSetup, r: &ArmRecording, sampled: bool) -> Vec<Panel> {
+    let pl = &setup.plan.plant;
+    let t = r.t();
+    let col = |q: ArmQuantity| r.column(q).to_vec();
+    let style = if sampled {
         LineStyle::Steps
     } else {
         LineStyle::Solid
     };
-    for i in 0..n {
+    let mut panels = Vec::new();
+    for i in 0..setup.plan.joints() {
         let mut s = vec![series(
             &format!("τ{}", i + 1),
             t,
@@ -524,6 +567,16 @@ pub fn figure(setup: &ArmSetup, r: &ArmRecording, g: &Guarantee) -> Figure {
             log_y: false,
         });
     }
+    panels
+}
+
+/// The estimates that moved most (at most [`MAX_ESTIMATES`]), normalised to their box; none
+/// when no free parameter moved.
+fn estimate_panel(setup: &ArmSetup, r: &ArmRecording) -> Option<Panel> {
+    let plan = &setup.plan;
+    let pl = &plan.plant;
+    let t = r.t();
+    let col = |q: ArmQuantity| r.column(q).to_vec();
     // The estimates that moved most, normalised to their box.
     let mut moved: Vec<(f64, usize)> = (0..plan.num_params())
         .filter(|&j| !pl.is_known(j))
@@ -541,44 +594,32 @@ pub fn figure(setup: &ArmSetup, r: &ArmRecording, g: &Guarantee) -> Figure {
         .collect();
     moved.sort_by(|a, b| b.0.total_cmp(&a.0));
     let shown = moved.len().min(MAX_ESTIMATES);
-    if shown > 0 {
-        let mut est = Vec::new();
-        for (k, &(_, j)) in moved.iter().take(shown).enumerate() {
-            let (lo, hi) = (pl.theta_min[j], pl.theta_max[j]);
-            let norm = |v: f64| (v - lo) / (hi - lo);
-            est.push(series(
-                &pl.param_names[j],
-                t,
-                col(ArmQuantity::ThetaHat(j))
-                    .iter()
-                    .map(|&v| norm(v))
-                    .collect(),
-                LineStyle::Solid,
-                k,
-            ));
-        }
-        panels.push(Panel {
-            title: format!(
-                "Estimates normalised to the box ({} of {} free parameters, those that moved most)",
-                shown,
-                moved.len()
-            ),
-            y_label: "position in box".into(),
-            series: est,
-            log_y: false,
-        });
+    if shown == 0 {
+        return None;
     }
-    Figure {
+    let mut est = Vec::new();
+    for (k, &(_, j)) in moved.iter().take(shown).enumerate() {
+        let (lo, hi) = (pl.theta_min[j], pl.theta_max[j]);
+        let norm = |v: f64| (v - lo) / (hi - lo);
+        est.push(series(
+            &pl.param_names[j],
+            t,
+            col(ArmQuantity::ThetaHat(j))
+                .iter()
+                .map(|&v| norm(v))
+                .collect(),
+            LineStyle::Solid,
+            k,
+        ));
+    }
+    Some(Panel {
         title: format!(
-            "{} — {}, {}",
-            plan.name,
-            plan.controller.law.name().to_uppercase(),
-            match sampled {
-                Some(ts) => format!("sampled at T_s = {ts} s"),
-                None => "continuous time".into(),
-            }
+            "Estimates normalised to the box ({} of {} free parameters, those that moved most)",
+            shown,
+            moved.len()
         ),
-        x_label: "time t [s]".into(),
-        panels,
-    }
+        y_label: "position in box".into(),
+        series: est,
+        log_y: false,
+    })
 }

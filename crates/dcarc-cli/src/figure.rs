@@ -92,14 +92,29 @@ pub fn figure_for_run(setup: &Setup, r: &Recording, g: &dcarc_sim::sim::Guarante
     fig
 }
 
+/// What the panels of a run figure share: the run, its recording and times, and how the law
+/// and its input are named and drawn.
+struct RunView<'a> {
+    /// The designed run.
+    setup: &'a Setup,
+    /// Its recording.
+    r: &'a Recording,
+    /// The logged times.
+    t: &'a [f64],
+    /// The name of the law's Lyapunov function (`V_st`, `½z²` or `V_s`).
+    v_name: &'static str,
+    /// The theorem the bounds come from (empty without one).
+    theorem: String,
+    /// The sample period when the run is sampled-data.
+    sampled: Option<f64>,
+    /// How the input is drawn: a staircase when it is held between samples.
+    input_style: LineStyle,
+}
+
 /// The standard figure of a run.
 pub fn figure(setup: &Setup, r: &Recording) -> Figure {
     let scn = &setup.plan;
     let units = &scn.plant.units;
-    let (uy, uu) = (units.y.as_deref(), units.u.as_deref());
-    let t = r.t();
-    let bound = setup.predicted_final_e1();
-    let c = e1_per_sqrt_v(setup);
     let first = setup.is_first_order();
     let bs = setup.is_backstepping();
     let v_name = if bs {
@@ -117,38 +132,83 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
         LineStyle::Solid
     };
     let theorem = dcarc_sim::sim::Theorem::of(setup).map_or(String::new(), |t| t.to_string());
-    let mut panels = vec![
-        Panel {
-            title: "Output and reference".into(),
-            y_label: with_unit("output y", uy),
-            series: vec![
-                series("output y = x₁", t, r.y().to_vec(), LineStyle::Solid, 0),
-                // The reference last, dashed, so that it shows on top of the output.
-                series("reference y_d", t, r.y_d().to_vec(), LineStyle::Dashed, 1),
-            ],
-            log_y: false,
+    let run = RunView {
+        setup,
+        r,
+        t: r.t(),
+        v_name,
+        theorem,
+        sampled,
+        input_style,
+    };
+    let mut panels = vec![output_panel(&run), error_panel(&run)];
+    if !first && setup.has_guarantee() {
+        panels.push(lyapunov_panel(&run));
+    }
+    panels.push(input_panel(&run));
+    if bs && r.z_u().len() == run.t.len() {
+        panels.extend(input_layer_panels(&run));
+    }
+    panels.extend(estimate_panel(&run));
+    Figure {
+        title: format!(
+            "{} — {}, {}",
+            scn.name,
+            law_name(scn),
+            match sampled {
+                Some(ts) => format!("sampled at T_s = {} s", num(ts)),
+                None => "continuous time".into(),
+            }
+        ),
+        x_label: with_unit("time t", Some(units.time.as_deref().unwrap_or("s"))),
+        panels,
+    }
+}
+
+/// The output against the reference.
+fn output_panel(run: &RunView) -> Panel {
+    let (t, r) = (run.t, run.r);
+    Panel {
+        title: "Output and reference".into(),
+        y_label: with_unit("output y", run.setup.plan.plant.units.y.as_deref()),
+        series: vec![
+            series("output y = x₁", t, r.y().to_vec(), LineStyle::Solid, 0),
+            // The reference last, dashed, so that it shows on top of the output.
+            series("reference y_d", t, r.y_d().to_vec(), LineStyle::Dashed, 1),
+        ],
+        log_y: false,
+    }
+}
+
+/// The tracking error `|e_1|` (log), against the bound `c √(V envelope)` and the predicted
+/// final bound when the law has a guarantee.
+fn error_panel(run: &RunView) -> Panel {
+    let (setup, t, r) = (run.setup, run.t, run.r);
+    let mut panel = Panel {
+        title: if setup.has_guarantee() {
+            format!("Tracking error against the bounds of {}", run.theorem)
+        } else {
+            "Tracking error (this law has no bound)".into()
         },
-        Panel {
-            title: if setup.has_guarantee() {
-                format!("Tracking error against the bounds of {theorem}")
-            } else {
-                "Tracking error (this law has no bound)".into()
-            },
-            y_label: format!("{} (log)", with_unit("|e₁|", uy)),
-            series: vec![series(
-                "|e₁| = |y − y_d|",
-                t,
-                r.e().iter().map(|v| v.abs()).collect(),
-                LineStyle::Solid,
-                0,
-            )],
-            log_y: true,
-        },
-    ];
+        y_label: format!(
+            "{} (log)",
+            with_unit("|e₁|", setup.plan.plant.units.y.as_deref())
+        ),
+        series: vec![series(
+            "|e₁| = |y − y_d|",
+            t,
+            r.e().iter().map(|v| v.abs()).collect(),
+            LineStyle::Solid,
+            0,
+        )],
+        log_y: true,
+    };
     if setup.has_guarantee() {
-        panels[1].series.extend([
+        let bound = setup.predicted_final_e1();
+        let c = e1_per_sqrt_v(setup);
+        panel.series.extend([
             series(
-                &format!("bound {}·√({v_name} envelope)", num(c)),
+                &format!("bound {}·√({} envelope)", num(c), run.v_name),
                 t,
                 e1_envelope(setup, r),
                 LineStyle::Dashed,
@@ -163,31 +223,43 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
             ),
         ]);
     }
-    if !first && setup.has_guarantee() {
-        let (eq, env_eq, final_name) = if bs {
-            ("(49)", "(56)", "ε_V/λ_V")
-        } else {
-            ("(37)", "(38)", "ε/λ_V")
-        };
-        panels.push(Panel {
-            title: format!("Lyapunov function {v_name} {eq} and its {theorem} envelope {env_eq}"),
-            y_label: format!("{v_name} (log)"),
-            series: vec![
-                series(v_name, t, r.v().to_vec(), LineStyle::Solid, 0),
-                series("envelope", t, r.v_envelope().to_vec(), LineStyle::Dashed, 1),
-                series(
-                    &format!("{final_name} = {}", num(setup.predicted_final_v())),
-                    t,
-                    vec![setup.predicted_final_v(); t.len()],
-                    LineStyle::Dotted,
-                    2,
-                ),
-            ],
-            log_y: true,
-        });
+    panel
+}
+
+/// The Lyapunov function (log) against its envelope and its predicted final value.
+fn lyapunov_panel(run: &RunView) -> Panel {
+    let (setup, t, r, v_name) = (run.setup, run.t, run.r, run.v_name);
+    let (eq, env_eq, final_name) = if setup.is_backstepping() {
+        ("(49)", "(56)", "ε_V/λ_V")
+    } else {
+        ("(37)", "(38)", "ε/λ_V")
+    };
+    Panel {
+        title: format!(
+            "Lyapunov function {v_name} {eq} and its {} envelope {env_eq}",
+            run.theorem
+        ),
+        y_label: format!("{v_name} (log)"),
+        series: vec![
+            series(v_name, t, r.v().to_vec(), LineStyle::Solid, 0),
+            series("envelope", t, r.v_envelope().to_vec(), LineStyle::Dashed, 1),
+            series(
+                &format!("{final_name} = {}", num(setup.predicted_final_v())),
+                t,
+                vec![setup.predicted_final_v(); t.len()],
+                LineStyle::Dotted,
+                2,
+            ),
+        ],
+        log_y: true,
     }
+}
+
+/// The control input and its terms, with the input limits when the law has them.
+fn input_panel(run: &RunView) -> Panel {
+    let (scn, t, r) = (&run.setup.plan, run.t, run.r);
     let mut input = vec![
-        series("input u", t, r.u().to_vec(), input_style, 0),
+        series("input u", t, r.u().to_vec(), run.input_style, 0),
         series(
             "model comp. u_f",
             t,
@@ -220,35 +292,46 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
         ));
         input.push(series("", t, vec![lo; t.len()], LineStyle::Dashed, 6));
     }
-    panels.push(Panel {
-        title: match sampled {
+    Panel {
+        title: match run.sampled {
             Some(ts) => format!("Control input and its terms (held for T_s = {} s)", num(ts)),
             None => "Control input and its terms".into(),
         },
-        y_label: with_unit("input u", uu),
+        y_label: with_unit("input u", scn.plant.units.u.as_deref()),
         series: input,
         log_y: false,
-    });
-    if bs && r.z_u().len() == t.len() {
-        panels.push(Panel {
+    }
+}
+
+/// Backstepping with input dynamics: the input-layer error `z_u` and the new input `v` with
+/// its terms.
+fn input_layer_panels(run: &RunView) -> [Panel; 2] {
+    let (t, r) = (run.t, run.r);
+    [
+        Panel {
             title: "Input-layer error z_u = u − α (44)".into(),
-            y_label: with_unit("z_u", uu),
+            y_label: with_unit("z_u", run.setup.plan.plant.units.u.as_deref()),
             series: vec![series("z_u", t, r.z_u().to_vec(), LineStyle::Solid, 0)],
             log_y: false,
-        });
-        panels.push(Panel {
+        },
+        Panel {
             title: "New input v (46) and its terms".into(),
             y_label: "new input v".into(),
             series: vec![
-                series("v", t, r.v_in().to_vec(), input_style, 0),
+                series("v", t, r.v_in().to_vec(), run.input_style, 0),
                 series("v_f", t, r.v_f().to_vec(), LineStyle::Dashed, 1),
                 series("v_s1", t, r.v_s1().to_vec(), LineStyle::Dotted, 2),
                 series("v_s2", t, r.v_s2().to_vec(), LineStyle::Dotted, 4),
                 series("v_s3", t, r.v_s3().to_vec(), LineStyle::Dotted, 5),
             ],
             log_y: false,
-        });
-    }
+        },
+    ]
+}
+
+/// The estimates and true values normalised to their box (none for a law without estimates).
+fn estimate_panel(run: &RunView) -> Option<Panel> {
+    let (scn, t, r) = (&run.setup.plan, run.t, run.r);
     // Estimates normalised to their box, (θ̂_i − θ_min,i)/(θ_max,i − θ_min,i) ∈ [0, 1],
     // so that parameters of different scales share one readable panel.
     let mut est = Vec::new();
@@ -271,35 +354,23 @@ pub fn figure(setup: &Setup, r: &Recording) -> Figure {
             color,
         ));
     }
-    if !est.is_empty() {
-        est.push(series(
-            "box edges",
-            t,
-            vec![0.0; t.len()],
-            LineStyle::Dotted,
-            6,
-        ));
-        est.push(series("", t, vec![1.0; t.len()], LineStyle::Dotted, 6));
-        panels.push(Panel {
-            title: "Estimates and true values, normalised to the box [θ_min, θ_max]".into(),
-            y_label: "position in box".into(),
-            series: est,
-            log_y: false,
-        });
+    if est.is_empty() {
+        return None;
     }
-    Figure {
-        title: format!(
-            "{} — {}, {}",
-            scn.name,
-            law_name(scn),
-            match sampled {
-                Some(ts) => format!("sampled at T_s = {} s", num(ts)),
-                None => "continuous time".into(),
-            }
-        ),
-        x_label: with_unit("time t", Some(units.time.as_deref().unwrap_or("s"))),
-        panels,
-    }
+    est.push(series(
+        "box edges",
+        t,
+        vec![0.0; t.len()],
+        LineStyle::Dotted,
+        6,
+    ));
+    est.push(series("", t, vec![1.0; t.len()], LineStyle::Dotted, 6));
+    Some(Panel {
+        title: "Estimates and true values, normalised to the box [θ_min, θ_max]".into(),
+        y_label: "position in box".into(),
+        series: est,
+        log_y: false,
+    })
 }
 
 /// The law as a reader names it.
