@@ -335,13 +335,20 @@ fn ns_per_call(n: usize, reps: usize, mut f: impl FnMut(usize) -> f64) -> f64 {
     best
 }
 
-fn breakdown(rtol: f64, atol: f64) {
-    let ctrl = controller();
-    let t_out = output_times();
-    // Representative arguments: every point at which the dopri5 run evaluates the rhs.
+/// One right-hand-side evaluation of a dopri5 run: `(t, z, u)`.
+type RhsArg = (f64, [f64; 5], f64);
+
+/// Representative arguments: every point at which the dopri5 run of the library path
+/// evaluates the rhs; and the integrator that ran, for its step counts.
+fn record_rhs_arguments(
+    ctrl: &Ctrl,
+    t_out: &[f64],
+    rtol: f64,
+    atol: f64,
+) -> (Vec<RhsArg>, DormandPrince54) {
     struct Recorder<'a> {
         lp: Loop<'a>,
-        at: Vec<(f64, [f64; 5], f64)>,
+        at: Vec<RhsArg>,
     }
     impl OdeSystem for Recorder<'_> {
         fn rhs(&mut self, t: f64, z: &[f64], dz: &mut [f64]) {
@@ -349,7 +356,7 @@ fn breakdown(rtol: f64, atol: f64) {
             self.at.push((t, z.try_into().unwrap(), self.lp.out.u));
         }
     }
-    let (lp, z0) = initial_loop(&ctrl);
+    let (lp, z0) = initial_loop(ctrl);
     let mut rec = Recorder { lp, at: Vec::new() };
     let opts = DpOptions {
         rtol,
@@ -358,15 +365,32 @@ fn breakdown(rtol: f64, atol: f64) {
     };
     let (mut t, mut z) = (0.0, z0);
     let mut dp = DormandPrince54::new(5, opts).expect("options");
-    dp.integrate_dense(&mut rec, &mut t, &mut z, T_END, &t_out, |_, _| {})
+    dp.integrate_dense(&mut rec, &mut t, &mut z, T_END, t_out, |_, _| {})
         .expect("integrates");
-    let at = rec.at;
-    let m = at.len();
-    let reps = 15;
-    let n = 20 * m;
-    let arg = |i: usize| &at[black_box(i % m)];
+    (rec.at, dp)
+}
 
-    // The libm calls alone, on the arguments the rhs gives them.
+/// ns per call of the libm calls alone, on the arguments the rhs gives them.
+struct Libm {
+    sin: f64,
+    cos: f64,
+    sin_cos: f64,
+    tanh: f64,
+}
+
+impl Libm {
+    /// Per rhs: 2 sin_cos (reference), sin + tanh (φ_d), tanh (robust term),
+    /// sin + tanh (φ(x) of the plant), sin (disturbance).
+    fn per_rhs(&self) -> f64 {
+        2.0 * self.sin_cos + 3.0 * self.sin + 3.0 * self.tanh
+    }
+}
+
+/// The libm calls of the rhs timed alone over the recorded arguments `at` (`n` calls, best of
+/// `reps`).
+fn time_libm(at: &[RhsArg], n: usize, reps: usize) -> Libm {
+    let m = at.len();
+    let arg = |i: usize| &at[black_box(i % m)];
     let sin = ns_per_call(n, reps, |i| (W_DIST * arg(i).0).sin());
     let cos = ns_per_call(n, reps, |i| (W1 * arg(i).0).cos());
     let sin_cos = ns_per_call(n, reps, |i| {
@@ -374,11 +398,32 @@ fn breakdown(rtol: f64, atol: f64) {
         s + c
     });
     let tanh = ns_per_call(n, reps, |i| (arg(i).1[0] / 0.05).tanh());
-    // Per rhs: 2 sin_cos (reference), sin + tanh (φ_d), tanh (robust term),
-    // sin + tanh (φ(x) of the plant), sin (disturbance).
-    let libm = 2.0 * sin_cos + 3.0 * sin + 3.0 * tanh;
+    Libm {
+        sin,
+        cos,
+        sin_cos,
+        tanh,
+    }
+}
 
-    let refr = ns_per_call(n, reps, |i| {
+/// ns per call of the parts of one rhs evaluation of the library path.
+struct Parts {
+    reference: f64,
+    regressor: f64,
+    plant: f64,
+    evaluate: f64,
+    law: f64,
+    rhs: f64,
+    rhs_chain: f64,
+    libm_chain: f64,
+}
+
+/// The reference, regressor, plant, law and whole rhs timed over the recorded arguments `at`,
+/// then the rhs and its libm calls serialised.
+fn time_parts(ctrl: &Ctrl, at: &[RhsArg], n: usize, reps: usize) -> Parts {
+    let m = at.len();
+    let arg = |i: usize| &at[black_box(i % m)];
+    let reference_ns = ns_per_call(n, reps, |i| {
         let r = reference(arg(i).0);
         r[0] + r[1]
     });
@@ -391,7 +436,7 @@ fn breakdown(rtol: f64, atol: f64) {
         let (t, z, u) = arg(i);
         plant(*t, z[0], *u)
     });
-    let (mut lp, _) = initial_loop(&ctrl);
+    let (mut lp, _) = initial_loop(ctrl);
     // The law with a precomputed reference (evaluate alone), then with it.
     let y_ds: Vec<[f64; 2]> = at.iter().map(|a| reference(a.0)).collect();
     let evaluate = ns_per_call(n, reps, |i| {
@@ -440,7 +485,21 @@ fn breakdown(rtol: f64, atol: f64) {
         prev = a + b + c1 + c2;
         prev
     });
-    // The integrator alone: the same steps on a trivial rhs of the same size.
+    Parts {
+        reference: reference_ns,
+        regressor,
+        plant: plant_ns,
+        evaluate,
+        law,
+        rhs,
+        rhs_chain,
+        libm_chain,
+    }
+}
+
+/// The integrator alone: the same steps (`h_steps` each) with dense output on a trivial rhs
+/// of the same size, in ns per rhs evaluation (best of `reps`).
+fn time_integrator_alone(t_out: &[f64], h_steps: f64, reps: usize) -> f64 {
     struct Linear;
     impl OdeSystem for Linear {
         fn rhs(&mut self, _t: f64, z: &[f64], dz: &mut [f64]) {
@@ -449,9 +508,8 @@ fn breakdown(rtol: f64, atol: f64) {
             }
         }
     }
-    let h_steps = T_END / dp.accepted() as f64;
     let mut linear_evals = 0;
-    let linear = ns_per_call(1, reps * 4, |_| {
+    ns_per_call(1, reps, |_| {
         let o = DpOptions {
             h_init: Some(h_steps),
             h_max: h_steps,
@@ -462,13 +520,28 @@ fn breakdown(rtol: f64, atol: f64) {
         let mut dp = DormandPrince54::new(5, o).expect("options");
         let (mut t, mut z) = (0.0, [1.0; 5]);
         let mut rows: Vec<Row> = Vec::with_capacity(t_out.len());
-        dp.integrate_dense(&mut Linear, &mut t, &mut z, T_END, &t_out, |t, z| {
+        dp.integrate_dense(&mut Linear, &mut t, &mut z, T_END, t_out, |t, z| {
             rows.push([t, z[0], z[1], z[2], z[3], z[4]])
         })
         .expect("integrates");
         linear_evals = dp.rhs_evals();
         rows[N_OUT][1]
-    }) / linear_evals as f64;
+    }) / linear_evals as f64
+}
+
+/// Where the time of one rhs evaluation of the library path goes (dopri5 at `rtol`, `atol`):
+/// prints a table.
+fn breakdown(rtol: f64, atol: f64) {
+    let ctrl = controller();
+    let t_out = output_times();
+    let (at, dp) = record_rhs_arguments(&ctrl, &t_out, rtol, atol);
+    let m = at.len();
+    let reps = 15;
+    let n = 20 * m;
+    let libm = time_libm(&at, n, reps);
+    let parts = time_parts(&ctrl, &at, n, reps);
+    let h_steps = T_END / dp.accepted() as f64;
+    let linear = time_integrator_alone(&t_out, h_steps, reps * 4);
     // The whole integration (as timed by the comparison), per rhs evaluation.
     let mut evals = 0;
     let whole = ns_per_call(1, reps * 4, |_| {
@@ -483,26 +556,57 @@ fn breakdown(rtol: f64, atol: f64) {
         dp.accepted(),
         dp.rejected()
     );
+    let Libm {
+        sin,
+        cos,
+        sin_cos,
+        tanh,
+    } = libm;
+    let libm_rhs = libm.per_rhs();
     println!("best of {reps} passes over {m} recorded rhs arguments ×20, ns per call:");
     println!("  libm  sin {sin:6.1}  cos {cos:6.1}  sin_cos {sin_cos:6.1}  tanh {tanh:6.1}");
     println!(
-        "  libm per rhs: 2 sin_cos + 3 sin + 3 tanh = {libm:6.1} ns   (the floor of this rhs)"
+        "  libm per rhs: 2 sin_cos + 3 sin + 3 tanh = {libm_rhs:6.1} ns   (the floor of this rhs)"
     );
-    println!("  reference (2 sin_cos)                   {refr:6.1}");
-    println!("  regressor φ (sin, tanh)                 {regressor:6.1}");
-    println!("  law: evaluate alone (φ_d, h, tanh, Proj) {evaluate:6.1}");
-    println!("  law: reference + copy θ̂ + evaluate      {law:6.1}");
-    println!("  plant (φ(x), sin Δ)                     {plant_ns:6.1}");
-    println!("  rhs                                     {rhs:6.1}");
-    println!("  rhs, serialised calls (latency)         {rhs_chain:6.1}");
-    println!("  the 10 libm calls of one rhs, serialised {libm_chain:6.1}");
+    println!(
+        "  reference (2 sin_cos)                   {:6.1}",
+        parts.reference
+    );
+    println!(
+        "  regressor φ (sin, tanh)                 {:6.1}",
+        parts.regressor
+    );
+    println!(
+        "  law: evaluate alone (φ_d, h, tanh, Proj) {:6.1}",
+        parts.evaluate
+    );
+    println!(
+        "  law: reference + copy θ̂ + evaluate      {:6.1}",
+        parts.law
+    );
+    println!(
+        "  plant (φ(x), sin Δ)                     {:6.1}",
+        parts.plant
+    );
+    println!(
+        "  rhs                                     {:6.1}",
+        parts.rhs
+    );
+    println!(
+        "  rhs, serialised calls (latency)         {:6.1}",
+        parts.rhs_chain
+    );
+    println!(
+        "  the 10 libm calls of one rhs, serialised {:6.1}",
+        parts.libm_chain
+    );
     println!(
         "  integrator + dense output alone (trivial rhs, same step count) {linear:6.1} ns per rhs"
     );
     println!(
         "  whole run: {:.3} ms = {per_rhs:6.1} ns per rhs → integrator + output {:6.1} ns per rhs",
         whole * 1e-6,
-        per_rhs - rhs
+        per_rhs - parts.rhs
     );
 }
 
