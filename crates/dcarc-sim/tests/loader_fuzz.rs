@@ -765,7 +765,7 @@ t_end = 0.01
     )
 }
 
-/// Regression (bug 1 of docs/RELIABILITY.md, reference.rs,
+/// Regression (bug 1 of docs/RELIABILITY.md, reference/filtered_square.rs,
 /// `FilteredSquare::eval`). Scenarios that passed validation hung the run:
 /// - `t / (period/2) ≥ 2^64`: the switching index saturated at `u64::MAX`;
 ///   before 73e5c32 `last + 1` then overflowed (a panic in debug builds),

@@ -759,7 +759,7 @@ fn gaussian_noise_std() {
 }
 
 // ---------------------------------------------------------------------------
-// reference.rs: ReferenceSpec::validate
+// reference/spec.rs: ReferenceSpec::validate
 // ---------------------------------------------------------------------------
 
 fn reference(entries: &[(&str, Value)]) -> Edit<'static> {
@@ -1078,7 +1078,7 @@ fn sensor_rules() {
 }
 
 // ---------------------------------------------------------------------------
-// integrate.rs: DpOptions::validate (scenario files only set rtol/atol, which
+// integrate/dopri.rs: DpOptions::validate (scenario files only set rtol/atol, which
 // are already checked > 0, so these rules are exercised directly)
 // ---------------------------------------------------------------------------
 
