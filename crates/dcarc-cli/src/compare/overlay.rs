@@ -268,42 +268,7 @@ pub fn arm_overlay_figures(
             log_y: false,
         });
     }
-    let pl = &plan.plant;
-    let free = pl.measurable();
-    // Only the adaptive laws: a fixed θ̂ = θ_0 says nothing about estimation.
-    let adaptive = |name: &str| {
-        study
-            .spec
-            .controllers
-            .iter()
-            .position(|c| c.name == name)
-            .and_then(|ci| study.plan(ci, &study.spec.conditions[cond].set, 0).ok())
-            .and_then(|p| p.arm().map(|a| a.controller.law.adapts()))
-            .unwrap_or(false)
-    };
-    let est: Vec<Series> = recs
-        .iter()
-        .enumerate()
-        .filter(|(_, (name, _))| !free.is_empty() && adaptive(name))
-        .map(|(i, (name, r))| {
-            let t = r.t().to_vec();
-            let y = t
-                .iter()
-                .enumerate()
-                .map(|(k, &tk)| {
-                    let th = pl.theta_at(tk);
-                    free.iter()
-                        .map(|&j| {
-                            ((r.column(ArmQuantity::ThetaHat(j))[k] - th[j])
-                                / (pl.theta_max[j] - pl.theta_min[j]))
-                                .abs()
-                        })
-                        .fold(0.0, f64::max)
-                })
-                .collect();
-            series(i, name, t, y, false)
-        })
-        .collect();
+    let est = arm_estimation_series(study, cond, plan, recs);
     if !est.is_empty() {
         panels.push(Panel {
             title: "Estimation error: largest |θ estimate − θ| / box width (θ changes at the payload pick-up; boxes narrower than 1e-9 of the widest skipped)".into(),
@@ -330,4 +295,56 @@ pub fn arm_overlay_figures(
             panels: zoom_panels,
         },
     )
+}
+
+/// The estimation error of every adaptive law's run of a manipulator study's condition: at
+/// each logged time the largest `|θ̂_j − θ_j(t)|` over the free parameters, as a fraction of
+/// the box width `θ_max,j − θ_min,j` (none without free parameters).
+fn arm_estimation_series(
+    study: &Study,
+    cond: usize,
+    plan: &dcarc_sim::arm::plan::ArmPlan,
+    recs: &[(String, &ArmRecording)],
+) -> Vec<Series> {
+    let pl = &plan.plant;
+    let free = pl.measurable();
+    // Only the adaptive laws: a fixed θ̂ = θ_0 says nothing about estimation.
+    let adaptive = |name: &str| {
+        study
+            .spec
+            .controllers
+            .iter()
+            .position(|c| c.name == name)
+            .and_then(|ci| study.plan(ci, &study.spec.conditions[cond].set, 0).ok())
+            .and_then(|p| p.arm().map(|a| a.controller.law.adapts()))
+            .unwrap_or(false)
+    };
+    recs.iter()
+        .enumerate()
+        .filter(|(_, (name, _))| !free.is_empty() && adaptive(name))
+        .map(|(i, (name, r))| {
+            let t = r.t().to_vec();
+            let y = t
+                .iter()
+                .enumerate()
+                .map(|(k, &tk)| {
+                    let th = pl.theta_at(tk);
+                    free.iter()
+                        .map(|&j| {
+                            ((r.column(ArmQuantity::ThetaHat(j))[k] - th[j])
+                                / (pl.theta_max[j] - pl.theta_min[j]))
+                                .abs()
+                        })
+                        .fold(0.0, f64::max)
+                })
+                .collect();
+            Series {
+                label: name.to_string(),
+                t,
+                y,
+                style: LineStyle::Solid,
+                color: i,
+            }
+        })
+        .collect()
 }
