@@ -1,6 +1,6 @@
 //! The constant reference.
 
-use super::Reference;
+use super::trajectory::Reference;
 
 /// The constant reference `y_d(t) = value`; all derivatives are zero.
 #[derive(Debug, Clone, Copy, PartialEq)]

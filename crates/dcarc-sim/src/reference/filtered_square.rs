@@ -1,6 +1,10 @@
 //! A square wave through a critically damped filter, in closed form.
 
-use super::{binom, Reference};
+use super::binomial::binom;
+use super::trajectory::Reference;
+
+/// Largest accepted [`FilteredSquare::order`] in a validated spec.
+pub const MAX_FILTER_ORDER: usize = 64;
 
 /// A square wave passed through the critically damped filter `(ω/(s+ω))^r`.
 ///

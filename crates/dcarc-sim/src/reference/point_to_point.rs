@@ -1,6 +1,13 @@
 //! Smooth polynomial moves between two values, once or back and forth.
 
-use super::{binom, falling, Reference};
+use super::binomial::{binom, falling};
+use super::trajectory::Reference;
+
+/// Largest accepted [`PointToPoint::smoothness`] in a validated spec.
+///
+/// The polynomial has degree `2r + 1`; beyond this its coefficients exceed
+/// the range where `f64` keeps the derivatives accurate.
+pub const MAX_SMOOTHNESS: usize = 32;
 
 /// A smooth polynomial move from `y0` to `y1`.
 ///

@@ -1,6 +1,6 @@
 //! A sum of sinusoids with its derivatives in closed form.
 
-use super::Reference;
+use super::trajectory::Reference;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;

@@ -1,10 +1,11 @@
 //! The reference as a scenario file writes it (`kind = "…"`): its fields, their checks and
 //! the evaluator it builds.
 
-use super::{
-    Constant, FilteredSquare, PointToPoint, Reference, SineTerm, Sinusoids, MAX_FILTER_ORDER,
-    MAX_SMOOTHNESS,
-};
+use super::constant::Constant;
+use super::filtered_square::{FilteredSquare, MAX_FILTER_ORDER};
+use super::point_to_point::{PointToPoint, MAX_SMOOTHNESS};
+use super::sinusoids::{SineTerm, Sinusoids};
+use super::trajectory::Reference;
 use crate::error::FieldError;
 use crate::rules::{at, finite, non_negative, positive};
 use schemars::JsonSchema;

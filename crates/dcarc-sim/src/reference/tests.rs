@@ -1,6 +1,7 @@
 //! Tests of the references: derivatives against finite differences and by hand, boundary
 //! and continuity properties, periodicity, and the specs' parsing and validation.
 
+use super::binomial::binom;
 use super::*;
 use approx::assert_relative_eq;
 
