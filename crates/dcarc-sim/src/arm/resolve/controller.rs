@@ -96,13 +96,47 @@ fn check_law_keys(c: &ArmControllerSpec) -> Result<(), FieldError> {
     LAW_KEYS.require(c.law, |k| c.given(k))
 }
 
-/// `[controller]` against the resolved plant.
+/// `[controller]` against the resolved plant: every key checked (in the order
+/// of the file's table), then sorted into the law's plan.
 pub(super) fn resolve_controller(
     c: &ArmControllerSpec,
     pl: &ArmPlantPlan,
 ) -> Result<ArmControllerPlan, FieldError> {
     check_law_keys(c)?;
     let (n, p) = (pl.joint_names.len(), pl.param_names.len());
+    let mut values = gains(c, n, p)?;
+    values.theta_hat0 = theta_hat0(c, pl)?;
+    values.zeta = zeta(c)?;
+    if let Some(mu) = c.mu {
+        positive("controller.mu", mu)?;
+    }
+    if let Some(e) = c.e_max {
+        positive("controller.e_max", e)?;
+    }
+    values.bounded = bounded(c, pl)?;
+    let (tau_max, fault_tau) = limits(c, n)?;
+    let design_samples = c.design_samples.unwrap_or(defaults::DESIGN_SAMPLES);
+    if design_samples == 0 || design_samples > 1_000_000 {
+        return Err(FieldError::new(
+            "controller.design_samples",
+            design_samples,
+            "must be in 1..=1000000",
+        ));
+    }
+    Ok(ArmControllerPlan {
+        law: law_plan(c, values)?,
+        y_d: c.y_d,
+        tau_max,
+        fault_tau,
+        design: DesignSampling {
+            samples: design_samples,
+            seed: c.design_seed.unwrap_or(0),
+        },
+    })
+}
+
+/// Λ, K_s, K_p, K_d, k_a, Γ (default zeros) and ε, each checked where given.
+fn gains(c: &ArmControllerSpec, n: usize, p: usize) -> Result<Values, FieldError> {
     let lambda = match &c.lambda {
         Some(l) => Some(each_of(
             "controller.lambda",
@@ -143,7 +177,25 @@ pub(super) fn resolve_controller(
         )?),
         None => None,
     };
-    let theta_hat0 = match &c.theta_hat0 {
+    Ok(Values {
+        lambda,
+        k_s,
+        k_p,
+        k_d,
+        k_a,
+        gamma,
+        theta_hat0: Vec::new(),
+        epsilon,
+        zeta: None,
+        bounded: Vec::new(),
+    })
+}
+
+/// θ̂(0) (default: θ_0 clamped into the box): in the box for the laws that
+/// project, equal to a known parameter's value.
+fn theta_hat0(c: &ArmControllerSpec, pl: &ArmPlantPlan) -> Result<Vec<f64>, FieldError> {
+    let p = pl.param_names.len();
+    Ok(match &c.theta_hat0 {
         Some(t) => {
             len("controller.theta_hat0", t, p, "one per parameter")?;
             each("controller.theta_hat0", t, finite)?;
@@ -176,8 +228,13 @@ pub(super) fn resolve_controller(
         None => (0..p)
             .map(|j| pl.nominal[j].clamp(pl.theta_min[j], pl.theta_max[j]))
             .collect(),
-    };
-    let zeta = match &c.zeta {
+    })
+}
+
+/// The ζ of (R8), given or to be estimated on its region `e_max` (`None`:
+/// the law has no ζ, [`LAW_KEYS`]).
+fn zeta(c: &ArmControllerSpec) -> Result<Option<ZetaPlan>, FieldError> {
+    Ok(match &c.zeta {
         None => None,
         Some(ZetaSpec::Given(z)) => {
             len(
@@ -217,14 +274,13 @@ pub(super) fn resolve_controller(
             };
             Some(ZetaPlan::Estimate { safety, e_max })
         }
-    };
-    if let Some(mu) = c.mu {
-        positive("controller.mu", mu)?;
-    }
-    if let Some(e) = c.e_max {
-        positive("controller.e_max", e)?;
-    }
-    let bounded = match &c.bounded {
+    })
+}
+
+/// The parameters whose mismatch goes to `b_i` (default for DCARC and DRC:
+/// the Coulomb ones): columns with a state-independent bound, each named once.
+fn bounded(c: &ArmControllerSpec, pl: &ArmPlantPlan) -> Result<Vec<usize>, FieldError> {
+    Ok(match &c.bounded {
         Some(names) => {
             let mut v = Vec::new();
             for (i, name) in names.iter().enumerate() {
@@ -249,7 +305,14 @@ pub(super) fn resolve_controller(
             pl.coulomb.iter().map(|&(_, j)| j).collect()
         }
         None => Vec::new(),
-    };
+    })
+}
+
+/// Per-joint torques of `[controller]`: the limits and the torque on a fault.
+type Torques = (Option<Vec<f64>>, Option<Vec<f64>>);
+
+/// The torque limits and the torque on a fault, one per joint.
+fn limits(c: &ArmControllerSpec, n: usize) -> Result<Torques, FieldError> {
     let tau_max = match &c.tau_max {
         Some(t) => {
             len("controller.tau_max", t, n, "one per joint")?;
@@ -266,36 +329,7 @@ pub(super) fn resolve_controller(
         }
         None => None,
     };
-    let design_samples = c.design_samples.unwrap_or(defaults::DESIGN_SAMPLES);
-    if design_samples == 0 || design_samples > 1_000_000 {
-        return Err(FieldError::new(
-            "controller.design_samples",
-            design_samples,
-            "must be in 1..=1000000",
-        ));
-    }
-    let values = Values {
-        lambda,
-        k_s,
-        k_p,
-        k_d,
-        k_a,
-        gamma,
-        theta_hat0,
-        epsilon,
-        zeta,
-        bounded,
-    };
-    Ok(ArmControllerPlan {
-        law: law_plan(c, values)?,
-        y_d: c.y_d,
-        tau_max,
-        fault_tau,
-        design: DesignSampling {
-            samples: design_samples,
-            seed: c.design_seed.unwrap_or(0),
-        },
-    })
+    Ok((tau_max, fault_tau))
 }
 
 /// The checked values of `[controller]`, before they are sorted into the law's plan.
@@ -393,4 +427,29 @@ fn law_plan(c: &ArmControllerSpec, v: Values) -> Result<ArmLawPlan, FieldError> 
             mu: c.mu,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `given` knows every key of [`LAW_KEYS`]: a table that sets the key alone
+    /// is given it, one without the key is not.
+    #[test]
+    fn every_law_key_is_seen_when_given() {
+        let value = |key: &str| match key {
+            "gravity_compensation" => "false",
+            "theta_hat0" => "[1.0]",
+            "zeta" => "\"estimate\"",
+            "bounded" => "[\"joint1.f_c\"]",
+            _ => "1.0",
+        };
+        let none: ArmControllerSpec = toml::from_str("law = \"pd\"").unwrap();
+        for k in LAW_KEYS.0 {
+            let text = format!("law = \"pd\"\n{} = {}", k.key, value(k.key));
+            let spec: ArmControllerSpec = toml::from_str(&text).unwrap();
+            assert!(spec.given(k.key), "{}", k.key);
+            assert!(!none.given(k.key), "{}", k.key);
+        }
+    }
 }

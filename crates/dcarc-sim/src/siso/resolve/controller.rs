@@ -681,3 +681,31 @@ fn check_backstepping_gains(c: &ControllerSpec, input: &InputPlan) -> Result<f64
     }
     Ok(eps_u)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `given` knows every key of [`LAW_KEYS`]: a table that sets the key alone
+    /// (to a value other than its default) is given it, one without it is not.
+    #[test]
+    fn every_law_key_is_seen_when_given() {
+        let value = |key: &str| match key {
+            "gamma" | "theta_hat0" | "delta_phi_value" => "[1.0]",
+            "pid" => "{ omega = 1.0 }",
+            "delta_phi" => "\"constant\"",
+            "phi_d" => "\"table\"",
+            "robust_u" => "\"quadratic\"",
+            "h_u_bound" => "\"norm\"",
+            "partials" => "\"autodiff\"",
+            _ => "1.0",
+        };
+        let none: ControllerSpec = toml::from_str("law = \"pid\"").unwrap();
+        for k in LAW_KEYS.0 {
+            let text = format!("law = \"pid\"\n{} = {}", k.key, value(k.key));
+            let spec: ControllerSpec = toml::from_str(&text).unwrap();
+            assert!(spec.given(k.key), "{}", k.key);
+            assert!(!none.given(k.key), "{}", k.key);
+        }
+    }
+}
