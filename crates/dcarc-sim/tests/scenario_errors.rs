@@ -625,7 +625,7 @@ fn io_error_display_names_the_file() {
 }
 
 // ---------------------------------------------------------------------------
-// scenario/plant.rs: plant
+// siso/resolve/plant.rs: plant
 // ---------------------------------------------------------------------------
 
 #[test]
@@ -670,7 +670,7 @@ fn plant_rules() {
 }
 
 // ---------------------------------------------------------------------------
-// regressor.rs: TermSpec::validate
+// siso/regressor.rs: TermSpec::validate
 // ---------------------------------------------------------------------------
 
 #[test]
@@ -850,14 +850,14 @@ fn reference_rules() {
 }
 
 // ---------------------------------------------------------------------------
-// scenario/controller.rs: controller
+// siso/resolve/controller.rs: controller
 // ---------------------------------------------------------------------------
 
 #[test]
 #[rustfmt::skip]
 fn controller_rules() {
     run("controller", &[
-        // Keys only some laws read (one table in scenario/controller.rs).
+        // Keys only some laws read (one table, LAW_KEYS in siso/resolve/controller.rs).
         refused("pid given k", BASE, &[set("controller.law", s("pid")), set("controller.pid", tbl(&[("omega", f(5.0))]))], "controller.k", "(given)", "not used by law = \"pid\": remove it"),
         refused("pid given gamma", BASE, &[set("controller.law", s("pid")), set("controller.pid", tbl(&[("omega", f(5.0))])), del("controller.k"), del("controller.epsilon")], "controller.gamma", "(given)", "not used by law = \"pid\": remove it"),
         refused("dcarc given a pid table", BASE, &[set("controller.pid", tbl(&[("omega", f(5.0))]))], "controller.pid", "(given)", "not used by law = \"dcarc\" (only by \"pid\"): remove it"),

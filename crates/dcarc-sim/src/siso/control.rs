@@ -117,7 +117,7 @@ pub(crate) fn start(
 /// What the loops need of a core controller beyond its step shape
 /// ([`SampledControl`]): its run's terms, and which of its states the
 /// continuous mode integrates with the plant.
-trait Kind: for<'a> SampledControl<f64, Input<'a> = StepInput<'a, f64>> {
+trait Driven: for<'a> SampledControl<f64, Input<'a> = StepInput<'a, f64>> {
     /// The output's `u` and terms, as the run reports them.
     fn terms(out: &Self::Output, tm: &mut Terms);
     /// The controller states integrated in continuous mode.
@@ -152,7 +152,7 @@ fn load_parts(theta_hat: &mut [f64], x_c: &mut [f64], z: &[f64]) {
 }
 
 /// The ARC/DCARC family (ARC, DCARC, DRC, AC, DC-AC).
-impl Kind for DynController {
+impl Driven for DynController {
     fn terms(out: &DynOutput, tm: &mut Terms) {
         tm.u = out.u;
         tm.alpha = out.alpha;
@@ -204,7 +204,7 @@ impl Kind for DynController {
 }
 
 /// The PID baseline; its integral and filter states are the continuous states.
-impl Kind for Pid<f64> {
+impl Driven for Pid<f64> {
     fn terms(o: &PidOutput<f64>, tm: &mut Terms) {
         tm.u = o.u;
         tm.alpha = o.u_unsat;
@@ -256,7 +256,7 @@ impl Kind for Pid<f64> {
 }
 
 /// A core controller with its state and output, driven through its step shape.
-struct Stepped<C: Kind> {
+struct Stepped<C: Driven> {
     ctrl: C,
     state: C::State,
     out: C::Output,
@@ -264,7 +264,7 @@ struct Stepped<C: Kind> {
     projects: bool,
 }
 
-impl<C: Kind> Control for Stepped<C> {
+impl<C: Driven> Control for Stepped<C> {
     fn cstate_len(&self) -> usize {
         C::cstate_len(&self.state)
     }
@@ -349,7 +349,7 @@ impl BacksteppingRun {
         let out = &self.out;
         // The α layer's terms as the ARC family reports them, then what the
         // input layer owns: u, α, ξ, the status and τ of (53).
-        <DynController as Kind>::terms(&out.alpha_layer, tm);
+        <DynController as Driven>::terms(&out.alpha_layer, tm);
         tm.u = u;
         tm.alpha = out.alpha;
         tm.xi = out.xi;

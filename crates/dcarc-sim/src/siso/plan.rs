@@ -24,7 +24,7 @@ use crate::reference::ReferenceSpec;
 use dcarc::pid::PidGains;
 use dcarc::{DeltaPhi, Gains, HBound, RegressorSource, RobustForm};
 
-/// A resolved scenario: what [`crate::sim::Setup::from_plan`] designs and
+/// A resolved scenario: what [`super::Setup::from_plan`] designs and
 /// [`crate::simulate`] runs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
