@@ -15,16 +15,14 @@
 //! The child link's frame in the parent's is `(E_i Rot(u_i, q_i), r_i)` for a revolute joint
 //! and `(E_i, r_i + E_i u_i q_i)` for a prismatic one.
 
-use crate::error::RbdError;
+pub use crate::cogging::{Cogging, MAX_HARMONICS};
+use crate::error::{check_len, RbdError};
 use crate::inertial;
 use crate::names::{Inertial, ParamName};
 use crate::spatial::{Motion, Xform};
 use dcarc::scalar::{c, to_f64};
 use dcarc::Real;
 use nalgebra::{Matrix3, SMatrix, Vector3};
-
-/// Most cogging harmonics one joint can carry.
-pub const MAX_HARMONICS: usize = 8;
 
 /// The kind of a moving joint. A URDF `continuous` joint is [`JointKind::Revolute`] without
 /// position limits.
@@ -160,27 +158,6 @@ impl<T: Real> Joint<T> {
     }
 }
 
-/// Cogging terms of one joint: columns `sin(2π k q / pitch)`, `cos(2π k q / pitch)` for each
-/// harmonic `k`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Cogging<T: Real> {
-    pitch: T,
-    harmonics: [u16; MAX_HARMONICS],
-    count: usize,
-}
-
-impl<T: Real> Cogging<T> {
-    /// The pitch (m for a prismatic joint, rad for a revolute one).
-    pub fn pitch(&self) -> T {
-        self.pitch
-    }
-
-    /// The harmonics `k`, in the order of their columns.
-    pub fn harmonics(&self) -> &[u16] {
-        &self.harmonics[..self.count]
-    }
-}
-
 /// The optional terms of one joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Terms<T: Real> {
@@ -223,7 +200,7 @@ pub(crate) struct JointCols {
 /// A serial chain of up to `N` moving joints (R1), fixed-size storage, no allocation.
 ///
 /// Built programmatically ([`Chain::new`], then the `with_*` methods, each returning the
-/// extended chain or an error) or from a URDF (`urdf` feature, [`crate::urdf::Robot`]).
+/// extended chain or an error) or from a URDF (`urdf` feature, `urdf::Robot`).
 ///
 /// # Parameter vector θ
 ///
@@ -430,13 +407,7 @@ impl<T: Real, const N: usize> Chain<T, N> {
                 count: harmonics.len(),
             });
         }
-        let mut h = [0u16; MAX_HARMONICS];
-        h[..harmonics.len()].copy_from_slice(harmonics);
-        self.terms[joint].cogging = Some(Cogging {
-            pitch,
-            harmonics: h,
-            count: harmonics.len(),
-        });
+        self.terms[joint].cogging = Some(Cogging::new(pitch, harmonics));
         self.relayout();
         Ok(self)
     }
@@ -501,7 +472,7 @@ impl<T: Real, const N: usize> Chain<T, N> {
         for i in 0..self.n {
             if let Some(cg) = &self.terms[i].cogging {
                 self.cols[i].cogging = Some(col);
-                col += 2 * cg.count;
+                col += 2 * cg.harmonics().len();
             }
         }
         self.num_params = col;
@@ -552,7 +523,7 @@ impl<T: Real, const N: usize> Chain<T, N> {
     /// `(R, p)_link = (R, p)_1 ∘ … ∘ (R, p)_link` with each factor the joint's placement of its
     /// child in its parent.
     pub fn link_pose(&self, q: &[T], link: usize) -> Result<(Matrix3<T>, Vector3<T>), RbdError> {
-        crate::regressor::check_len("q", self.n, q.len())?;
+        check_len("q", self.n, q.len())?;
         self.check_joint(link)?;
         let mut x = Xform::identity();
         for (joint, qi) in self.joints[..=link].iter().zip(q) {
@@ -584,8 +555,8 @@ impl<T: Real, const N: usize> Chain<T, N> {
                 return Some(ParamName::RotorInertia { joint });
             }
             if let (Some(start), Some(cg)) = (c.cogging, &self.terms[joint].cogging) {
-                if j >= start && j < start + 2 * cg.count {
-                    let harmonic = cg.harmonics[(j - start) / 2];
+                if j >= start && j < start + 2 * cg.harmonics().len() {
+                    let harmonic = cg.harmonics()[(j - start) / 2];
                     return Some(if (j - start).is_multiple_of(2) {
                         ParamName::CoggingSin { joint, harmonic }
                     } else {
@@ -634,11 +605,7 @@ impl<T: Real, const N: usize> Chain<T, N> {
                 viscous: t.viscous,
                 coulomb: t.coulomb.map(|v| c::<U>(to_f64(v))),
                 rotor: t.rotor,
-                cogging: t.cogging.map(|cg| Cogging {
-                    pitch: c::<U>(to_f64(cg.pitch)),
-                    harmonics: cg.harmonics,
-                    count: cg.count,
-                }),
+                cogging: t.cogging.map(|cg| cg.cast()),
             };
         }
         out.payload = self.payload.map(|p| {

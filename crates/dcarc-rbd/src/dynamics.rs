@@ -15,9 +15,8 @@
 //! Matrices are `n × n`, column-major (entry `(i, j)` at `i + n j`).
 
 use crate::chain::Chain;
-use crate::error::RbdError;
+use crate::error::{check_len, RbdError};
 use crate::inertial::{self, Violation};
-use crate::regressor::check_len;
 use crate::spatial::{Force, Inertia, Motion, Xform};
 use dcarc::scalar::to_f64;
 use dcarc::Real;

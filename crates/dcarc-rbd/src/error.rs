@@ -3,6 +3,7 @@
 //! Every variant names the element (joint numbers from 1, as in parameter names), the value
 //! and the rule it breaks.
 
+use crate::cogging::MAX_HARMONICS;
 use core::fmt;
 
 /// A refused chain description or a refused call.
@@ -10,7 +11,7 @@ use core::fmt;
 #[non_exhaustive]
 pub enum RbdError {
     /// A joint was added to a chain that already holds `capacity` joints (the `N` of
-    /// [`crate::Chain`]).
+    /// `Chain<T, N>`).
     TooManyJoints {
         /// The chain's capacity `N`.
         capacity: usize,
@@ -65,7 +66,7 @@ pub enum RbdError {
         pitch: f64,
     },
     /// Cogging harmonics that are empty, contain 0 or a repeat, or exceed the
-    /// [`crate::MAX_HARMONICS`] per joint.
+    /// [`MAX_HARMONICS`] per joint.
     BadHarmonics {
         /// 0-based joint index.
         joint: usize,
@@ -127,7 +128,7 @@ impl fmt::Display for RbdError {
                 f,
                 "joint {}: {count} cogging harmonics given; 1 to {} distinct harmonics ≥ 1 required",
                 joint + 1,
-                crate::MAX_HARMONICS
+                MAX_HARMONICS
             ),
             RbdError::DimensionMismatch { argument, expected, got } => {
                 write!(f, "argument `{argument}` has length {got}, {expected} required")
@@ -142,3 +143,20 @@ impl fmt::Display for RbdError {
 }
 
 impl core::error::Error for RbdError {}
+
+/// `Ok` if slice `argument` has the `expected` length, else [`RbdError::DimensionMismatch`].
+pub(crate) fn check_len(
+    argument: &'static str,
+    expected: usize,
+    got: usize,
+) -> Result<(), RbdError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(RbdError::DimensionMismatch {
+            argument,
+            expected,
+            got,
+        })
+    }
+}

@@ -17,6 +17,7 @@
 //! - Khalil–Gautier (Khalil & Dombre): `[XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M]`, the same
 //!   quantities about the link frame origin ([`to_khalil`], [`from_khalil`]).
 
+pub use crate::names::NAMES;
 use crate::spatial::{Inertia, Xform};
 use dcarc::Real;
 use nalgebra::{Matrix3, SMatrix, Vector3};
@@ -24,12 +25,6 @@ use nalgebra::{Matrix3, SMatrix, Vector3};
 /// The 10 inertial parameters in the crate's (pinocchio's) order,
 /// `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]`.
 pub type Params<T> = [T; 10];
-
-/// Names of the 10 parameters in the crate's order, as they appear in [`crate::ParamName`]
-/// (`link2.mc_x`, …).
-pub const NAMES: [&str; 10] = [
-    "m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz",
-];
 
 /// Parameters from mass `m`, centre of mass `c` and the rotational inertia `I_c` about the
 /// centre of mass, all in the body frame: `π = [m, m c, I_c + m (|c|² 1 − c cᵀ)]` (parallel

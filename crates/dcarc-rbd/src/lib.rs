@@ -48,6 +48,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod chain;
+mod cogging;
 pub mod dynamics;
 mod error;
 pub mod inertial;
@@ -57,7 +58,8 @@ mod spatial;
 #[cfg(feature = "urdf")]
 pub mod urdf;
 
-pub use chain::{rpy_matrix, Chain, Cogging, DChain, JointKind, JointSpec, MAX_HARMONICS};
+pub use chain::{rpy_matrix, Chain, DChain, JointKind, JointSpec};
+pub use cogging::{Cogging, MAX_HARMONICS};
 pub use dynamics::{Body, Consistency};
 pub use error::RbdError;
 pub use inertial::Violation;

@@ -6,6 +6,12 @@
 use core::fmt;
 use core::str::FromStr;
 
+/// Names of the 10 parameters in the crate's order, as they appear in [`ParamName`]
+/// (`link2.mc_x`, …).
+pub const NAMES: [&str; 10] = [
+    "m", "mc_x", "mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz", "I_zz",
+];
+
 /// One of the 10 inertial parameters of a body, in the crate's (pinocchio's) order
 /// `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]` (R1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -59,7 +65,7 @@ impl Inertial {
 
     /// The short name: `m`, `mc_x`, `mc_y`, `mc_z`, `I_xx`, `I_xy`, `I_yy`, `I_xz`, `I_yz`, `I_zz`.
     pub fn as_str(self) -> &'static str {
-        crate::inertial::NAMES[self.index()]
+        NAMES[self.index()]
     }
 }
 

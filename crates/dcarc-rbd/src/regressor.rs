@@ -44,7 +44,7 @@
 //! per entry pair, no backward pass.
 
 use crate::chain::Chain;
-use crate::error::RbdError;
+use crate::error::{check_len, RbdError};
 use crate::spatial::Motion;
 use dcarc::arm::ArmModel;
 use dcarc::Real;
@@ -112,22 +112,6 @@ impl<T: Real> BodyRegressor<T> {
         for (col, v) in block.chunks_exact_mut(rows).zip(vals) {
             col[row] = v;
         }
-    }
-}
-
-pub(crate) fn check_len(
-    argument: &'static str,
-    expected: usize,
-    got: usize,
-) -> Result<(), RbdError> {
-    if expected == got {
-        Ok(())
-    } else {
-        Err(RbdError::DimensionMismatch {
-            argument,
-            expected,
-            got,
-        })
     }
 }
 
