@@ -1,4 +1,5 @@
-//! Refusals of the URDF loader: each names the element, the value and the rule.
+//! Refusals of the URDF loader: each names the element, the value and the rule; the helpers
+//! that spell elements and values in messages.
 
 use std::fmt;
 
@@ -43,7 +44,7 @@ pub enum UrdfErrorKind {
     BadLimits,
     /// `<dynamics>` damping or friction that is negative.
     BadDynamics,
-    /// An option value of [`super::UrdfOptions`] that is out of range.
+    /// An option value of `UrdfOptions` that is out of range.
     BadOption,
 }
 
@@ -94,4 +95,19 @@ pub(crate) fn joint(name: &str) -> String {
 /// ``link `name` ``.
 pub(crate) fn link(name: &str) -> String {
     format!("link `{name}`")
+}
+
+/// Names as a value: `` `a`, `b` ``, at most 12 shown, then `… (k more)`.
+pub(crate) fn list(names: &[&str]) -> String {
+    const SHOWN: usize = 12;
+    let mut s: Vec<String> = names.iter().take(SHOWN).map(|n| format!("`{n}`")).collect();
+    if names.len() > SHOWN {
+        s.push(format!("… ({} more)", names.len() - SHOWN));
+    }
+    s.join(", ")
+}
+
+/// Three numbers as a URDF attribute value: `"x y z"`.
+pub(crate) fn triple(v: &[f64; 3]) -> String {
+    format!("\"{} {} {}\"", v[0], v[1], v[2])
 }
