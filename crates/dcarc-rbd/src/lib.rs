@@ -17,6 +17,8 @@
 //!   realised by `Y`, forward dynamics (Cholesky of CRBA), physical consistency.
 //! - [`inertial`]: the 10 inertial parameters, their frame changes and the orders of
 //!   Atkeson–An–Hollerbach and Khalil–Gautier.
+//! - [`linalg`]: Cholesky solves and the eigenvalue range of `M(q)`-sized matrices by
+//!   nalgebra on the stack.
 //! - `urdf` (feature `urdf`, std): `urdf::Robot::from_urdf_file`.
 //!
 //! Every function takes slices and writes into slices; matrices are column-major
@@ -52,6 +54,7 @@ mod cogging;
 pub mod dynamics;
 mod error;
 pub mod inertial;
+pub mod linalg;
 mod names;
 pub mod regressor;
 mod spatial;
