@@ -17,6 +17,7 @@
 use crate::chain::Chain;
 use crate::error::{check_len, RbdError};
 use crate::inertial::{self, Violation};
+use crate::linalg;
 use crate::spatial::{Force, Inertia, Motion, Xform};
 use dcarc::scalar::to_f64;
 use dcarc::Real;
@@ -392,9 +393,9 @@ impl<T: Real, const N: usize> Chain<T, N> {
         }
     }
 
-    /// Forward dynamics: `q̈ = M(q)⁻¹ (τ − Y(q, v, v, 0) θ)` by a Cholesky factorisation of the
-    /// CRBA matrix on the stack. Refuses an `M(q)` that is not positive definite, naming the
-    /// joint whose pivot failed.
+    /// Forward dynamics: `q̈ = M(q)⁻¹ (τ − Y(q, v, v, 0) θ)` by nalgebra's Cholesky
+    /// factorisation of the CRBA matrix on the stack ([`linalg::cholesky_solve`]). Refuses an
+    /// `M(q)` that is not positive definite, naming the joint whose pivot failed.
     pub fn forward_dynamics(
         &self,
         theta: &[T],
@@ -423,48 +424,22 @@ impl<T: Real, const N: usize> Chain<T, N> {
             },
             &mut h[..n],
         );
-        let mut mm = [[T::zero(); N]; N]; // mm[col][row]
-        self.crba(theta, q, |i, j, v| mm[j][i] = v);
-        let mut l = [[T::zero(); N]; N]; // l[col][row], lower triangle
-        {
-            for j in 0..n {
-                let mut d = mm[j][j];
-                for k in 0..j {
-                    d -= l[k][j] * l[k][j];
-                }
-                if !(d > T::zero()) || !d.is_finite() {
-                    return Err(RbdError::NotPositiveDefinite {
-                        joint: j,
-                        pivot: to_f64(d),
-                    });
-                }
-                let d = d.sqrt();
-                l[j][j] = d;
-                for i in j + 1..n {
-                    let mut s = mm[j][i];
-                    for k in 0..j {
-                        s -= l[k][i] * l[k][j];
-                    }
-                    l[j][i] = s / d;
-                }
-            }
-        }
-        // L y = τ − h, then Lᵀ q̈ = y.
-        let mut y = [T::zero(); N];
+        // M(q) column-major n × n in the first n² entries.
+        let mut mm = [[T::zero(); N]; N];
+        let mm = mm.as_flattened_mut();
+        self.crba(theta, q, |i, j, v| mm[i + n * j] = v);
+        // M q̈ = τ − h
+        let mut x = [T::zero(); N];
         for i in 0..n {
-            let mut s = tau[i] - h[i];
-            for k in 0..i {
-                s -= l[k][i] * y[k];
-            }
-            y[i] = s / l[i][i];
+            x[i] = tau[i] - h[i];
         }
-        for i in (0..n).rev() {
-            let mut s = y[i];
-            for k in i + 1..n {
-                s -= l[i][k] * ddq[k];
+        linalg::cholesky_solve::<T, N>(&mm[..n * n], &mut x[..n], n).map_err(|p| {
+            RbdError::NotPositiveDefinite {
+                joint: p.index,
+                pivot: to_f64(p.value),
             }
-            ddq[i] = s / l[i][i];
-        }
+        })?;
+        ddq.copy_from_slice(&x[..n]);
         Ok(())
     }
 
