@@ -16,7 +16,8 @@
 //! dynamics and the laws' model are the same function.
 
 use dcarc::arm::ArmModel;
-use dcarc::nalgebra::DMatrix;
+use dcarc::nalgebra::{DMatrix, DVector};
+use dcarc_rbd::linalg;
 
 /// The kind of a joint: what its encoder counts per (revolution or metre).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -119,7 +120,7 @@ pub trait ArmDynamics: ArmModel<f64> + Send + Sync + std::fmt::Debug {
         for i in 0..n {
             ws.rhs[i] = tau_minus_d[i] - ws.rhs[i];
         }
-        let ok = cholesky_solve(&mut m, &mut ws.rhs, n);
+        let ok = cholesky_solve(&m, &mut ws.rhs, n);
         ddq.copy_from_slice(&ws.rhs[..n]);
         ws.m = m;
         if ok {
@@ -142,43 +143,21 @@ pub fn mul(y: &[f64], theta: &[f64], n: usize, out: &mut [f64]) {
     }
 }
 
-/// Solves `m x = b` in place (`b ← x`) by Cholesky; `m` is overwritten.
-/// `false` when `m` is not positive definite.
-fn cholesky_solve(m: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    // Lower factor in place (column-major): m = L Lᵀ.
-    for j in 0..n {
-        let mut d = m[j + n * j];
-        for k in 0..j {
-            d -= m[j + n * k] * m[j + n * k];
-        }
-        if d.is_nan() || d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        m[j + n * j] = d;
-        for i in j + 1..n {
-            let mut s = m[i + n * j];
-            for k in 0..j {
-                s -= m[i + n * k] * m[j + n * k];
-            }
-            m[i + n * j] = s / d;
-        }
+/// Solves `m x = b` in place (`b ← x`) by nalgebra's Cholesky factorisation on the stack
+/// ([`linalg::cholesky_solve`], `n ≤ 8`: every model of the simulator) or, above, of a
+/// `DMatrix`. `false` when `m` is not positive definite.
+fn cholesky_solve(m: &[f64], b: &mut [f64], n: usize) -> bool {
+    if n <= linalg::MAX_FIXED {
+        return linalg::cholesky_solve::<f64, { linalg::MAX_FIXED }>(m, b, n).is_ok();
     }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= m[i + n * k] * b[k];
+    match DMatrix::from_column_slice(n, n, &m[..n * n]).cholesky() {
+        Some(c) => {
+            let x = c.solve(&DVector::from_column_slice(&b[..n]));
+            b[..n].copy_from_slice(x.as_slice());
+            true
         }
-        b[i] = s / m[i + n * i];
+        None => false,
     }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= m[k + n * i] * b[k];
-        }
-        b[i] = s / m[i + n * i];
-    }
-    true
 }
 
 /// Scratch of the [`ArmDynamics`] defaults, sized once for `n` joints and `p` parameters.
@@ -219,54 +198,17 @@ pub fn eigen_range(m: &[f64], n: usize) -> (f64, f64) {
     (e.min(), e.max())
 }
 
-/// `(λ_min, λ_max)` of the symmetric column-major `n × n` matrix `a` by
-/// cyclic Jacobi rotations, in place (`a` is destroyed: its diagonal ends as
-/// the eigenvalues). Allocation-free, for the loops; sweeps until the
-/// off-diagonal part is below `1e-15` of the Frobenius norm (at most 60).
-/// NaN in, NaN out.
-pub fn eigen_range_in_place(a: &mut [f64], n: usize) -> (f64, f64) {
-    let frob: f64 = a[..n * n].iter().map(|v| v * v).sum::<f64>().sqrt();
-    if !frob.is_finite() {
-        return (f64::NAN, f64::NAN);
+/// `(λ_min, λ_max)` of the symmetric column-major `n × n` matrix `a` without
+/// allocating, for the loops: nalgebra's symmetric eigen-decomposition of a
+/// fixed-size matrix on the stack ([`linalg::eigen_range`], `n ≤ 8`: every
+/// model of the simulator; the same values as [`eigen_range`]); other sizes by
+/// [`eigen_range`]. NaN in, NaN out.
+pub fn eigen_range_in_place(a: &[f64], n: usize) -> (f64, f64) {
+    if (1..=linalg::MAX_FIXED).contains(&n) {
+        linalg::eigen_range(&a[..n * n], n)
+    } else {
+        eigen_range(a, n)
     }
-    for _ in 0..60 {
-        let off: f64 = (0..n)
-            .flat_map(|j| (0..n).filter(move |&i| i != j).map(move |i| (i, j)))
-            .map(|(i, j)| a[i + n * j] * a[i + n * j])
-            .sum::<f64>()
-            .sqrt();
-        if off <= 1e-15 * frob {
-            break;
-        }
-        for p in 0..n {
-            for q in p + 1..n {
-                let apq = a[p + n * q];
-                if apq == 0.0 {
-                    continue;
-                }
-                let (app, aqq) = (a[p + n * p], a[q + n * q]);
-                let theta = (aqq - app) / (2.0 * apq);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..n {
-                    let (akp, akq) = (a[k + n * p], a[k + n * q]);
-                    a[k + n * p] = c * akp - s * akq;
-                    a[k + n * q] = s * akp + c * akq;
-                }
-                for k in 0..n {
-                    let (apk, aqk) = (a[p + n * k], a[q + n * k]);
-                    a[p + n * k] = c * apk - s * aqk;
-                    a[q + n * k] = s * apk + c * aqk;
-                }
-            }
-        }
-    }
-    (0..n)
-        .map(|i| a[i + n * i])
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        })
 }
 
 /// The spectral norm (largest singular value) of a column-major `n × m` matrix.
@@ -476,20 +418,54 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn jacobi_eigenvalues_agree_with_nalgebra() {
+    fn the_loops_eigenvalues_agree_with_the_set_up_ones() {
         let m = [4.0, 1.0, -2.0, 1.0, 3.0, 0.5, -2.0, 0.5, 1.0];
         let (lo, hi) = eigen_range(&m, 3);
-        let mut a = m;
-        let (lo2, hi2) = eigen_range_in_place(&mut a, 3);
+        let (lo2, hi2) = eigen_range_in_place(&m, 3);
         assert!(
             (lo - lo2).abs() < 1e-12 && (hi - hi2).abs() < 1e-12,
             "{lo} {hi} vs {lo2} {hi2}"
         );
         // A diagonal matrix is its own answer; an indefinite one gives a negative minimum.
-        let mut d = [2.0, 0.0, 0.0, -1.0];
-        assert_eq!(eigen_range_in_place(&mut d, 2), (-1.0, 2.0));
-        let mut nan = [f64::NAN, 0.0, 0.0, 1.0];
-        assert!(eigen_range_in_place(&mut nan, 2).0.is_nan());
+        assert_eq!(eigen_range_in_place(&[2.0, 0.0, 0.0, -1.0], 2), (-1.0, 2.0));
+        assert!(eigen_range_in_place(&[f64::NAN, 0.0, 0.0, 1.0], 2)
+            .0
+            .is_nan());
+        // Above the fixed sizes: the heap path, the same values.
+        let n = 9;
+        let d: Vec<f64> = (0..n * n)
+            .map(|k| {
+                if k % (n + 1) == 0 {
+                    1.0 + (k / (n + 1)) as f64
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        assert_eq!(eigen_range_in_place(&d, n), (1.0, 9.0));
+    }
+
+    #[test]
+    fn cholesky_solve_above_the_fixed_sizes() {
+        let n = 9;
+        let mut m = vec![0.0; n * n];
+        for i in 0..n {
+            m[i + n * i] = 4.0;
+            if i + 1 < n {
+                m[i + 1 + n * i] = 1.0;
+                m[i + n * (i + 1)] = 1.0;
+            }
+        }
+        let x: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let mut b: Vec<f64> = (0..n)
+            .map(|i| (0..n).map(|k| m[i + n * k] * x[k]).sum())
+            .collect();
+        assert!(cholesky_solve(&m, &mut b, n));
+        for i in 0..n {
+            assert!((b[i] - x[i]).abs() < 1e-12, "{b:?}");
+        }
+        m[0] = -1.0;
+        assert!(!cholesky_solve(&m, &mut b, n));
     }
 
     #[test]
