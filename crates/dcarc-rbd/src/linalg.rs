@@ -92,12 +92,17 @@ pub fn cholesky_solve<T: Real, const N: usize>(
 /// the leading `n` entries of the solution are those of `M` alone.
 fn solve_in<T: Real, const K: usize>(m: &[T], b: &mut [T], n: usize) -> Result<(), Pivot<T>> {
     assert!(n <= K, "cholesky_solve: {n} × {n} does not fit {K} × {K}");
-    let mut a = SMatrix::<T, K, K>::identity();
-    for j in 0..n {
-        for i in j..n {
-            a[(i, j)] = m[i + n * j];
+    let a = if n == K {
+        SMatrix::<T, K, K>::from_column_slice(&m[..K * K])
+    } else {
+        let mut a = SMatrix::<T, K, K>::identity();
+        for j in 0..n {
+            for i in j..n {
+                a[(i, j)] = m[i + n * j];
+            }
         }
-    }
+        a
+    };
     // Unchecked: the square root of a pivot that is not positive is NaN (or 0, or ∞ for an
     // infinite one), which the diagonal below shows; nalgebra's checked `new` would not say
     // which pivot failed.
