@@ -17,6 +17,8 @@
 //!   realised by `Y`, forward dynamics (Cholesky of CRBA), physical consistency.
 //! - [`inertial`]: the 10 inertial parameters, their frame changes and the orders of
 //!   Atkeson–An–Hollerbach and Khalil–Gautier.
+//! - [`linalg`]: Cholesky solves and the eigenvalue range of `M(q)`-sized matrices by
+//!   nalgebra on the stack.
 //! - `urdf` (feature `urdf`, std): `urdf::Robot::from_urdf_file`.
 //!
 //! Every function takes slices and writes into slices; matrices are column-major
@@ -48,16 +50,19 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod chain;
+mod cogging;
 pub mod dynamics;
 mod error;
 pub mod inertial;
+pub mod linalg;
 mod names;
 pub mod regressor;
 mod spatial;
 #[cfg(feature = "urdf")]
 pub mod urdf;
 
-pub use chain::{rpy_matrix, Chain, Cogging, DChain, JointKind, JointSpec, MAX_HARMONICS};
+pub use chain::{rpy_matrix, Chain, DChain, JointKind, JointSpec};
+pub use cogging::{Cogging, MAX_HARMONICS};
 pub use dynamics::{Body, Consistency};
 pub use error::RbdError;
 pub use inertial::Violation;
