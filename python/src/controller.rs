@@ -4,11 +4,13 @@
 //! Both wrap the very controller the simulator runs — `dcarc::Controller`
 //! (the ARC-family law of the normal form, eqs. (6)–(8), (11)–(16), (25)–(33))
 //! and `dcarc::arm::ArmController` (the eight arm laws, (R3)–(R10)) — and
-//! their `step` is the core's `step`, the function `dcarc-embedded` calls.
-//! They are built either from a scenario (`Scenario.controller()`: the
-//! scenario's own design) or from keyword arguments, which are written as a
-//! scenario document and go through the same resolver and design, so every
-//! rule and message is the scenario file's (docs/scenarios.md).
+//! drive it through the core's one step shape, `dcarc::SampledControl`: their
+//! `step` is the core's `step`, the function `dcarc-embedded` calls. Both are
+//! built from a designed `dcarc_sim::Setup`: a scenario's own
+//! (`Scenario.controller()`), or one designed from keyword arguments, which
+//! are written as a scenario document and go through the same entry
+//! (`Plan::from_text`, `Setup::from_plan`), so every rule and message is the
+//! scenario file's (docs/scenarios.md).
 //!
 //! A Python regressor (a callable `phi(x)`) is accepted for single-input
 //! controllers, for prototyping: the law is designed with a stand-in
@@ -18,22 +20,21 @@
 
 use crate::args::{check_len, dict_to_table, read_vec, type_name};
 use crate::errors::{argument_error, guarded_holding_gil};
-use dcarc::arm::{ArmOutput, ArmState, DArmController};
+use dcarc::arm::{ArmInput, DArmController};
 use dcarc::nalgebra::Dyn;
-use dcarc::{ControllerState, Model, Status, StepInput, StepOutput};
-use dcarc_sim::arm::plan::{ArmModelKind, ArmTiming};
+use dcarc::{ControllerState, Fault, Model, SampledControl, Status, StepInput, StepOutput};
+use dcarc_sim::arm::plan::ArmModelKind;
 use dcarc_sim::arm::reference::{ArmReference, JointTargets};
 use dcarc_sim::arm::ArmSetup;
-use dcarc_sim::plan::{ControllerPlan, Timing};
 use dcarc_sim::reference::Reference;
-use dcarc_sim::regressor::Catalogue;
-use dcarc_sim::sim::{LoopController, Setup};
-use dcarc_sim::Plan;
+use dcarc_sim::siso::regressor::Catalogue;
+use dcarc_sim::siso::{self, ControllerPlan, LoopController};
+use dcarc_sim::{Designed, Plan, PlantKind, ScenarioError, Setup};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 // ---------------------------------------------------------------------------
@@ -55,6 +56,16 @@ struct PyRegressor {
 }
 
 impl PyRegressor {
+    /// `callback` as φ(x) of `p` entries, with the constant bound `delta` of A1.
+    fn new(callback: Py<PyAny>, p: usize, delta: f64) -> Self {
+        Self {
+            callback,
+            p,
+            delta,
+            error: Mutex::new(None),
+        }
+    }
+
     fn call(&self, py: Python<'_>, x: &[f64], phi: &mut [f64]) -> PyResult<()> {
         let arg = PyArray1::from_slice(py, x);
         let r = self.callback.bind(py).call1((arg,))?;
@@ -70,6 +81,7 @@ impl PyRegressor {
         Ok(())
     }
 
+    /// The exception a call of the callback raised since the last `take_error`, if any.
     fn take_error(&self) -> Option<PyErr> {
         self.error.lock().ok().and_then(|mut e| e.take())
     }
@@ -96,6 +108,111 @@ impl Model<f64> for PyRegressor {
 }
 
 // ---------------------------------------------------------------------------
+// The step shape both controllers drive
+// ---------------------------------------------------------------------------
+
+/// A core controller in the user's loop: the law, the state only
+/// [`Driven::step`] changes, the output buffer every call writes, and T_s.
+struct Driven<C: SampledControl<f64>> {
+    /// The designed controller (immutable).
+    pub law: C,
+    /// Its state between steps.
+    pub state: C::State,
+    /// The terms of the last `step`/`evaluate`.
+    pub out: C::Output,
+    /// T_s of `step` (`None`: a continuous-time scenario).
+    pub ts: Option<f64>,
+}
+
+impl<C: SampledControl<f64>> Driven<C> {
+    /// The controller `law` from `state`, with a zeroed output.
+    pub fn new(law: C, state: C::State, ts: Option<f64>) -> Self {
+        let out = law.new_output();
+        Self {
+            law,
+            state,
+            out,
+            ts,
+        }
+    }
+
+    /// The period of one step: `dt` if given, else T_s ([`step_period`]).
+    pub fn period(&self, dt: Option<f64>) -> PyResult<f64> {
+        step_period(dt, self.ts)
+    }
+
+    /// One sampled-data step over `ts` — the core's `step`, the function the
+    /// simulator's sampled loop calls; returns the applied input.
+    pub fn step(&mut self, input: &C::Input<'_>, ts: f64) -> PyResult<&[f64]> {
+        let (law, state, out) = (&self.law, &mut self.state, &mut self.out);
+        guarded_holding_gil("the step", || law.step(state, input, ts, out))?;
+        Ok(self.law.applied(&self.out))
+    }
+
+    /// The continuous-time law at `state` (default: the current one), which
+    /// it leaves unchanged — the core's `evaluate`; returns the applied input.
+    pub fn evaluate(&mut self, state: Option<&C::State>, input: &C::Input<'_>) -> PyResult<&[f64]> {
+        let st = state.unwrap_or(&self.state);
+        let (law, out) = (&self.law, &mut self.out);
+        guarded_holding_gil("evaluate", || law.evaluate(st, input, out))?;
+        Ok(self.law.applied(&self.out))
+    }
+
+    /// Restarts from `state`, with a zeroed output.
+    pub fn restart(&mut self, state: C::State) {
+        self.state = state;
+        self.out = self.law.new_output();
+    }
+}
+
+/// The step status as a word: `"ok"`, `"saturated"` or `"fault: …"`.
+fn status_word(s: Status) -> String {
+    match s {
+        Status::Ok => "ok".to_string(),
+        Status::Saturated => "saturated".to_string(),
+        Status::Fault(f) => format!("fault: {}", fault_word(f)),
+        _ => format!("{s:?}").to_lowercase(),
+    }
+}
+
+fn fault_word(f: Fault) -> &'static str {
+    use dcarc::Fault::*;
+    match f {
+        NonFiniteMeasurement => "non-finite measurement",
+        NonFiniteReference => "non-finite reference",
+        NonFiniteRegressor => "non-finite regressor",
+        BadInputLength => "wrong input length",
+        MissingDeltaPhi => "the model gave no delta_phi",
+        NonFiniteOutput => "non-finite output",
+        _ => "other fault",
+    }
+}
+
+/// The period of one `step`: `dt` if given, else the controller's
+/// `sample_period`; finite and > 0.
+fn step_period(dt: Option<f64>, sample_period: Option<f64>) -> PyResult<f64> {
+    match dt.or(sample_period) {
+        Some(ts) if ts.is_finite() && ts > 0.0 => Ok(ts),
+        Some(ts) => Err(PyValueError::new_err(format!(
+            "dt: must be finite and > 0, got {ts}"
+        ))),
+        None => Err(PyValueError::new_err(
+            "dt: this controller has no sample_period (its scenario is continuous); \
+             pass step(..., dt=T_s) or build it with sample_period=T_s",
+        )),
+    }
+}
+
+/// `sample_period` as Python prints it.
+fn period(ts: Option<f64>) -> String {
+    ts.map_or_else(|| "None".to_string(), |t| format!("{t:?}"))
+}
+
+fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}
+
+// ---------------------------------------------------------------------------
 // Single-input: dcarc.Controller
 // ---------------------------------------------------------------------------
 
@@ -118,6 +235,36 @@ macro_rules! siso {
             SisoLaw::Callback($c) => $e,
         }
     };
+}
+
+/// The law's step shape, whichever the regressor: the core's
+/// `SampledControl` of `dcarc::Controller`.
+impl SampledControl<f64> for SisoLaw {
+    type State = SisoState;
+    type Input<'a> = StepInput<'a, f64>;
+    type Output = SisoOutput;
+
+    fn new_output(&self) -> SisoOutput {
+        siso!(self, c => c.new_output())
+    }
+
+    fn evaluate(&self, state: &SisoState, input: &StepInput<'_, f64>, out: &mut SisoOutput) {
+        siso!(self, c => SampledControl::evaluate(c, state, input, out))
+    }
+
+    fn step(
+        &self,
+        state: &mut SisoState,
+        input: &StepInput<'_, f64>,
+        ts: f64,
+        out: &mut SisoOutput,
+    ) -> Status {
+        siso!(self, c => SampledControl::step(c, state, input, ts, out))
+    }
+
+    fn applied<'o>(&self, out: &'o SisoOutput) -> &'o [f64] {
+        siso!(self, c => c.applied(out))
+    }
 }
 
 /// What a single-input controller starts from by default.
@@ -156,11 +303,8 @@ struct SisoStart {
 /// :meth:`step` advances it, :meth:`evaluate` does not.
 #[pyclass(module = "dcarc", name = "Controller")]
 pub struct Controller {
-    law: SisoLaw,
+    core: Driven<SisoLaw>,
     name: &'static str,
-    state: SisoState,
-    out: SisoOutput,
-    ts: Option<f64>,
     start: SisoStart,
     x_buf: Vec<f64>,
     yd_buf: Vec<f64>,
@@ -175,7 +319,7 @@ fn siso_initial(law: &SisoLaw, s: &SisoStart) -> PyResult<SisoState> {
 
 impl Controller {
     /// The controller of a designed single-input scenario.
-    pub fn from_setup(setup: &Setup, callback: Option<(Py<PyAny>, usize)>) -> PyResult<Self> {
+    pub fn from_setup(setup: &siso::Setup, callback: Option<(Py<PyAny>, usize)>) -> PyResult<Self> {
         let (law, name) = match (&setup.controller, &setup.plan.controller) {
             (LoopController::Law(c), ControllerPlan::Law(l)) => (c.clone(), l.law.name()),
             _ => {
@@ -184,19 +328,14 @@ impl Controller {
                      (it drives the ARC-family laws arc, dcarc, drc, ac, dcac); \
                      run the scenario with Scenario.run() instead",
                     setup.plan.name,
-                    law_key(&setup.plan)
+                    setup.law_name()
                 )))
             }
         };
         let law = match callback {
             None => SisoLaw::Catalogue(law),
             Some((callback, p)) => {
-                let model = PyRegressor {
-                    callback,
-                    p,
-                    delta: law.model().delta(),
-                    error: Mutex::new(None),
-                };
+                let model = PyRegressor::new(callback, p, law.model().delta());
                 SisoLaw::Callback(
                     law.with_model(model)
                         .map_err(|e| PyValueError::new_err(format!("regressor: {e}")))?,
@@ -212,18 +351,10 @@ impl Controller {
             y_d0: yd[..n].to_vec(),
         };
         let state = siso_initial(&law, &start)?;
-        let out = siso!(&law, c => c.new_output());
-        let ts = match &setup.plan.timing {
-            Timing::Sampled(s) => Some(s.ts),
-            _ => None,
-        };
         let p = siso!(&law, c => c.num_params());
         Ok(Self {
-            law,
+            core: Driven::new(law, state, setup.plan.timing.sample_period()),
             name,
-            state,
-            out,
-            ts,
             start,
             x_buf: Vec::with_capacity(n),
             yd_buf: Vec::with_capacity(n + 1),
@@ -232,7 +363,7 @@ impl Controller {
     }
 
     fn order_n(&self) -> usize {
-        siso!(&self.law, c => c.order())
+        siso!(&self.core.law, c => c.order())
     }
 
     /// Reads `x`, `y_d` (and `phi_d`) into the buffers, checking lengths.
@@ -256,7 +387,7 @@ impl Controller {
             None => Ok(false),
             Some(p) => {
                 read_vec(p, "phi_d", &mut self.phi_buf)?;
-                let np = siso!(&self.law, c => c.num_params());
+                let np = siso!(&self.core.law, c => c.num_params());
                 check_len("phi_d", &self.phi_buf, np, "one per parameter")?;
                 Ok(true)
             }
@@ -266,7 +397,7 @@ impl Controller {
     /// Re-raises an exception of the Python regressor, if the step called it
     /// and it failed.
     fn callback_error(&self) -> PyResult<()> {
-        match &self.law {
+        match &self.core.law {
             SisoLaw::Callback(c) => match c.model().take_error() {
                 Some(e) => Err(e),
                 None => Ok(()),
@@ -276,137 +407,16 @@ impl Controller {
     }
 }
 
-/// The scenario's `controller.law` key, for messages.
-fn law_key(plan: &Plan) -> &'static str {
-    match &plan.controller {
-        ControllerPlan::Law(l) => l.law.name(),
-        ControllerPlan::Pid(_) => "pid",
-        ControllerPlan::Backstepping(_) => "dcarc_backstepping",
-        _ => "?",
-    }
-}
-
-/// The step status as a word: `"ok"`, `"saturated"` or `"fault: …"`.
-fn status_word(s: Status) -> String {
-    match s {
-        Status::Ok => "ok".to_string(),
-        Status::Saturated => "saturated".to_string(),
-        Status::Fault(f) => format!("fault: {}", fault_word(f)),
-        _ => format!("{s:?}").to_lowercase(),
-    }
-}
-
-fn fault_word(f: dcarc::Fault) -> &'static str {
-    use dcarc::Fault::*;
-    match f {
-        NonFiniteMeasurement => "non-finite measurement",
-        NonFiniteReference => "non-finite reference",
-        NonFiniteRegressor => "non-finite regressor",
-        BadInputLength => "wrong input length",
-        MissingDeltaPhi => "the model gave no delta_phi",
-        NonFiniteOutput => "non-finite output",
-        _ => "other fault",
-    }
-}
-
-/// The period of one `step`: `dt` if given, else the controller's
-/// `sample_period`; finite and > 0.
-fn step_period(dt: Option<f64>, sample_period: Option<f64>) -> PyResult<f64> {
-    match dt.or(sample_period) {
-        Some(ts) if ts.is_finite() && ts > 0.0 => Ok(ts),
-        Some(ts) => Err(PyValueError::new_err(format!(
-            "dt: must be finite and > 0, got {ts}"
-        ))),
-        None => Err(PyValueError::new_err(
-            "dt: this controller has no sample_period (its scenario is continuous); \
-             pass step(..., dt=T_s) or build it with sample_period=T_s",
-        )),
-    }
-}
-
-/// `sample_period` as Python prints it.
-fn period(ts: Option<f64>) -> String {
-    ts.map_or_else(|| "None".to_string(), |t| format!("{t:?}"))
-}
-
-fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_slice(py, v)
-}
-
 #[pymethods]
 impl Controller {
     #[new]
     #[pyo3(signature = (**kwargs))]
     fn py_new(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let mut doc = KwargsDoc::new(py, "Controller", kwargs)?;
-        let callback = doc.take_callable("regressor")?;
-        doc.route(SISO_PLANT_KEYS, &[])?;
-        let plant = doc.table("plant");
-        plant.entry("order").or_insert(toml::Value::Integer(1));
-        let p = plant
-            .get("theta_min")
-            .and_then(|v| v.as_array())
-            .map_or(0, |a| a.len());
-        if let Some(cb) = &callback {
-            if !cb.bind(py).is_callable() {
-                return Err(PyTypeError::new_err(format!(
-                    "regressor: expected a list of catalogue terms or a callable phi(x), got {}",
-                    type_name(cb.bind(py))
-                )));
-            }
-            let constant = || {
-                let mut t = toml::Table::new();
-                t.insert("kind".into(), toml::Value::String("constant".into()));
-                toml::Value::Table(t)
-            };
-            plant.insert(
-                "regressor".into(),
-                toml::Value::Array((0..p).map(|_| constant()).collect()),
-            );
+        let (mut doc, callback) = siso_document(py, kwargs)?;
+        match doc.design(py, Path::new("."))? {
+            Setup::Siso(s) => Self::from_setup(&s, callback),
+            other => Err(doc.wrong_plant(py, &other, PlantKind::NormalForm)),
         }
-        // The true θ does not reach the controller; the resolver needs one.
-        if !plant.contains_key("theta") {
-            if let Some(mid) = midpoint(plant) {
-                plant.insert("theta".into(), mid);
-            }
-        }
-        if !plant.contains_key("x0") {
-            let n = plant
-                .get("order")
-                .and_then(|v| v.as_integer())
-                .unwrap_or(1)
-                .clamp(1, 64);
-            plant.insert(
-                "x0".into(),
-                toml::Value::Array((0..n).map(|_| toml::Value::Float(0.0)).collect()),
-            );
-        }
-        if callback.is_some() {
-            let dp = doc
-                .tables
-                .get("controller")
-                .and_then(|c| c.get("delta_phi"))
-                .and_then(|v| v.as_str().map(str::to_string));
-            if dp.as_deref() == Some("catalogue") {
-                return Err(PyValueError::new_err(
-                    "delta_phi = \"catalogue\" needs the closed-form bounds of catalogue terms; \
-                     with a Python regressor use \"computed\" (from φ(x), φ_d and the box) or \
-                     \"constant\" with delta_phi_value",
-                ));
-            }
-        }
-        doc.default_reference(|| {
-            let mut t = toml::Table::new();
-            t.insert("kind".into(), toml::Value::String("constant".into()));
-            t.insert("value".into(), toml::Value::Float(0.0));
-            t
-        });
-        let text = doc.finish();
-        let setup = guarded_holding_gil("building the controller", || {
-            Plan::from_toml_str(&text).and_then(Setup::from_plan)
-        })?
-        .map_err(|e| argument_error(py, e, "Controller", &doc.renamed))?;
-        Self::from_setup(&setup, callback.map(|c| (c, p)))
     }
 
     /// One sampled-data step of the law — the core's ``Controller::step``, the
@@ -439,7 +449,7 @@ impl Controller {
         phi_d: Option<&Bound<'_, PyAny>>,
         dt: Option<f64>,
     ) -> PyResult<f64> {
-        let ts = step_period(dt, self.ts)?;
+        let ts = self.core.period(dt)?;
         let tabulated = self.read_inputs(x, y_d, phi_d)?;
         let input = StepInput {
             t,
@@ -447,11 +457,7 @@ impl Controller {
             y_d: &self.yd_buf,
             phi_d: tabulated.then_some(self.phi_buf.as_slice()),
         };
-        let (law, state, out) = (&self.law, &mut self.state, &mut self.out);
-        let u = guarded_holding_gil(
-            "the step",
-            || siso!(law, c => c.step(state, &input, ts, out)),
-        )?;
+        let u = self.core.step(&input, ts)?[0];
         self.callback_error()?;
         Ok(u)
     }
@@ -476,7 +482,7 @@ impl Controller {
         let tabulated = self.read_inputs(x, y_d, phi_d)?;
         let mut state = None;
         if theta_hat.is_some() || x_c.is_some() {
-            let mut s = self.state.clone();
+            let mut s = self.core.state.clone();
             let mut buf = Vec::new();
             if let Some(th) = theta_hat {
                 read_vec(th, "theta_hat", &mut buf)?;
@@ -496,11 +502,9 @@ impl Controller {
             y_d: &self.yd_buf,
             phi_d: tabulated.then_some(self.phi_buf.as_slice()),
         };
-        let st = state.as_ref().unwrap_or(&self.state);
-        let (law, out) = (&self.law, &mut self.out);
-        guarded_holding_gil("evaluate", || siso!(law, c => c.evaluate(st, &input, out)))?;
+        let u = self.core.evaluate(state.as_ref(), &input)?[0];
         self.callback_error()?;
-        Ok(self.out.u)
+        Ok(u)
     }
 
     /// Every term of the last :meth:`step` or :meth:`evaluate`, as a new dict:
@@ -514,7 +518,7 @@ impl Controller {
     /// (``"ok"``, ``"saturated"`` or ``"fault: …"``).
     #[getter]
     fn terms<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let o = &self.out;
+        let o = &self.core.out;
         let d = PyDict::new(py);
         for (k, v) in [
             ("u", o.u),
@@ -555,7 +559,7 @@ impl Controller {
         theta_hat0: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let n = self.order_n();
-        let np = siso!(&self.law, c => c.num_params());
+        let np = siso!(&self.core.law, c => c.num_params());
         let mut s = SisoStart {
             theta_hat0: self.start.theta_hat0.clone(),
             x0: self.start.x0.clone(),
@@ -573,21 +577,21 @@ impl Controller {
             read_vec(v, "theta_hat0", &mut s.theta_hat0)?;
             check_len("theta_hat0", &s.theta_hat0, np, "one per parameter")?;
         }
-        self.state = siso_initial(&self.law, &s)?;
-        self.out = siso!(&self.law, c => c.new_output());
+        let state = siso_initial(&self.core.law, &s)?;
+        self.core.restart(state);
         Ok(())
     }
 
     /// The parameter estimate θ̂ (a copy).
     #[getter]
     fn theta_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, self.state.theta_hat.as_slice())
+        array(py, self.core.state.theta_hat.as_slice())
     }
 
     /// The compensator state x_c of (24) (a copy; empty without compensator).
     #[getter]
     fn x_c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, self.state.x_c.as_slice())
+        array(py, self.core.state.x_c.as_slice())
     }
 
     /// The parameter box (θ_min, θ_max) the projection keeps θ̂ in.
@@ -596,7 +600,7 @@ impl Controller {
         &self,
         py: Python<'py>,
     ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
-        let b = siso!(&self.law, c => c.theta_box());
+        let b = siso!(&self.core.law, c => c.theta_box());
         (
             array(py, b.theta_min().as_slice()),
             array(py, b.theta_max().as_slice()),
@@ -606,7 +610,7 @@ impl Controller {
     /// Number of faulted steps since the start (or the last :meth:`reset`).
     #[getter]
     fn faults(&self) -> u64 {
-        self.state.faults
+        self.core.state.faults
     }
 
     /// The order n of the normal form (1 for the first-order laws).
@@ -618,7 +622,7 @@ impl Controller {
     /// The number of parameters p.
     #[getter]
     fn num_params(&self) -> usize {
-        siso!(&self.law, c => c.num_params())
+        siso!(&self.core.law, c => c.num_params())
     }
 
     /// The law: ``"arc"``, ``"dcarc"``, ``"drc"``, ``"ac"`` or ``"dcac"``.
@@ -630,13 +634,13 @@ impl Controller {
     /// T_s of :meth:`step`, s (None for a continuous-time scenario).
     #[getter]
     fn sample_period(&self) -> Option<f64> {
-        self.ts
+        self.core.ts
     }
 
     /// The linear gain k_s1 of (12)/(34) the design chose.
     #[getter]
     fn k_s1(&self) -> f64 {
-        siso!(&self.law, c => c.k_s1())
+        siso!(&self.core.law, c => c.k_s1())
     }
 
     fn __repr__(&self) -> String {
@@ -644,31 +648,14 @@ impl Controller {
             "<dcarc.Controller law={:?} n={} p={} sample_period={}{}>",
             self.name,
             self.order_n(),
-            siso!(&self.law, c => c.num_params()),
-            period(self.ts),
-            match self.law {
+            siso!(&self.core.law, c => c.num_params()),
+            period(self.core.ts),
+            match self.core.law {
                 SisoLaw::Callback(_) => " regressor=<Python callable>",
                 SisoLaw::Catalogue(_) => "",
             }
         )
     }
-}
-
-/// The midpoint of `theta_min`/`theta_max` when both are equal-length arrays
-/// of numbers.
-fn midpoint(plant: &toml::Table) -> Option<toml::Value> {
-    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
-    let lo = plant.get("theta_min")?.as_array()?;
-    let hi = plant.get("theta_max")?.as_array()?;
-    if lo.len() != hi.len() {
-        return None;
-    }
-    let mid = lo
-        .iter()
-        .zip(hi)
-        .map(|(a, b)| Some(toml::Value::Float(0.5 * (num(a)? + num(b)?))))
-        .collect::<Option<Vec<_>>>()?;
-    Some(toml::Value::Array(mid))
 }
 
 // ---------------------------------------------------------------------------
@@ -845,6 +832,161 @@ impl KwargsDoc {
         );
         toml::to_string(&doc).unwrap_or_default()
     }
+
+    /// Designs the document as `dcarc run` designs a scenario file, through
+    /// the one entry for every plant kind (`Plan::from_text`, which reads
+    /// `[plant] kind`, then `Setup::from_plan`); relative paths start at
+    /// `base`. A refusal is a `ScenarioError` naming the argument.
+    fn design(&mut self, py: Python<'_>, base: &Path) -> PyResult<Setup> {
+        let text = self.finish();
+        guarded_holding_gil("building the controller", || {
+            Plan::from_text(&text, base).and_then(Setup::from_plan)
+        })?
+        .map_err(|e| argument_error(py, e, self.class, &self.renamed))
+    }
+
+    /// The refusal of a designed setup of another plant kind than the class
+    /// drives (`expected`).
+    fn wrong_plant(&self, py: Python<'_>, setup: &Setup, expected: PlantKind) -> PyErr {
+        let e = ScenarioError::WrongPlant {
+            found: setup.kind(),
+            expected,
+        };
+        argument_error(py, e, self.class, &self.renamed)
+    }
+}
+
+/// A Python callable given as `regressor`, with the number of parameters p.
+type Callback = (Py<PyAny>, usize);
+
+/// The document of `Controller(**kwargs)`: the `[plant]` keys a single-input
+/// controller knows (`order` default 1, `x0` default zeros, the true θ the
+/// resolver needs set to the box midpoint), `[simulation]`, `[reference]`
+/// (default constant 0) and `[controller]`. A Python callable given as
+/// `regressor` is returned with p (the length of `theta_min`), and the
+/// document gets a stand-in catalogue of p constant terms.
+fn siso_document(
+    py: Python<'_>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<(KwargsDoc, Option<Callback>)> {
+    let mut doc = KwargsDoc::new(py, "Controller", kwargs)?;
+    let callback = doc.take_callable("regressor")?;
+    doc.route(SISO_PLANT_KEYS, &[])?;
+    let plant = doc.table("plant");
+    plant.entry("order").or_insert(toml::Value::Integer(1));
+    let p = plant
+        .get("theta_min")
+        .and_then(|v| v.as_array())
+        .map_or(0, |a| a.len());
+    if let Some(cb) = &callback {
+        if !cb.bind(py).is_callable() {
+            return Err(PyTypeError::new_err(format!(
+                "regressor: expected a list of catalogue terms or a callable phi(x), got {}",
+                type_name(cb.bind(py))
+            )));
+        }
+        let constant = || {
+            let mut t = toml::Table::new();
+            t.insert("kind".into(), toml::Value::String("constant".into()));
+            toml::Value::Table(t)
+        };
+        plant.insert(
+            "regressor".into(),
+            toml::Value::Array((0..p).map(|_| constant()).collect()),
+        );
+    }
+    // The true θ does not reach the controller; the resolver needs one.
+    if !plant.contains_key("theta") {
+        if let Some(mid) = midpoint(plant) {
+            plant.insert("theta".into(), mid);
+        }
+    }
+    if !plant.contains_key("x0") {
+        let n = plant
+            .get("order")
+            .and_then(|v| v.as_integer())
+            .unwrap_or(1)
+            .clamp(1, 64);
+        plant.insert(
+            "x0".into(),
+            toml::Value::Array((0..n).map(|_| toml::Value::Float(0.0)).collect()),
+        );
+    }
+    if callback.is_some() {
+        let dp = doc
+            .tables
+            .get("controller")
+            .and_then(|c| c.get("delta_phi"))
+            .and_then(|v| v.as_str().map(str::to_string));
+        if dp.as_deref() == Some("catalogue") {
+            return Err(PyValueError::new_err(
+                "delta_phi = \"catalogue\" needs the closed-form bounds of catalogue terms; \
+                 with a Python regressor use \"computed\" (from φ(x), φ_d and the box) or \
+                 \"constant\" with delta_phi_value",
+            ));
+        }
+    }
+    doc.default_reference(|| {
+        let mut t = toml::Table::new();
+        t.insert("kind".into(), toml::Value::String("constant".into()));
+        t.insert("value".into(), toml::Value::Float(0.0));
+        t
+    });
+    Ok((doc, callback.map(|c| (c, p))))
+}
+
+/// The document of `ArmController(**kwargs)`: every `[plant]` key (with
+/// `kind = "manipulator"`), `[simulation]` (also `substeps`), `[reference]`
+/// (default: hold every joint of the URDF, read relative to `base`, at 0) and
+/// `[controller]`.
+fn arm_document(
+    py: Python<'_>,
+    base: &Path,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<KwargsDoc> {
+    let mut doc = KwargsDoc::new(py, "ArmController", kwargs)?;
+    doc.take_callable("")?;
+    doc.route(ARM_PLANT_KEYS, &["substeps"])?;
+    doc.table("plant")
+        .insert("kind".into(), toml::Value::String("manipulator".into()));
+    let plant = doc.table("plant").clone();
+    let n = guarded_holding_gil("reading the URDF", move || {
+        dcarc_sim::arm::resolve::plant_joints(&plant, base, dcarc_sim::arm::urdf::load)
+    })?
+    .unwrap_or(1);
+    doc.default_reference(|| hold_reference(n));
+    Ok(doc)
+}
+
+/// The midpoint of `theta_min`/`theta_max` when both are equal-length arrays
+/// of numbers.
+fn midpoint(plant: &toml::Table) -> Option<toml::Value> {
+    let num = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    let lo = plant.get("theta_min")?.as_array()?;
+    let hi = plant.get("theta_max")?.as_array()?;
+    if lo.len() != hi.len() {
+        return None;
+    }
+    let mid = lo
+        .iter()
+        .zip(hi)
+        .map(|(a, b)| Some(toml::Value::Float(0.5 * (num(a)? + num(b)?))))
+        .collect::<Option<Vec<_>>>()?;
+    Some(toml::Value::Array(mid))
+}
+
+/// A `[reference]` that holds every joint at 0.
+fn hold_reference(n: usize) -> toml::Table {
+    let mut joint = toml::Table::new();
+    joint.insert("kind".into(), toml::Value::String("constant".into()));
+    joint.insert("value".into(), toml::Value::Float(0.0));
+    let mut t = toml::Table::new();
+    t.insert("kind".into(), toml::Value::String("per_joint".into()));
+    t.insert(
+        "joints".into(),
+        toml::Value::Array((0..n).map(|_| toml::Value::Table(joint.clone())).collect()),
+    );
+    t
 }
 
 // ---------------------------------------------------------------------------
@@ -876,11 +1018,8 @@ type ArmLaw = DArmController<f64, ArmModelKind>;
 /// controller will run on to get the scenario's own design.
 #[pyclass(module = "dcarc", name = "ArmController")]
 pub struct ArmController {
-    law: ArmLaw,
+    core: Driven<ArmLaw>,
     name: &'static str,
-    state: ArmState<f64, Dyn, Dyn>,
-    out: ArmOutput<f64, Dyn, Dyn>,
-    ts: Option<f64>,
     theta_hat0: Option<Vec<f64>>,
     bufs: [Vec<f64>; 5],
     yd_buf: Vec<f64>,
@@ -891,22 +1030,14 @@ impl ArmController {
     pub fn from_setup(setup: &ArmSetup) -> PyResult<Self> {
         let law = setup.controller.clone();
         let c = &setup.plan.controller;
-        let theta_hat0 = c.law.adapts().then(|| c.theta_hat0.clone());
+        let theta_hat0 = c.law.adaptation().map(|a| a.theta_hat0.clone());
         let state = law
             .initial_state(theta_hat0.as_deref())
             .map_err(|e| PyValueError::new_err(format!("initial state: {e}")))?;
-        let out = law.new_output();
-        let ts = match &setup.plan.timing {
-            ArmTiming::Sampled(s) => Some(s.ts),
-            _ => None,
-        };
         let n = law.joints();
         Ok(Self {
-            name: c.law.name(),
-            law,
-            state,
-            out,
-            ts,
+            name: c.kind().name(),
+            core: Driven::new(law, state, setup.plan.timing.sample_period()),
             theta_hat0,
             bufs: std::array::from_fn(|_| Vec::with_capacity(n)),
             yd_buf: Vec::new(),
@@ -923,7 +1054,7 @@ impl ArmController {
         ddq_d: &Bound<'_, PyAny>,
         y_d: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<bool> {
-        let n = self.law.joints();
+        let n = self.core.law.joints();
         let names = ["q", "dq", "q_d", "dq_d", "ddq_d"];
         for (i, obj) in [q, dq, q_d, dq_d, ddq_d].into_iter().enumerate() {
             read_vec(obj, names[i], &mut self.bufs[i])?;
@@ -946,7 +1077,7 @@ impl ArmController {
                 check_len(
                     "y_d",
                     &self.yd_buf,
-                    n * self.law.num_params(),
+                    n * self.core.law.num_params(),
                     "the n × p regressor Y_d, column-major when flat",
                 )?;
                 Ok(true)
@@ -965,25 +1096,11 @@ impl ArmController {
         kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let base = base_dir.unwrap_or_else(|| PathBuf::from("."));
-        let mut doc = KwargsDoc::new(py, "ArmController", kwargs)?;
-        doc.take_callable("")?;
-        doc.route(ARM_PLANT_KEYS, &["substeps"])?;
-        doc.table("plant")
-            .insert("kind".into(), toml::Value::String("manipulator".into()));
-        let plant = doc.table("plant").clone();
-        let base2 = base.clone();
-        let n = guarded_holding_gil("reading the URDF", move || {
-            dcarc_sim::arm::resolve::plant_joints(&plant, &base2, dcarc_sim::arm::urdf::load)
-        })?
-        .unwrap_or(1);
-        doc.default_reference(|| hold_reference(n));
-        let text = doc.finish();
-        let setup = guarded_holding_gil("building the controller", || {
-            dcarc_sim::arm::resolve::plan_from_str(&text, &base, dcarc_sim::arm::urdf::load)
-                .and_then(ArmSetup::from_plan)
-        })?
-        .map_err(|e| argument_error(py, e, "ArmController", &doc.renamed))?;
-        Self::from_setup(&setup)
+        let mut doc = arm_document(py, &base, kwargs)?;
+        match doc.design(py, &base)? {
+            Setup::Arm(s) => Self::from_setup(&s),
+            other => Err(doc.wrong_plant(py, &other, PlantKind::Manipulator)),
+        }
     }
 
     /// One sampled-data step — the core's ``ArmController::step``, the
@@ -1018,12 +1135,11 @@ impl ArmController {
         y_d: Option<&Bound<'_, PyAny>>,
         dt: Option<f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let ts = step_period(dt, self.ts)?;
+        let ts = self.core.period(dt)?;
         let tab = self.read_inputs(q, dq, q_d, dq_d, ddq_d, y_d)?;
         let input = arm_input(t, &self.bufs, tab.then_some(self.yd_buf.as_slice()));
-        let (law, state, out) = (&self.law, &mut self.state, &mut self.out);
-        guarded_holding_gil("the step", || law.step(state, &input, ts, out))?;
-        Ok(array(py, self.out.tau.as_slice()))
+        let tau = self.core.step(&input, ts)?;
+        Ok(array(py, tau))
     }
 
     /// The continuous-time law at the current θ̂ (or at ``theta_hat``)
@@ -1046,7 +1162,7 @@ impl ArmController {
         let tab = self.read_inputs(q, dq, q_d, dq_d, ddq_d, y_d)?;
         let mut state = None;
         if let Some(th) = theta_hat {
-            let mut s = self.state.clone();
+            let mut s = self.core.state.clone();
             let mut buf = Vec::new();
             read_vec(th, "theta_hat", &mut buf)?;
             check_len("theta_hat", &buf, s.theta_hat.len(), "one per parameter")?;
@@ -1054,10 +1170,8 @@ impl ArmController {
             state = Some(s);
         }
         let input = arm_input(t, &self.bufs, tab.then_some(self.yd_buf.as_slice()));
-        let st = state.as_ref().unwrap_or(&self.state);
-        let (law, out) = (&self.law, &mut self.out);
-        guarded_holding_gil("evaluate", || law.evaluate(st, &input, out))?;
-        Ok(array(py, self.out.tau.as_slice()))
+        let tau = self.core.evaluate(state.as_ref(), &input)?;
+        Ok(array(py, tau))
     }
 
     /// Every term of the last step as a new dict: ``tau`` (applied),
@@ -1069,7 +1183,7 @@ impl ArmController {
     /// ``status``.
     #[getter]
     fn terms<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let o = &self.out;
+        let o = &self.core.out;
         let d = PyDict::new(py);
         for (k, v) in [
             ("tau", o.tau.as_slice()),
@@ -1106,16 +1220,17 @@ impl ArmController {
             check_len(
                 "theta_hat0",
                 &buf,
-                self.law.num_params(),
+                self.core.law.num_params(),
                 "one per parameter",
             )?;
             th = Some(buf);
         }
-        self.state = self
+        let state = self
+            .core
             .law
             .initial_state(th.as_deref())
             .map_err(|e| PyValueError::new_err(format!("theta_hat0: {e}")))?;
-        self.out = self.law.new_output();
+        self.core.restart(state);
         Ok(())
     }
 
@@ -1129,8 +1244,8 @@ impl ArmController {
         dq_d: &Bound<'_, PyAny>,
         ddq_d: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.law.joints();
-        let p = self.law.num_params();
+        let n = self.core.law.joints();
+        let p = self.core.law.num_params();
         let names = ["q_d", "dq_d", "ddq_d"];
         let mut v: [Vec<f64>; 3] = Default::default();
         for (i, obj) in [q_d, dq_d, ddq_d].into_iter().enumerate() {
@@ -1138,7 +1253,7 @@ impl ArmController {
             check_len(names[i], &v[i], n, "one per joint")?;
         }
         let mut y = vec![0.0; n * p];
-        self.law.desired_regressor(&v[0], &v[1], &v[2], &mut y);
+        self.core.law.desired_regressor(&v[0], &v[1], &v[2], &mut y);
         // Column-major n × p: the transpose of the p × n row-major array.
         array(py, &y)
             .reshape([p, n])?
@@ -1149,31 +1264,31 @@ impl ArmController {
     /// The parameter estimate θ̂ (a copy; θ_0 for the non-adaptive laws).
     #[getter]
     fn theta_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, self.state.theta_hat.as_slice())
+        array(py, self.core.state.theta_hat.as_slice())
     }
 
     /// The names of the parameters, in θ's order (``link1.m``, ``joint1.f_v`` …).
     #[getter]
     fn param_names(&self) -> Vec<String> {
-        self.law.model().dynamics().param_names()
+        self.core.law.model().dynamics().param_names()
     }
 
     /// Number of faulted steps since the start (or the last :meth:`reset`).
     #[getter]
     fn faults(&self) -> u64 {
-        self.state.faults
+        self.core.state.faults
     }
 
     /// The number of joints n.
     #[getter]
     fn joints(&self) -> usize {
-        self.law.joints()
+        self.core.law.joints()
     }
 
     /// The number of parameters p.
     #[getter]
     fn num_params(&self) -> usize {
-        self.law.num_params()
+        self.core.law.num_params()
     }
 
     /// The law's scenario name (``"dcarc"``, ``"arc"`` …).
@@ -1185,29 +1300,25 @@ impl ArmController {
     /// T_s of :meth:`step`, s (None for a continuous-time scenario).
     #[getter]
     fn sample_period(&self) -> Option<f64> {
-        self.ts
+        self.core.ts
     }
 
     fn __repr__(&self) -> String {
         format!(
             "<dcarc.ArmController law={:?} joints={} p={} sample_period={}>",
             self.name,
-            self.law.joints(),
-            self.law.num_params(),
-            period(self.ts)
+            self.core.law.joints(),
+            self.core.law.num_params(),
+            period(self.core.ts)
         )
     }
 }
 
 /// The core's step input from the buffers `read_inputs` filled
 /// (`q, dq, q_d, dq_d, ddq_d`) and an optional tabulated Y_d.
-fn arm_input<'a>(
-    t: f64,
-    bufs: &'a [Vec<f64>; 5],
-    y_d: Option<&'a [f64]>,
-) -> dcarc::arm::ArmInput<'a, f64> {
+fn arm_input<'a>(t: f64, bufs: &'a [Vec<f64>; 5], y_d: Option<&'a [f64]>) -> ArmInput<'a, f64> {
     let [q, dq, q_d, dq_d, ddq_d] = bufs;
-    dcarc::arm::ArmInput {
+    ArmInput {
         t,
         q,
         dq,
@@ -1218,33 +1329,9 @@ fn arm_input<'a>(
     }
 }
 
-/// A `[reference]` that holds every joint at 0.
-fn hold_reference(n: usize) -> toml::Table {
-    let mut joint = toml::Table::new();
-    joint.insert("kind".into(), toml::Value::String("constant".into()));
-    joint.insert("value".into(), toml::Value::Float(0.0));
-    let mut t = toml::Table::new();
-    t.insert("kind".into(), toml::Value::String("per_joint".into()));
-    t.insert(
-        "joints".into(),
-        toml::Value::Array((0..n).map(|_| toml::Value::Table(joint.clone())).collect()),
-    );
-    t
-}
-
 // ---------------------------------------------------------------------------
-// Scenario.controller() and Scenario.reference(t)
+// Scenario.reference(t)
 // ---------------------------------------------------------------------------
-
-/// `scenario.controller()` for a single-input scenario.
-pub fn siso_controller(py: Python<'_>, setup: &Setup) -> PyResult<Py<PyAny>> {
-    Ok(Py::new(py, Controller::from_setup(setup, None)?)?.into_any())
-}
-
-/// `scenario.controller()` for a manipulator scenario.
-pub fn arm_controller(py: Python<'_>, setup: &ArmSetup) -> PyResult<Py<PyAny>> {
-    Ok(Py::new(py, ArmController::from_setup(setup)?)?.into_any())
-}
 
 /// `scenario.reference(t)` for a single-input scenario: [y_d, …, y_d^(n)].
 pub fn siso_reference<'py>(

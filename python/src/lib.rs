@@ -6,12 +6,12 @@
 //!
 //! | Python                           | Rust (what the CLI calls)                                   |
 //! |----------------------------------|-------------------------------------------------------------|
-//! | `Scenario.from_toml`, `load_scenario` | `dcarc_sim::Plan::from_toml_str` + `Setup::from_plan`; manipulator files (`[plant] kind = "manipulator"`): `arm::resolve::plan_from_str` + `ArmSetup::from_plan` |
-//! | `Scenario.design()`              | `dcarc_cli::run::design_report` / `dcarc_cli::arm::design_json` (`dcarc design --json`) |
-//! | `Scenario.run()`                 | `dcarc_sim::sim::simulate_report` / `dcarc_sim::arm::simulate_arm`, recorded by `Recording` / `ArmRecording`; summary by `dcarc_cli::run::Summary::new` / `dcarc_cli::arm::ArmSummaryJson::new` (`summary.json`) |
+//! | `Scenario.from_toml`, `load_scenario` | `dcarc_sim::Plan::from_text` (reads `[plant] kind` once) + `dcarc_sim::Setup::from_plan`, the one entry for every plant kind |
+//! | `Scenario.design()`              | `dcarc_cli::report::Report::design_report` through `with_report` (`dcarc design --json`) |
+//! | `Scenario.run()`                 | `dcarc_sim::Designed::simulate` through `dcarc_cli::report::with_report`, recorded by `dcarc_sim::sim::Recording`; summary by `dcarc_cli::run::Summary::new` (`summary.json`) |
 //! | `compare(study_path)`            | `dcarc_sim::study::Study::from_file`, `compare_jobs`, `run_jobs`, `summarize` (`dcarc compare`'s results.csv, summary.csv) |
-//! | `Scenario.controller()`, `Controller(**kwargs)` | `Setup::from_plan`'s `dcarc::Controller` (kwargs: a scenario document through `Plan::from_toml_str`); `step` = `dcarc::Controller::step`, `evaluate` = `Controller::evaluate` |
-//! | `ArmController`, `Scenario.controller()` of a manipulator | `ArmSetup::from_plan`'s `dcarc::arm::ArmController`; `step` = `ArmController::step` |
+//! | `Scenario.controller()`, `Controller(**kwargs)` | the `dcarc::Controller` of `Setup::from_plan` (kwargs: a scenario document through `Plan::from_text`); `step`/`evaluate` = `dcarc::SampledControl::step`/`evaluate` |
+//! | `ArmController`, `Scenario.controller()` of a manipulator | the `dcarc::arm::ArmController` of `Setup::from_plan` (kwargs: the same); `step`/`evaluate` = `SampledControl::step`/`evaluate` |
 //! | `Scenario.reference(t)`          | the setup's `Reference::eval` / `ArmReference::eval` (what the loops read) |
 //! | `ScenarioError`                  | `dcarc_sim::scenario::ScenarioError` (a `FieldError`'s path, value, rule) |
 //!

@@ -5,35 +5,14 @@
 //! directory (`load_scenario`, as `dcarc run`), or against `base_dir`
 //! (`Scenario.from_toml`; default: the current working directory).
 
+use crate::controller::{arm_reference, siso_reference, ArmController, Controller};
 use crate::errors::{guarded, scenario_error, SimulationError};
 use crate::result::RunResult;
-use dcarc_sim::arm::observe::ArmRecording;
-use dcarc_sim::arm::{simulate_arm, ArmFinished, ArmSetup};
-use dcarc_sim::scenario::ScenarioError as SimScenarioError;
-use dcarc_sim::sim::{simulate_report, Finished, Recording, Setup};
-use dcarc_sim::Plan;
+use dcarc_cli::report::{with_report, Report, Visit};
+use dcarc_sim::sim::{Finished, Recording};
+use dcarc_sim::{Plan, Setup};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
-
-/// What a scenario file became: a designed single-input or manipulator setup.
-enum Loaded {
-    Siso(Box<Setup>),
-    Arm(Box<ArmSetup>),
-}
-
-/// Parses, validates and designs a scenario document, dispatching on
-/// `[plant] kind` as the CLI does (`arm::resolve::is_manipulator`); `base`
-/// is the directory URDF paths are relative to.
-fn load(text: &str, base: &Path) -> Result<Loaded, SimScenarioError> {
-    if dcarc_sim::arm::resolve::is_manipulator(text) {
-        let plan = dcarc_sim::arm::resolve::plan_from_str(text, base, dcarc_sim::arm::urdf::load)?;
-        Ok(Loaded::Arm(Box::new(ArmSetup::from_plan(plan)?)))
-    } else {
-        Ok(Loaded::Siso(Box::new(Setup::from_plan(
-            Plan::from_toml_str(text)?,
-        )?)))
-    }
-}
 
 /// A scenario, validated and designed: what ``dcarc run`` and ``dcarc design``
 /// read, single-input (``[plant]`` in normal form) or manipulator
@@ -46,29 +25,73 @@ fn load(text: &str, base: &Path) -> Result<Loaded, SimScenarioError> {
 /// same numbers (noise is seeded by ``simulation.seed``).
 #[pyclass(module = "dcarc", name = "Scenario", frozen)]
 pub struct Scenario {
-    loaded: Loaded,
+    setup: Setup,
 }
 
 impl Scenario {
     /// The design report as a dict (the JSON of `dcarc design --json`).
     fn design_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let json = guarded(py, "the design report", || -> Result<String, String> {
-            let v = match &self.loaded {
-                Loaded::Siso(s) => {
-                    dcarc_cli::run::design_report(s).map_err(|e| format!("{e:#}"))?
-                }
-                Loaded::Arm(s) => dcarc_cli::arm::design_json(s),
-            };
-            serde_json::to_string(&v).map_err(|e| e.to_string())
+        let json = guarded(py, "the design report", || {
+            with_report(&self.setup, DesignJson)
         })?
         .map_err(SimulationError::new_err)?;
         json_loads(py, &json)
     }
 
+    /// Parses, validates and designs a scenario document through the one
+    /// entry for every plant kind (`Plan::from_text`, which reads `[plant]
+    /// kind`, then `Setup::from_plan`); `base` is the directory URDF paths
+    /// are relative to.
     fn from_text(py: Python<'_>, text: String, base: PathBuf) -> PyResult<Self> {
-        guarded(py, "loading the scenario", move || load(&text, &base))?
-            .map(|loaded| Scenario { loaded })
-            .map_err(|e| scenario_error(py, e))
+        guarded(py, "loading the scenario", move || {
+            Plan::from_text(&text, &base).and_then(Setup::from_plan)
+        })?
+        .map(|setup| Scenario { setup })
+        .map_err(|e| scenario_error(py, e))
+    }
+}
+
+/// What `dcarc design --json` prints ([`Report::design_report`]), as JSON text.
+struct DesignJson;
+
+impl Visit for DesignJson {
+    type Output = Result<String, String>;
+
+    fn visit<S: Report>(self, setup: &S) -> Self::Output {
+        let v = setup.design_report().map_err(|e| format!("{e:#}"))?;
+        serde_json::to_string(&v).map_err(|e| e.to_string())
+    }
+}
+
+/// `Scenario.run()` for a scenario of any kind: the engine's run recorded in
+/// full, and the `summary.json` the CLI writes (`dcarc_cli::run::Summary`).
+struct RunVisit<'py> {
+    py: Python<'py>,
+}
+
+impl Visit for RunVisit<'_> {
+    type Output = PyResult<RunResult>;
+
+    fn visit<S: Report>(self, setup: &S) -> PyResult<RunResult> {
+        let py = self.py;
+        let out = guarded(py, "the run", || {
+            let mut rec = Recording::<S::Quantity>::default();
+            setup.simulate(&mut rec, None).map(|f| (rec, f))
+        })?;
+        let (rec, Finished { summary, stopped }) =
+            out.map_err(|e| SimulationError::new_err(format!("the run could not start: {e}")))?;
+        let warnings = setup.warnings();
+        let json = serde_json::to_string(&dcarc_cli::run::Summary::new(
+            setup,
+            &summary,
+            stopped.as_ref(),
+            warnings.as_deref(),
+        ))
+        .map_err(|e| SimulationError::new_err(e.to_string()))?;
+        let names = rec.names().to_vec();
+        let columns = rec.data().iter().map(Vec::as_slice);
+        let result = RunResult::new(py, names, columns, json)?;
+        finish(py, result, stopped.map(|e| e.to_string()))
     }
 }
 
@@ -93,18 +116,15 @@ impl Scenario {
     /// The scenario's ``name``.
     #[getter]
     fn name(&self) -> &str {
-        match &self.loaded {
-            Loaded::Siso(s) => &s.plan.name,
-            Loaded::Arm(s) => &s.plan.name,
-        }
+        self.setup.name()
     }
 
     /// ``"single_input"`` or ``"manipulator"``.
     #[getter]
     fn kind(&self) -> &'static str {
-        match &self.loaded {
-            Loaded::Siso(_) => "single_input",
-            Loaded::Arm(_) => "manipulator",
+        match &self.setup {
+            Setup::Siso(_) => "single_input",
+            Setup::Arm(_) => "manipulator",
         }
     }
 
@@ -134,48 +154,7 @@ impl Scenario {
     ///         failure, step budget); its ``.result`` holds the rows and the
     ///         summary up to there (the CLI writes them too and exits with 4).
     fn run(&self, py: Python<'_>) -> PyResult<RunResult> {
-        match &self.loaded {
-            Loaded::Siso(setup) => {
-                let out = guarded(py, "the run", || {
-                    let mut rec = Recording::default();
-                    simulate_report(setup, &mut rec, None).map(|f| (rec, f))
-                })?;
-                let (rec, Finished { summary, stopped }) = out.map_err(|e| {
-                    SimulationError::new_err(format!("the run could not start: {e}"))
-                })?;
-                let warnings = dcarc_sim::sim::warnings(setup);
-                let json = serde_json::to_string(&dcarc_cli::run::Summary::new(
-                    setup,
-                    &summary,
-                    stopped.as_ref(),
-                    &warnings,
-                ))
-                .map_err(|e| SimulationError::new_err(e.to_string()))?;
-                let names: Vec<String> = rec.columns().iter().map(|q| q.name()).collect();
-                let columns = rec.columns().iter().map(|&q| rec.column(q));
-                let result = RunResult::new(py, names, columns, json)?;
-                finish(py, result, stopped.map(|e| e.to_string()))
-            }
-            Loaded::Arm(setup) => {
-                let out = guarded(py, "the run", || {
-                    let mut rec = ArmRecording::default();
-                    simulate_arm(setup, &mut rec).map(|f| (rec, f))
-                })?;
-                let (rec, ArmFinished { summary, stopped }) = out.map_err(|e| {
-                    SimulationError::new_err(format!("the run could not start: {e}"))
-                })?;
-                let json = serde_json::to_string(&dcarc_cli::arm::ArmSummaryJson::new(
-                    setup,
-                    &summary,
-                    stopped.as_ref(),
-                ))
-                .map_err(|e| SimulationError::new_err(e.to_string()))?;
-                let names = rec.names().to_vec();
-                let columns = rec.columns().iter().map(|&q| rec.column(q));
-                let result = RunResult::new(py, names, columns, json)?;
-                finish(py, result, stopped.map(|e| e.to_string()))
-            }
-        }
+        with_report(&self.setup, RunVisit { py })
     }
 
     /// The scenario's controller for the user's own loop, with the
@@ -189,10 +168,10 @@ impl Scenario {
     ///     ValueError: the scenario's law has no step here (``pid``,
     ///         ``dcarc_backstepping``: run them with :meth:`run`).
     fn controller(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        match &self.loaded {
-            Loaded::Siso(s) => crate::controller::siso_controller(py, s),
-            Loaded::Arm(s) => crate::controller::arm_controller(py, s),
-        }
+        Ok(match &self.setup {
+            Setup::Siso(s) => Py::new(py, Controller::from_setup(s, None)?)?.into_any(),
+            Setup::Arm(s) => Py::new(py, ArmController::from_setup(s)?)?.into_any(),
+        })
     }
 
     /// The scenario's reference at time ``t``, as the simulator evaluates it:
@@ -200,15 +179,11 @@ impl Scenario {
     /// :meth:`Controller.step` reads as ``y_d``); manipulator, the tuple
     /// (q_d, dq_d, ddq_d) of numpy arrays.
     fn reference<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyAny>> {
-        Ok(match &self.loaded {
-            Loaded::Siso(s) => {
-                crate::controller::siso_reference(py, &*s.reference, s.plan.order(), t).into_any()
-            }
-            Loaded::Arm(s) => {
-                crate::controller::arm_reference(py, &s.reference, s.plan.joints(), t)
-                    .into_pyobject(py)?
-                    .into_any()
-            }
+        Ok(match &self.setup {
+            Setup::Siso(s) => siso_reference(py, &*s.reference, s.plan.order(), t).into_any(),
+            Setup::Arm(s) => arm_reference(py, &s.reference, s.plan.joints(), t)
+                .into_pyobject(py)?
+                .into_any(),
         })
     }
 
