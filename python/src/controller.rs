@@ -19,6 +19,7 @@
 //! twice, some hundred times slower than a catalogue regressor.
 
 use crate::args::{check_len, dict_to_table, read_vec, type_name};
+use crate::convert::array;
 use crate::errors::{argument_error, guarded_holding_gil};
 use dcarc::arm::{ArmInput, DArmController};
 use dcarc::nalgebra::Dyn;
@@ -206,10 +207,6 @@ fn step_period(dt: Option<f64>, sample_period: Option<f64>) -> PyResult<f64> {
 /// `sample_period` as Python prints it.
 fn period(ts: Option<f64>) -> String {
     ts.map_or_else(|| "None".to_string(), |t| format!("{t:?}"))
-}
-
-fn array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_slice(py, v)
 }
 
 // ---------------------------------------------------------------------------

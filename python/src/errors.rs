@@ -12,6 +12,7 @@ use dcarc_sim::scenario::ScenarioError as SimScenarioError;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
+use std::path::Path;
 
 pyo3::create_exception!(
     dcarc,
@@ -175,6 +176,17 @@ fn build_scenario_error(
         .and_then(|()| set("argument", argument));
     match attrs {
         Ok(()) => err,
+        Err(e) => e,
+    }
+}
+
+/// The `OSError` subclass of `e` (`FileNotFoundError`, `PermissionError`, …)
+/// with a message naming the file and what it was read as.
+pub fn io_error(py: Python<'_>, what: &str, path: &Path, e: std::io::Error) -> PyErr {
+    let err = PyErr::from(e);
+    let msg = format!("cannot read {what} {}: {}", path.display(), err.value(py));
+    match err.get_type(py).call1((msg,)) {
+        Ok(v) => PyErr::from_value(v),
         Err(e) => e,
     }
 }

@@ -28,6 +28,7 @@
 
 pub mod args;
 pub mod controller;
+pub mod convert;
 pub mod errors;
 pub mod result;
 pub mod scenario;

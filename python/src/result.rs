@@ -1,11 +1,10 @@
 //! `dcarc.RunResult`: the trajectory of a run as numpy arrays by column name,
 //! with the summary the CLI writes to `summary.json`.
 
-use crate::scenario::json_loads;
+use crate::convert::{json_loads, to_dataframe};
 use numpy::PyArray1;
-use pyo3::exceptions::{PyImportError, PyKeyError};
+use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 /// The result of :meth:`Scenario.run`: every logged row of the run — the rows
 /// and columns of the CLI's ``trajectory.csv`` — and its ``summary.json``.
@@ -146,31 +145,4 @@ impl RunResult {
             self.names.len()
         )
     }
-}
-
-/// A ``pandas.DataFrame`` of named columns, for the ``to_pandas`` methods: pandas is
-/// imported here only, and its absence is an ``ImportError`` that says what to install
-/// (`owner` names the class, `hint` is added to the message).
-pub(crate) fn to_dataframe<'py>(
-    py: Python<'py>,
-    owner: &str,
-    hint: &str,
-    columns: impl Iterator<Item = (&'py str, Bound<'py, PyAny>)>,
-) -> PyResult<Py<PyAny>> {
-    let pd = py.import("pandas").map_err(|e| {
-        if e.is_instance_of::<PyImportError>(py) {
-            PyImportError::new_err(format!(
-                "{owner}.to_pandas() needs pandas, which cannot be imported ({}): \
-                 pip install pandas{hint}",
-                e.value(py)
-            ))
-        } else {
-            e
-        }
-    })?;
-    let d = PyDict::new(py);
-    for (n, c) in columns {
-        d.set_item(n, c)?;
-    }
-    Ok(pd.call_method1("DataFrame", (d,))?.unbind())
 }

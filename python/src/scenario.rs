@@ -6,7 +6,8 @@
 //! (`Scenario.from_toml`; default: the current working directory).
 
 use crate::controller::{arm_reference, siso_reference, ArmController, Controller};
-use crate::errors::{guarded, scenario_error, SimulationError};
+use crate::convert::json_loads;
+use crate::errors::{guarded, io_error, scenario_error, SimulationError};
 use crate::result::RunResult;
 use dcarc_cli::report::{with_report, Report, Visit};
 use dcarc_sim::sim::{Finished, Recording};
@@ -201,22 +202,6 @@ fn finish(py: Python<'_>, result: RunResult, stopped: Option<String>) -> PyResul
             err.value(py).setattr("result", Py::new(py, result)?)?;
             Err(err)
         }
-    }
-}
-
-/// `json.loads(text)`: the dict of a serde JSON document.
-pub(crate) fn json_loads(py: Python<'_>, text: &str) -> PyResult<Py<PyAny>> {
-    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
-}
-
-/// The `OSError` subclass of `e` (`FileNotFoundError`, `PermissionError`, …)
-/// with a message naming the file and what it was read as.
-pub(crate) fn io_error(py: Python<'_>, what: &str, path: &Path, e: std::io::Error) -> PyErr {
-    let err = PyErr::from(e);
-    let msg = format!("cannot read {what} {}: {}", path.display(), err.value(py));
-    match err.get_type(py).call1((msg,)) {
-        Ok(v) => PyErr::from_value(v),
-        Err(e) => e,
     }
 }
 

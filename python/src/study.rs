@@ -2,8 +2,8 @@
 //! as `dcarc compare` runs it, returning its `results.csv` and `summary.csv`
 //! tables (no files, plots, timing or claim verdict yet).
 
-use crate::errors::{guarded, scenario_error, SimulationError};
-use crate::scenario::io_error;
+use crate::convert::to_dataframe;
+use crate::errors::{guarded, io_error, scenario_error, SimulationError};
 use dcarc_sim::study::{run_jobs, summarize, Metric, Study};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyKeyError, PyValueError};
@@ -116,7 +116,7 @@ impl Table {
     /// Raises:
     ///     ImportError: pandas is not installed.
     fn to_pandas(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        crate::result::to_dataframe(
+        to_dataframe(
             py,
             "Table",
             "",
