@@ -15,6 +15,16 @@
 //! | `Scenario.reference(t)`          | the setup's `Reference::eval` / `ArmReference::eval` (what the loops read) |
 //! | `ScenarioError`                  | `dcarc_sim::scenario::ScenarioError` (a `FieldError`'s path, value, rule) |
 //!
+//! | file | what |
+//! |---|---|
+//! | `scenario.rs` | `Scenario`, `load_scenario` |
+//! | `result.rs` | `RunResult` |
+//! | `study.rs` | `compare`, `Table`, `StudyResult` |
+//! | `controller/` | `Controller`, `ArmController` |
+//! | `errors.rs` | the exceptions, the mapping of Rust errors onto them, the panic guard |
+//! | `args.rs` | Python arguments into Rust buffers and TOML values |
+//! | `convert.rs` | Rust values out: JSON as a dict, numpy arrays, pandas DataFrames |
+//!
 //! Panics: every call into the simulation crates goes through
 //! [`errors::guarded`], which runs it with the GIL released inside
 //! `std::panic::catch_unwind` and turns a panic into `dcarc.InternalError`

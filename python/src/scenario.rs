@@ -5,13 +5,16 @@
 //! directory (`load_scenario`, as `dcarc run`), or against `base_dir`
 //! (`Scenario.from_toml`; default: the current working directory).
 
-use crate::controller::{arm_reference, siso_reference, ArmController, Controller};
-use crate::convert::json_loads;
+use crate::controller::{ArmController, Controller};
+use crate::convert::{array, json_loads};
 use crate::errors::{guarded, io_error, scenario_error, SimulationError};
 use crate::result::RunResult;
 use dcarc_cli::report::{with_report, Report, Visit};
+use dcarc_sim::arm::reference::{ArmReference, JointTargets};
+use dcarc_sim::reference::Reference;
 use dcarc_sim::sim::{Finished, Recording};
 use dcarc_sim::{Plan, Setup};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -203,6 +206,32 @@ fn finish(py: Python<'_>, result: RunResult, stopped: Option<String>) -> PyResul
             Err(err)
         }
     }
+}
+
+/// `scenario.reference(t)` for a single-input scenario: [y_d, …, y_d^(n)].
+fn siso_reference<'py>(
+    py: Python<'py>,
+    reference: &dyn Reference,
+    n: usize,
+    t: f64,
+) -> Bound<'py, PyArray1<f64>> {
+    let mut out = vec![0.0; n + 1];
+    reference.eval(t, &mut out);
+    array(py, &out)
+}
+
+/// (q_d, q̇_d, q̈_d) as numpy arrays.
+type Targets<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
+/// `scenario.reference(t)` for a manipulator: (q_d, q̇_d, q̈_d).
+fn arm_reference<'py>(py: Python<'py>, reference: &ArmReference, n: usize, t: f64) -> Targets<'py> {
+    let mut out = JointTargets::new(n);
+    reference.eval(t, &mut out);
+    (array(py, &out.q), array(py, &out.dq), array(py, &out.ddq))
 }
 
 /// Reads, validates and designs the scenario file at ``path`` (str or
