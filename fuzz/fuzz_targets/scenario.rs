@@ -1,13 +1,12 @@
-//! Fuzz target: arbitrary bytes → UTF-8 → `Scenario::from_toml_str` (parse
-//! and resolve) → `Setup::new` (design) → a short simulation. The only acceptable outcomes are `Ok`
+//! Fuzz target: arbitrary bytes → UTF-8 → `siso::Scenario::from_toml_str` (read the
+//! document's kind, parse and resolve a single-input scenario) → `Setup::new` (design) → a short simulation. The only acceptable outcomes are `Ok`
 //! or a clean error; a panic, an abort, a hang or an out-of-memory is a bug.
 //!
 //! Run (nightly): `cargo +nightly fuzz run scenario fuzz/corpus/scenario examples`
 //! — see docs/RELIABILITY.md.
 #![no_main]
 
-use dcarc_sim::sim::{simulate, Recording, Setup};
-use dcarc_sim::Scenario;
+use dcarc_sim::siso::{simulate, Recording, Scenario, Setup};
 use libfuzzer_sys::fuzz_target;
 
 #[path = "../../crates/dcarc-sim/tests/support/budget.rs"]

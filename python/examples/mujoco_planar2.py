@@ -289,13 +289,14 @@ def check_plant(doc, model, names, theta_true):
 
 def simulate_mujoco(model, arm, reference, doc, mujoco_substeps=None, integrator="rk4", friction="tanh",
                     delay_substeps=0):
-    """The sampled loop of dcarc (crates/dcarc-sim/src/arm/run.rs, "Sampled mode") with MuJoCo
-    as the plant. For k = 0 … K−1, t_k = k T_s: sample (sensors), reference q_d(t_k), the
-    controller's step → τ_k, log (true state at t_k), hold τ_k over ``mujoco_substeps`` MuJoCo
-    steps of T_s / mujoco_substeps (default: the scenario's substeps, i.e. dcarc's RK4 step).
-    A final row at t_end. ``delay_substeps = N`` applies τ_k only N MuJoCo steps after t_k (τ_{k−1}
-    held meanwhile, zero before the first sample): a computation delay, which dcarc's loop does
-    not model, for measuring what a sampling-phase difference does.
+    """The sampled loop of dcarc (crates/dcarc-sim/src/sim/mod.rs, "Sampled mode"; the arm's
+    hooks in crates/dcarc-sim/src/arm/run/) with MuJoCo as the plant. For k = 0 … K−1, t_k = k
+    T_s: sample (sensors), reference q_d(t_k), the controller's step → τ_k, log (true state at
+    t_k), hold τ_k over ``mujoco_substeps`` MuJoCo steps of T_s / mujoco_substeps (default: the
+    scenario's substeps, i.e. dcarc's RK4 step). A final row at t_end. ``delay_substeps = N``
+    applies τ_k only N MuJoCo steps after t_k (τ_{k−1} held meanwhile, zero before the first
+    sample): a computation delay, which dcarc's loop does not model, for measuring what a
+    sampling-phase difference does.
     Returns a dict of numpy arrays: t, q, dq, q_d, e, tau, theta_hat."""
     sim = doc["simulation"]
     ts = float(sim["sample_period"])

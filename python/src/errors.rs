@@ -12,6 +12,7 @@ use dcarc_sim::scenario::ScenarioError as SimScenarioError;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
+use std::path::Path;
 
 pyo3::create_exception!(
     dcarc,
@@ -25,7 +26,8 @@ Attributes:\n\
     rule: the rule the value breaks, in words, or None when not known.\n\
     snippet: the line of the file holding the field, with a caret, or None.\n\
     kind: 'parse' (not TOML, or not the schema: wrong type, unknown or missing key),\n\
-        'field' (a value breaks a rule) or 'wrong_kind' (a study file, say).\n\
+        'field' (a value breaks a rule) or 'wrong_kind' (a study file, or a scenario\n\
+        of another plant kind than the class reads).\n\
     argument: for a controller built from keyword arguments, the argument the error\n\
         is about (``k``, ``theta_min[1]``, ``lambda_``), else None."
 );
@@ -161,7 +163,9 @@ fn build_scenario_error(
             f.snippet.filter(|_| argument.is_none()),
         ),
         SimScenarioError::Io(_) => return PyOSError::new_err(message),
-        SimScenarioError::WrongKind { .. } => ("wrong_kind", none(), none(), none(), none()),
+        SimScenarioError::WrongKind { .. } | SimScenarioError::WrongPlant { .. } => {
+            ("wrong_kind", none(), none(), none(), none())
+        }
         _ => ("other", none(), none(), none(), none()),
     };
     let err = ScenarioError::new_err(message);
@@ -175,6 +179,17 @@ fn build_scenario_error(
         .and_then(|()| set("argument", argument));
     match attrs {
         Ok(()) => err,
+        Err(e) => e,
+    }
+}
+
+/// The `OSError` subclass of `e` (`FileNotFoundError`, `PermissionError`, …)
+/// with a message naming the file and what it was read as.
+pub fn io_error(py: Python<'_>, what: &str, path: &Path, e: std::io::Error) -> PyErr {
+    let err = PyErr::from(e);
+    let msg = format!("cannot read {what} {}: {}", path.display(), err.value(py));
+    match err.get_type(py).call1((msg,)) {
+        Ok(v) => PyErr::from_value(v),
         Err(e) => e,
     }
 }
